@@ -1,0 +1,259 @@
+//! Diagnostics: the one type every stage reports problems with, and its two renderings
+//! (human, through miette; JSON, one object per line for editors and scripts).
+//!
+//! A stage never prints. It returns `Vec<Diagnostic>`; the CLI decides how to show them.
+//! Codes are part of the contract: E01xx syntax, E02xx names/types/units/well-formedness,
+//! E03xx hazards, W04xx lints. Every code has an `explain` page in `lang/explain/CODE.md`.
+
+use crate::source::{SourceMap, Span};
+use serde::Serialize;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Severity {
+    Warning,
+    Error,
+}
+
+/// A labelled place in the source.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize)]
+pub struct Label {
+    pub span: Span,
+    pub message: String,
+}
+
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Diagnostic {
+    /// `E0101`, `W0401`, ...
+    pub code: &'static str,
+    pub severity: Severity,
+    pub message: String,
+    /// The exact place of the problem.
+    pub primary: Label,
+    /// The other parties: the lower-priority holder, the other lock order, the first definition.
+    pub secondary: Vec<Label>,
+    /// What to write instead.
+    pub help: Option<String>,
+    /// Extra facts (a computed bound, a cycle), printed as `note:` lines.
+    pub notes: Vec<String>,
+}
+
+impl Diagnostic {
+    pub fn error(code: &'static str, message: impl Into<String>, span: Span, label: impl Into<String>) -> Self {
+        Diagnostic {
+            code,
+            severity: Severity::Error,
+            message: message.into(),
+            primary: Label {
+                span,
+                message: label.into(),
+            },
+            secondary: Vec::new(),
+            help: None,
+            notes: Vec::new(),
+        }
+    }
+    pub fn warning(code: &'static str, message: impl Into<String>, span: Span, label: impl Into<String>) -> Self {
+        Diagnostic {
+            severity: Severity::Warning,
+            ..Diagnostic::error(code, message, span, label)
+        }
+    }
+    pub fn with_label(mut self, span: Span, message: impl Into<String>) -> Self {
+        self.secondary.push(Label {
+            span,
+            message: message.into(),
+        });
+        self
+    }
+    pub fn with_help(mut self, help: impl Into<String>) -> Self {
+        self.help = Some(help.into());
+        self
+    }
+    pub fn with_note(mut self, note: impl Into<String>) -> Self {
+        self.notes.push(note.into());
+        self
+    }
+    pub fn is_error(&self) -> bool {
+        self.severity == Severity::Error
+    }
+}
+
+/// Sort diagnostics by file and position, errors and warnings interleaved, so output is stable.
+pub fn sort(diags: &mut [Diagnostic]) {
+    diags.sort_by(|a, b| {
+        (a.primary.span.file, a.primary.span.start, a.code)
+            .cmp(&(b.primary.span.file, b.primary.span.start, b.code))
+    });
+}
+
+#[derive(Serialize)]
+struct JsonLabel<'a> {
+    message: &'a str,
+    file: &'a str,
+    line: usize,
+    column: usize,
+    start: u32,
+    end: u32,
+}
+
+#[derive(Serialize)]
+struct JsonDiagnostic<'a> {
+    code: &'a str,
+    severity: Severity,
+    message: &'a str,
+    file: &'a str,
+    line: usize,
+    column: usize,
+    start: u32,
+    end: u32,
+    labels: Vec<JsonLabel<'a>>,
+    help: Option<&'a str>,
+    notes: &'a [String],
+}
+
+/// One JSON object (no trailing newline). Line and column are 1-based; `start`/`end` are bytes.
+pub fn to_json<'a>(diag: &'a Diagnostic, sources: &'a SourceMap) -> String {
+    let label = |l: &'a Label| -> JsonLabel<'a> {
+        let f = sources.get(l.span.file);
+        let (line, column) = f.line_col(l.span.start as usize);
+        JsonLabel {
+            message: &l.message,
+            file: &f.name,
+            line,
+            column,
+            start: l.span.start,
+            end: l.span.end,
+        }
+    };
+    let p = label(&diag.primary);
+    let j = JsonDiagnostic {
+        code: diag.code,
+        severity: diag.severity,
+        message: &diag.message,
+        file: p.file,
+        line: p.line,
+        column: p.column,
+        start: p.start,
+        end: p.end,
+        labels: std::iter::once(&diag.primary)
+            .chain(diag.secondary.iter())
+            .map(label)
+            .collect(),
+        help: diag.help.as_deref(),
+        notes: &diag.notes,
+    };
+    serde_json::to_string(&j).unwrap_or_default()
+}
+
+struct MietteView {
+    code: &'static str,
+    severity: Severity,
+    message: String,
+    help: Option<String>,
+    source: miette::NamedSource<String>,
+    labels: Vec<miette::LabeledSpan>,
+}
+
+impl std::fmt::Debug for MietteView {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.message)
+    }
+}
+impl std::fmt::Display for MietteView {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.message)
+    }
+}
+impl std::error::Error for MietteView {}
+impl miette::Diagnostic for MietteView {
+    fn code<'a>(&'a self) -> Option<Box<dyn std::fmt::Display + 'a>> {
+        Some(Box::new(self.code))
+    }
+    fn severity(&self) -> Option<miette::Severity> {
+        Some(match self.severity {
+            Severity::Error => miette::Severity::Error,
+            Severity::Warning => miette::Severity::Warning,
+        })
+    }
+    fn help<'a>(&'a self) -> Option<Box<dyn std::fmt::Display + 'a>> {
+        self.help
+            .as_ref()
+            .map(|h| Box::new(h) as Box<dyn std::fmt::Display>)
+    }
+    fn source_code(&self) -> Option<&dyn miette::SourceCode> {
+        Some(&self.source)
+    }
+    fn labels(&self) -> Option<Box<dyn Iterator<Item = miette::LabeledSpan> + '_>> {
+        Some(Box::new(self.labels.iter().cloned()))
+    }
+}
+
+/// Human rendering in the style of rustc. `color` selects ANSI colors (use it only on a tty).
+///
+/// Labels in the primary label's file are drawn on its snippet; labels in other files (the
+/// stdlib, an imported platform) and notes follow as `note:` lines with `file:line:col`.
+pub fn render(diag: &Diagnostic, sources: &SourceMap, color: bool) -> String {
+    let file = sources.get(diag.primary.span.file);
+    let mut labels = Vec::new();
+    let mut foreign = Vec::new();
+    let mk = |l: &Label, primary: bool| {
+        let len = l.span.len();
+        let span = miette::SourceSpan::new((l.span.start as usize).into(), len);
+        if primary {
+            miette::LabeledSpan::new_primary_with_span(Some(l.message.clone()), span)
+        } else {
+            miette::LabeledSpan::new_with_span(Some(l.message.clone()), span)
+        }
+    };
+    labels.push(mk(&diag.primary, true));
+    for l in &diag.secondary {
+        if l.span.file == diag.primary.span.file {
+            labels.push(mk(l, false));
+        } else {
+            let f = sources.get(l.span.file);
+            let (line, col) = f.line_col(l.span.start as usize);
+            foreign.push(format!("{}: {}:{}:{}", l.message, f.name, line, col));
+        }
+    }
+    let view = MietteView {
+        code: diag.code,
+        severity: diag.severity,
+        message: diag.message.clone(),
+        help: diag.help.clone(),
+        source: miette::NamedSource::new(file.name.clone(), file.text.clone()),
+        labels,
+    };
+    let theme = if color {
+        miette::GraphicalTheme::unicode()
+    } else {
+        miette::GraphicalTheme::unicode_nocolor()
+    };
+    let handler = miette::GraphicalReportHandler::new_themed(theme)
+        .with_width(100)
+        .with_links(false);
+    let mut out = String::new();
+    if handler.render_report(&mut out, &view).is_err() {
+        out = format!("{}[{}]: {}\n", sev_word(diag.severity), diag.code, diag.message);
+    }
+    for f in foreign {
+        out.push_str(&format!("  note: {f}\n"));
+    }
+    for n in &diag.notes {
+        out.push_str(&format!("  note: {n}\n"));
+    }
+    out
+}
+
+fn sev_word(s: Severity) -> &'static str {
+    match s {
+        Severity::Error => "error",
+        Severity::Warning => "warning",
+    }
+}
+
+/// Counts of errors and warnings, for the closing summary line.
+pub fn counts(diags: &[Diagnostic]) -> (usize, usize) {
+    let e = diags.iter().filter(|d| d.is_error()).count();
+    (e, diags.len() - e)
+}

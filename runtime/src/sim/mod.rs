@@ -1,0 +1,1 @@
+//! The simulated MinDART world: arena, targets, landmarks, robots, sensors, physics, localization and homing.
