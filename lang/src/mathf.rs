@@ -4,6 +4,8 @@
 //! crate may have none; so both consumers use these functions, and the emitter copies this
 //! file verbatim into every emitted crate. Same code, same rounding, same trace.
 //! Uses only `core` arithmetic: keep it that way.
+// `x != x` is the NaN test that needs no method; PI is spelled out so the copy stays self-contained.
+#![allow(clippy::approx_constant, clippy::eq_op)]
 
 /// pi as f32.
 pub const PI: f32 = 3.141_592_7;
@@ -86,7 +88,8 @@ pub fn sin(a: f32) -> f32 {
         x = -PI - x;
     }
     let x2 = x * x;
-    x * (1.0 - x2 / 6.0 * (1.0 - x2 / 20.0 * (1.0 - x2 / 42.0 * (1.0 - x2 / 72.0 * (1.0 - x2 / 110.0)))))
+    x * (1.0
+        - x2 / 6.0 * (1.0 - x2 / 20.0 * (1.0 - x2 / 42.0 * (1.0 - x2 / 72.0 * (1.0 - x2 / 110.0)))))
 }
 
 pub fn cos(a: f32) -> f32 {

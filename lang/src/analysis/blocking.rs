@@ -1,0 +1,456 @@
+//! Ceilings, effective priorities and the worst-case blocking bound B(H) of every behavior of
+//! a state (rules H-ceiling, H-eff, H-run, H-block in `docs/spec/hazards.md`).
+//!
+//! Knows the IR only. The bound is the one the runtime's soundness tests compare with the
+//! blocked time they observe, so every term here must be an upper bound on what the scheduler
+//! of rule D-winner can do; tightness comes from counting each lower-priority behavior once.
+
+use super::{BehaviorFacts, BlockingTerm, BlockingWhat, StateFacts};
+use crate::ir::{BehaviorIr, Bound, CriticalSection, DeviceId, Instr, Module, Pc, StateIr};
+use crate::syntax::ast::Protocol;
+
+/// The protocol of device `d` (`none` when out of range).
+pub(crate) fn protocol(module: &Module, d: DeviceId) -> Protocol {
+    module
+        .resources
+        .iter()
+        .find(|r| r.device == d)
+        .map(|r| r.protocol)
+        .unwrap_or(Protocol::None)
+}
+
+/// The devices the instruction at `pc` uses through an op call.
+pub(crate) fn devices_at<'m>(module: &'m Module, ins: &Instr) -> &'m [DeviceId] {
+    match ins {
+        Instr::Call { op, .. } => module
+            .platform
+            .ops
+            .get(*op)
+            .map(|o| o.devices.as_slice())
+            .unwrap_or(&[]),
+        _ => &[],
+    }
+}
+
+/// Whether the instruction is a call of an atomic op.
+pub(crate) fn is_atomic_call(module: &Module, ins: &Instr) -> bool {
+    matches!(ins, Instr::Call { op, .. } if module.platform.ops.get(*op).is_some_and(|o| o.atomic))
+}
+
+/// Whether the instruction can hand the robot to another behavior (rule D-yield), given that
+/// an atomic op keeps its behavior the winner and an op with no `takes` completes at once.
+pub(crate) fn is_preemption_point(module: &Module, ins: &Instr) -> bool {
+    match ins {
+        Instr::Call { op, .. } => module
+            .platform
+            .ops
+            .get(*op)
+            .is_some_and(|o| !o.atomic && o.takes_ms > 0),
+        _ => ins.is_yield_point(),
+    }
+}
+
+/// ceiling(R) per device: the highest base priority of a behavior of the state that locks R
+/// (rule H-ceiling).
+pub fn ceilings(module: &Module, state: &StateIr) -> Vec<Option<u32>> {
+    let mut c = vec![None; module.platform.devices.len()];
+    for b in &state.behaviors {
+        for &d in &b.devices_locked {
+            if let Some(slot) = c.get_mut(d) {
+                *slot = Some(slot.map_or(b.priority, |p: u32| p.max(b.priority)));
+            }
+        }
+    }
+    c
+}
+
+/// Effective priorities (rule H-eff): base; raised to ceiling(R) for each `ceiling` resource it
+/// locks; raised to the effective priority of any behavior that locks an `inherit` resource it
+/// also locks (that behavior may block on it), to a fixpoint (transitive inheritance).
+pub fn effective_priorities(module: &Module, state: &StateIr, ceil: &[Option<u32>]) -> Vec<u32> {
+    let bs = &state.behaviors;
+    let mut eff: Vec<u32> = bs
+        .iter()
+        .map(|b| {
+            b.devices_locked
+                .iter()
+                .filter(|&&d| protocol(module, d) == Protocol::Ceiling)
+                .filter_map(|&d| ceil.get(d).copied().flatten())
+                .fold(b.priority, u32::max)
+        })
+        .collect();
+    let inherit_locks: Vec<Vec<DeviceId>> = bs
+        .iter()
+        .map(|b| {
+            b.devices_locked
+                .iter()
+                .copied()
+                .filter(|&d| protocol(module, d) == Protocol::Inherit)
+                .collect()
+        })
+        .collect();
+    loop {
+        let mut changed = false;
+        for i in 0..bs.len() {
+            for j in 0..bs.len() {
+                if i != j
+                    && eff[j] > eff[i]
+                    && inherit_locks[i]
+                        .iter()
+                        .any(|d| inherit_locks[j].contains(d))
+                {
+                    eff[i] = eff[j];
+                    changed = true;
+                }
+            }
+        }
+        if !changed {
+            return eff;
+        }
+    }
+}
+
+/// `cont[pc]`: the longest time the behavior can keep the robot without a preemption point,
+/// from `pc` on (rule H-run). An atomic call adds its `takes`; an instruction that is a
+/// preemption point ends the run; a free `Lock` does not yield, so the run goes on through it.
+pub fn nonpreemptible_runs(module: &Module, b: &BehaviorIr) -> Vec<Bound> {
+    let n = b.code.len();
+    let mut cont = vec![Bound::ZERO; n + 1];
+    for pc in (0..n).rev() {
+        let ins = &b.code[pc];
+        cont[pc] = if is_atomic_call(module, ins) {
+            let takes = match ins {
+                Instr::Call { op, .. } => module.platform.ops.get(*op).map_or(0, |o| o.takes_ms),
+                _ => 0,
+            };
+            Bound::Ms(u64::from(takes)).add(flow_max(&cont, ins, pc, n))
+        } else if is_preemption_point(module, ins) && !matches!(ins, Instr::Lock { .. }) {
+            Bound::ZERO
+        } else {
+            flow_max(&cont, ins, pc, n)
+        };
+    }
+    cont.truncate(n);
+    cont
+}
+
+fn flow_max(cont: &[Bound], ins: &Instr, pc: Pc, n: usize) -> Bound {
+    let mut m = Bound::ZERO;
+    for s in ins.successors(pc) {
+        // Lowering only jumps forward within a tick; a backward flow edge would be a cycle
+        // with no yield point, so assume the worst.
+        if s <= pc {
+            return Bound::Unbounded;
+        }
+        if s < n {
+            m = m.max(cont[s]);
+        }
+    }
+    m
+}
+
+/// Whether the holder can be preempted while inside the section (rule H-preemptible).
+pub fn preemptible(module: &Module, b: &BehaviorIr, s: &CriticalSection) -> bool {
+    s.yields.iter().any(|&pc| {
+        b.code
+            .get(pc)
+            .is_some_and(|i| is_preemption_point(module, i))
+    })
+}
+
+/// A section's duration as blocking: its wcet plus any non-preemptible run that carries on
+/// after its `Unlock`.
+fn section_block(cont: &[Bound], s: &CriticalSection) -> Bound {
+    let tail = cont.get(s.end + 1).copied().unwrap_or(Bound::ZERO);
+    s.wcet.add(tail)
+}
+
+/// Sections of `b` nested inside `outer` (strictly).
+fn nested<'a>(
+    b: &'a BehaviorIr,
+    outer: &'a CriticalSection,
+) -> impl Iterator<Item = &'a CriticalSection> + 'a {
+    b.sections
+        .iter()
+        .filter(move |s| s.start > outer.start && s.end < outer.end)
+}
+
+/// All facts of state `sid`.
+pub fn state_facts(module: &Module, sid: usize) -> StateFacts {
+    let Some(state) = module.states.get(sid) else {
+        return StateFacts {
+            name: String::new(),
+            ceilings: Vec::new(),
+            behaviors: Vec::new(),
+        };
+    };
+    let ceil = ceilings(module, state);
+    let eff = effective_priorities(module, state, &ceil);
+    let conts: Vec<Vec<Bound>> = state
+        .behaviors
+        .iter()
+        .map(|b| nonpreemptible_runs(module, b))
+        .collect();
+    let behaviors = state
+        .behaviors
+        .iter()
+        .enumerate()
+        .map(|(h, b)| {
+            let (blocking, chain) = blocking_of(module, state, &ceil, &conts, h);
+            let slack_ms = match (b.deadline_ms, blocking) {
+                (Some(d), Bound::Ms(bl)) => Some(i64::from(d) - bl.min(i64::MAX as u64) as i64),
+                _ => None,
+            };
+            BehaviorFacts {
+                name: b.name.clone(),
+                base_priority: b.priority,
+                effective_priority: eff.get(h).copied().unwrap_or(b.priority),
+                locks: b.devices_locked.clone(),
+                uses: b.devices_used.clone(),
+                blocking,
+                blocking_chain: chain,
+                deadline_ms: b.deadline_ms,
+                slack_ms,
+            }
+        })
+        .collect();
+    StateFacts {
+        name: state.name.clone(),
+        ceilings: ceil,
+        behaviors,
+    }
+}
+
+/// The resources a behavior's waits can reach (rule H-reach): `inherit` resources locked by
+/// any behavior of priority >= H (one of them blocking hands H's priority down), `none`
+/// resources H itself locks, closed under nesting in lower-priority behaviors (a holder may
+/// itself block on an inner lock).
+fn reach(module: &Module, state: &StateIr, h: usize) -> Vec<DeviceId> {
+    let hp = state.behaviors[h].priority;
+    let mut r: Vec<DeviceId> = Vec::new();
+    for (i, b) in state.behaviors.iter().enumerate() {
+        for &d in &b.devices_locked {
+            let p = protocol(module, d);
+            let start =
+                (p == Protocol::Inherit && b.priority >= hp) || (p == Protocol::None && i == h);
+            if start && !r.contains(&d) {
+                r.push(d);
+            }
+        }
+    }
+    loop {
+        let mut changed = false;
+        for b in state.behaviors.iter().filter(|b| b.priority < hp) {
+            for s in &b.sections {
+                if s.resources.iter().any(|d| r.contains(d)) {
+                    for inner in nested(b, s) {
+                        for &d in &inner.resources {
+                            if !r.contains(&d) {
+                                r.push(d);
+                                changed = true;
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        if !changed {
+            r.sort_unstable();
+            return r;
+        }
+    }
+}
+
+/// One candidate term with the resource it is charged to (for the per-resource bound).
+struct Item {
+    term: BlockingTerm,
+    resource: Option<DeviceId>,
+}
+
+fn term(
+    state: &StateIr,
+    l: usize,
+    what: BlockingWhat,
+    duration: Bound,
+    span: crate::source::Span,
+) -> BlockingTerm {
+    BlockingTerm {
+        behavior: l,
+        behavior_name: state.behaviors[l].name.clone(),
+        what,
+        duration,
+        span,
+    }
+}
+
+/// B(H) and its terms (rule H-block).
+///
+/// For each lower-priority L: `first(L)` is what L can hold H up with if it is the one
+/// running when H becomes ready (its longest non-preemptible run, or its longest section on a
+/// `ceiling` resource with ceiling >= prio(H)); `chain(L)` is its longest section on a resource
+/// H's waits can reach. Then
+/// `B_beh = max over L0 of first(L0) + sum over L != L0 of chain(L)` (each lower behavior blocks
+/// once), `B_res = max first + sum over reached R of the longest lower section on R` (each
+/// resource blocks once), and B(H) = min(B_beh, B_res).
+fn blocking_of(
+    module: &Module,
+    state: &StateIr,
+    ceil: &[Option<u32>],
+    conts: &[Vec<Bound>],
+    h: usize,
+) -> (Bound, Vec<BlockingTerm>) {
+    let hp = state.behaviors[h].priority;
+    let reached = reach(module, state, h);
+    let lower: Vec<usize> = (0..state.behaviors.len())
+        .filter(|&l| state.behaviors[l].priority < hp)
+        .collect();
+    let mut firsts: Vec<Option<BlockingTerm>> = Vec::new();
+    let mut chains: Vec<Vec<Item>> = Vec::new();
+    for &l in &lower {
+        let b = &state.behaviors[l];
+        let cont = &conts[l];
+        let mut first: Option<BlockingTerm> = None;
+        let mut consider = |t: BlockingTerm| {
+            if first.as_ref().is_none_or(|f| t.duration > f.duration) {
+                first = Some(t);
+            }
+        };
+        for (pc, ins) in b.code.iter().enumerate() {
+            if let (true, Instr::Call { op, .. }) = (is_atomic_call(module, ins), ins) {
+                let span = b.spans.get(pc).copied().unwrap_or(b.span);
+                consider(term(
+                    state,
+                    l,
+                    BlockingWhat::AtomicRun { op: *op, pc },
+                    cont[pc],
+                    span,
+                ));
+            }
+        }
+        let mut items = Vec::new();
+        for s in &b.sections {
+            let counts_ceiling = s.resources.iter().any(|&d| {
+                protocol(module, d) == Protocol::Ceiling
+                    && ceil.get(d).copied().flatten().is_some_and(|c| c >= hp)
+            });
+            let what = BlockingWhat::Section {
+                resources: s.resources.clone(),
+                start: s.start,
+            };
+            if counts_ceiling {
+                consider(term(state, l, what.clone(), section_block(cont, s), s.span));
+            }
+            for &d in s.resources.iter().filter(|d| reached.contains(d)) {
+                let p = protocol(module, d);
+                // A holder under `none` (or a ceiling below H) runs only if nothing between it
+                // and H is ready: anything in between can starve it (rule H-block, case none).
+                let floor = match p {
+                    Protocol::Inherit => None,
+                    Protocol::None => Some(b.priority),
+                    Protocol::Ceiling => Some(ceil.get(d).copied().flatten().unwrap_or(b.priority)),
+                };
+                let preempter = floor.and_then(|f| {
+                    state
+                        .behaviors
+                        .iter()
+                        .enumerate()
+                        .filter(|(_, m)| m.priority > f && m.priority < hp)
+                        .max_by_key(|(_, m)| m.priority)
+                        .map(|(i, _)| i)
+                });
+                // A section with no preemption point is never seen held by a waiter: its
+                // holder keeps the robot from `Lock` to `Unlock` (that is `first`).
+                let pre = preemptible(module, b, s);
+                if pre {
+                    let t = match preempter {
+                        Some(m) if p != Protocol::Inherit => term(
+                            state,
+                            l,
+                            BlockingWhat::Preempted {
+                                resources: s.resources.clone(),
+                                start: s.start,
+                                preempter: m,
+                            },
+                            Bound::Unbounded,
+                            s.span,
+                        ),
+                        _ => term(state, l, what.clone(), s.wcet, s.span),
+                    };
+                    items.push(Item {
+                        term: t,
+                        resource: Some(d),
+                    });
+                }
+            }
+        }
+        firsts.push(first);
+        chains.push(items);
+    }
+    // Per-behavior bound.
+    let chain_of = |i: usize| -> Option<&BlockingTerm> {
+        chains[i]
+            .iter()
+            .map(|it| &it.term)
+            .max_by(|a, b| a.duration.cmp(&b.duration))
+    };
+    let chain_sum: Bound = (0..lower.len())
+        .filter_map(|i| chain_of(i).map(|t| t.duration))
+        .fold(Bound::ZERO, Bound::add);
+    let mut best_beh: (Bound, Vec<BlockingTerm>) = (
+        chain_sum,
+        (0..lower.len())
+            .filter_map(|i| chain_of(i).cloned())
+            .collect(),
+    );
+    for (i0, first) in firsts.iter().enumerate() {
+        let own = match (first, chain_of(i0)) {
+            (Some(f), Some(c)) if c.duration > f.duration => Some(c.clone()),
+            (Some(f), _) => Some(f.clone()),
+            (None, c) => c.cloned(),
+        };
+        let Some(own) = own else { continue };
+        let mut terms = vec![own];
+        terms.extend(
+            (0..lower.len())
+                .filter(|&i| i != i0)
+                .filter_map(|i| chain_of(i).cloned()),
+        );
+        let total = terms
+            .iter()
+            .map(|t| t.duration)
+            .fold(Bound::ZERO, Bound::add);
+        if total > best_beh.0 {
+            best_beh = (total, terms);
+        }
+    }
+    // Per-resource bound.
+    let mut res_terms: Vec<BlockingTerm> = firsts
+        .iter()
+        .flatten()
+        .max_by(|a, b| a.duration.cmp(&b.duration))
+        .cloned()
+        .into_iter()
+        .collect();
+    for &d in &reached {
+        if let Some(t) = chains
+            .iter()
+            .flatten()
+            .filter(|it| it.resource == Some(d))
+            .map(|it| &it.term)
+            .max_by(|a, b| a.duration.cmp(&b.duration))
+        {
+            res_terms.push(t.clone());
+        }
+    }
+    let res_total = res_terms
+        .iter()
+        .map(|t| t.duration)
+        .fold(Bound::ZERO, Bound::add);
+    let (total, mut terms) = if res_total < best_beh.0 {
+        (res_total, res_terms)
+    } else {
+        best_beh
+    };
+    terms.retain(|t| t.duration != Bound::ZERO);
+    (total, terms)
+}
