@@ -196,8 +196,9 @@ pub fn state_facts(module: &Module, sid: usize) -> StateFacts {
         .iter()
         .enumerate()
         .map(|(h, b)| {
-            let (blocking, chain) = blocking_of(module, state, &ceil, &conts, h);
-            let slack_ms = match (b.deadline_ms, blocking) {
+            let (blocking, chain) = blocking_of(module, state, &ceil, &conts, h, false);
+            let (start_blocking, start_chain) = blocking_of(module, state, &ceil, &conts, h, true);
+            let slack_ms = match (b.deadline_ms, start_blocking) {
                 (Some(d), Bound::Ms(bl)) => Some(i64::from(d) - bl.min(i64::MAX as u64) as i64),
                 _ => None,
             };
@@ -209,6 +210,8 @@ pub fn state_facts(module: &Module, sid: usize) -> StateFacts {
                 uses: b.devices_used.clone(),
                 blocking,
                 blocking_chain: chain,
+                start_blocking,
+                start_chain,
                 deadline_ms: b.deadline_ms,
                 slack_ms,
             }
@@ -225,14 +228,20 @@ pub fn state_facts(module: &Module, sid: usize) -> StateFacts {
 /// any behavior of priority >= H (one of them blocking hands H's priority down), `none`
 /// resources H itself locks, closed under nesting in lower-priority behaviors (a holder may
 /// itself block on an inner lock).
-fn reach(module: &Module, state: &StateIr, h: usize) -> Vec<DeviceId> {
+///
+/// Before H starts (`before_start`), H itself waits on no lock: only `inherit` resources of
+/// strictly higher behaviors count (a lower holder runs at their priority while H is ready).
+fn reach(module: &Module, state: &StateIr, h: usize, before_start: bool) -> Vec<DeviceId> {
     let hp = state.behaviors[h].priority;
     let mut r: Vec<DeviceId> = Vec::new();
     for (i, b) in state.behaviors.iter().enumerate() {
         for &d in &b.devices_locked {
             let p = protocol(module, d);
-            let start =
-                (p == Protocol::Inherit && b.priority >= hp) || (p == Protocol::None && i == h);
+            let start = if before_start {
+                p == Protocol::Inherit && b.priority > hp
+            } else {
+                (p == Protocol::Inherit && b.priority >= hp) || (p == Protocol::None && i == h)
+            };
             if start && !r.contains(&d) {
                 r.push(d);
             }
@@ -292,15 +301,19 @@ fn term(
 /// `B_beh = max over L0 of first(L0) + sum over L != L0 of chain(L)` (each lower behavior blocks
 /// once), `B_res = max first + sum over reached R of the longest lower section on R` (each
 /// resource blocks once), and B(H) = min(B_beh, B_res).
+///
+/// With `before_start`, the bound covers only the time from ready to start (what a `deadline`
+/// limits): the same terms, with the reach of rule H-reach-start.
 fn blocking_of(
     module: &Module,
     state: &StateIr,
     ceil: &[Option<u32>],
     conts: &[Vec<Bound>],
     h: usize,
+    before_start: bool,
 ) -> (Bound, Vec<BlockingTerm>) {
     let hp = state.behaviors[h].priority;
-    let reached = reach(module, state, h);
+    let reached = reach(module, state, h, before_start);
     let lower: Vec<usize> = (0..state.behaviors.len())
         .filter(|&l| state.behaviors[l].priority < hp)
         .collect();

@@ -164,20 +164,20 @@ fn deadlines(module: &Module, state: &StateIr, facts: &StateFacts, out: &mut Vec
             continue;
         };
         let dlb = Bound::Ms(u64::from(dl));
-        if f.blocking <= dlb {
+        if f.start_blocking <= dlb {
             continue;
         }
         let span = b.deadline_span.unwrap_or(b.name_span);
         let mut d = Diagnostic::error(
             "E0302",
             format!(
-                "{} can be blocked by lower-priority behaviors for {}, longer than its deadline {}",
-                b.name, f.blocking, dlb
+                "{} can be kept from starting by lower-priority behaviors for {}, longer than its deadline {}",
+                b.name, f.start_blocking, dlb
             ),
             span,
             format!("deadline {dlb}"),
         );
-        for t in &f.blocking_chain {
+        for t in &f.start_chain {
             let msg = match &t.what {
                 BlockingWhat::AtomicRun { op, .. } => format!(
                     "{} runs atomic `{}` here for {}: it cannot be preempted",
@@ -213,7 +213,7 @@ fn deadlines(module: &Module, state: &StateIr, facts: &StateFacts, out: &mut Vec
         }
         d = d.with_note(format!(
             "{} > deadline {dlb}",
-            equation(module, state, &b.name, f.blocking, &f.blocking_chain)
+            equation(module, state, &b.name, f.start_blocking, &f.start_chain)
         ));
         let mut fixes = Vec::new();
         if let Bound::Ms(_) = f.blocking {

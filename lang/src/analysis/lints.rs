@@ -102,30 +102,6 @@ pub(crate) fn reads(module: &Module) -> Reads {
     r
 }
 
-/// Whether the behavior can finish (reach `End` or a `goto`) from its entry.
-pub(crate) fn can_finish(b: &BehaviorIr) -> bool {
-    let n = b.code.len();
-    if n == 0 {
-        return true;
-    }
-    let mut seen = vec![false; n];
-    let mut work = vec![0usize];
-    while let Some(pc) = work.pop() {
-        if pc >= n {
-            // Falling off the code is finishing.
-            return true;
-        }
-        if std::mem::replace(&mut seen[pc], true) {
-            continue;
-        }
-        if matches!(b.code[pc], Instr::End | Instr::Goto { .. }) {
-            return true;
-        }
-        work.extend(b.code[pc].successors(pc));
-    }
-    false
-}
-
 pub fn lints(module: &Module) -> Vec<Diagnostic> {
     let mut out = Vec::new();
     shadowed(module, &mut out);
@@ -134,18 +110,15 @@ pub fn lints(module: &Module) -> Vec<Diagnostic> {
 }
 
 /// W0410 (rule H-shadow): L can never win when the state has a higher-priority behavior X that
-/// is `always` ready, never finishes, and never blocks (it takes no lock): X is ready or running
-/// in every tick, and L can rise above X only by holding a lock it could never get to take.
+/// is `always` ready and never blocks (it takes no lock): X wants to run in every tick (when it
+/// finishes, no one else runs in that tick and it is ready again in the next, rule D-8), and L
+/// can rise above X only by holding a lock it could never get to take.
 fn shadowed(module: &Module, out: &mut Vec<Diagnostic>) {
     for st in &module.states {
         let tops: Vec<&BehaviorIr> = st
             .behaviors
             .iter()
-            .filter(|x| {
-                matches!(x.trigger, Trigger::Always)
-                    && x.devices_locked.is_empty()
-                    && !can_finish(x)
-            })
+            .filter(|x| matches!(x.trigger, Trigger::Always) && x.devices_locked.is_empty())
             .collect();
         for l in &st.behaviors {
             let Some(x) = tops
@@ -164,10 +137,13 @@ fn shadowed(module: &Module, out: &mut Vec<Diagnostic>) {
                 )
                 .with_label(
                     x.name_span,
-                    format!("{} (priority {}) is always ready, never finishes and never blocks", x.name, x.priority),
+                    format!(
+                        "{} (priority {}) is always ready and never blocks",
+                        x.name, x.priority
+                    ),
                 )
                 .with_help(format!(
-                    "give {} a trigger other than `always`, let it finish, or give {} a higher priority",
+                    "give {} a trigger other than `always`, or give {} a higher priority",
                     x.name, l.name
                 )),
             );

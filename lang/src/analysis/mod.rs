@@ -56,8 +56,13 @@ pub struct BehaviorFacts {
     pub blocking: Bound,
     /// The terms that add up to `blocking`.
     pub blocking_chain: Vec<BlockingTerm>,
+    /// The part of B(H) that can fall between H becoming ready and H starting (rule
+    /// H-block-start): what a `deadline` (max time from trigger to start) is checked against.
+    /// Equal to `blocking` unless H can later wait on an `inherit` or `none` lock.
+    pub start_blocking: Bound,
+    pub start_chain: Vec<BlockingTerm>,
     pub deadline_ms: Option<u32>,
-    /// `deadline - blocking` when both are bounded (negative: E0302).
+    /// `deadline - start_blocking` when both are bounded (negative: E0302).
     pub slack_ms: Option<i64>,
 }
 
