@@ -1,1 +1,1471 @@
+//! Lowering: a [`CheckedProgram`] (AST + the checker's tables) to the one [`Module`] the
+//! analysis, the interpreter and the emitter read. Also applies `--set name=value` overrides
+//! (codes E0601-E0603).
+//!
+//! Owns: flattening statements to resumable code, the per-pc lock sets, critical sections,
+//! worst-case durations (by interval evaluation with the module's param values, rule H-wcet),
+//! and the per-state ceilings. Must not know the analysis' hazards, the runtime or Rust
+//! code generation; it trusts the checker (names resolve, types fit) but never panics when a
+//! table entry is missing: it falls back to a neutral value.
 
+use super::*;
+use crate::check::{CheckedProgram, Symbol};
+use crate::diag::Diagnostic;
+use crate::source::SourceMap;
+use crate::syntax::ast;
+
+/// Lower a checked program. `overrides`: `name=value` from `--set`, checked against the
+/// param's type (literal constants only). Errors E0601 (unknown param), E0602 (wrong type),
+/// E0603 (not `name=value` with a literal value), spanned in a synthetic file
+/// `<command line>` added to `sources`.
+pub fn lower(
+    checked: &CheckedProgram,
+    sources: &mut SourceMap,
+    overrides: &[String],
+) -> Result<Module, Vec<Diagnostic>> {
+    let mut cx = Cx::new(checked);
+    cx.platform();
+    cx.params();
+    if !overrides.is_empty() {
+        cx.apply_overrides(sources, overrides)?;
+    }
+    cx.finish_platform();
+    cx.program();
+    Ok(cx.module())
+}
+
+/// A value interval `[lo, hi]` for worst-case evaluation (rule H-wcet).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Iv {
+    lo: f64,
+    hi: f64,
+}
+
+impl Iv {
+    fn pt(x: f64) -> Iv {
+        Iv { lo: x, hi: x }
+    }
+    fn mul(self, o: Iv) -> Iv {
+        let c = [
+            self.lo * o.lo,
+            self.lo * o.hi,
+            self.hi * o.lo,
+            self.hi * o.hi,
+        ];
+        Iv {
+            lo: c.iter().copied().fold(f64::INFINITY, f64::min),
+            hi: c.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        }
+    }
+}
+
+/// The worst case of a statement: the longest run that falls through to the next statement,
+/// and the longest that leaves by `goto` (`None`: no such path).
+#[derive(Clone, Copy, Debug)]
+struct W {
+    fall: Option<Bound>,
+    exit: Option<Bound>,
+}
+
+impl W {
+    const ZERO: W = W {
+        fall: Some(Bound::ZERO),
+        exit: None,
+    };
+    fn cost(b: Bound) -> W {
+        W {
+            fall: Some(b),
+            exit: None,
+        }
+    }
+    fn then(self, o: W) -> W {
+        let fall = match (self.fall, o.fall) {
+            (Some(a), Some(b)) => Some(a.add(b)),
+            _ => None,
+        };
+        let via = match (self.fall, o.exit) {
+            (Some(a), Some(b)) => Some(a.add(b)),
+            _ => None,
+        };
+        W {
+            fall,
+            exit: omax(self.exit, via),
+        }
+    }
+    fn or(self, o: W) -> W {
+        W {
+            fall: omax(self.fall, o.fall),
+            exit: omax(self.exit, o.exit),
+        }
+    }
+    /// Either way out; `Unbounded` when there is none (the code never ends).
+    fn total(self) -> Bound {
+        omax(self.fall, self.exit).unwrap_or(Bound::Unbounded)
+    }
+}
+
+fn omax(a: Option<Bound>, b: Option<Bound>) -> Option<Bound> {
+    match (a, b) {
+        (Some(a), Some(b)) => Some(a.max(b)),
+        (a, None) => a,
+        (None, b) => b,
+    }
+}
+
+struct Cx<'a> {
+    c: &'a CheckedProgram,
+    sensors: Vec<SensorIr>,
+    actuators: Vec<ActuatorIr>,
+    devices: Vec<DeviceIr>,
+    device_decls: Vec<&'a ast::DeviceDecl>,
+    ops: Vec<OpIr>,
+    op_decls: Vec<&'a ast::OpDecl>,
+    params: Vec<ParamIr>,
+    param_decls: Vec<&'a ast::ParamDecl>,
+    n_platform_params: usize,
+    vars: Vec<VarIr>,
+    resources: Vec<ResourceIr>,
+    states: Vec<StateIr>,
+    initial: StateId,
+    folded: Vec<ParamId>,
+}
+
+impl<'a> Cx<'a> {
+    fn new(c: &'a CheckedProgram) -> Self {
+        Cx {
+            c,
+            sensors: Vec::new(),
+            actuators: Vec::new(),
+            devices: Vec::new(),
+            device_decls: Vec::new(),
+            ops: Vec::new(),
+            op_decls: Vec::new(),
+            params: Vec::new(),
+            param_decls: Vec::new(),
+            n_platform_params: 0,
+            vars: Vec::new(),
+            resources: Vec::new(),
+            states: Vec::new(),
+            initial: 0,
+            folded: Vec::new(),
+        }
+    }
+
+    fn ty(&self, e: &ast::Expr) -> Type {
+        self.c.type_of(e).clone()
+    }
+
+    fn resolve_type(&self, t: &ast::TypeExpr) -> Type {
+        match &t.kind {
+            ast::TypeExprKind::Named(id) => Type::from_name(&id.name).unwrap_or(Type::Error),
+            ast::TypeExprKind::Option(inner) => Type::Option(Box::new(self.resolve_type(inner))),
+            ast::TypeExprKind::Stack { elem, capacity, .. } => {
+                Type::Stack(Box::new(self.resolve_type(elem)), *capacity)
+            }
+        }
+    }
+
+    fn formals(&self, ps: &[ast::FormalParam]) -> Vec<(String, Type)> {
+        ps.iter()
+            .map(|p| (p.name.name.clone(), self.resolve_type(&p.ty)))
+            .collect()
+    }
+
+    fn platform(&mut self) {
+        let p = &self.c.platform;
+        for m in &p.members {
+            match m {
+                ast::PlatformMember::Sensor(s) => self.sensors.push(SensorIr {
+                    name: s.name.name.clone(),
+                    ty: self.resolve_type(&s.ty),
+                    span: s.span,
+                }),
+                ast::PlatformMember::Actuator(a) => self.actuators.push(ActuatorIr {
+                    name: a.name.name.clone(),
+                    params: self.formals(&a.params),
+                    span: a.span,
+                }),
+                ast::PlatformMember::Device(d) => {
+                    self.devices.push(DeviceIr {
+                        name: d.name.name.clone(),
+                        stateful: d.stateful,
+                        restore_ms: 0,
+                        span: d.span,
+                    });
+                    self.device_decls.push(d);
+                }
+                ast::PlatformMember::Param(d) => self.param_decls.push(d),
+                ast::PlatformMember::Op(o) => {
+                    let mut devices = Vec::new();
+                    let mut actuators = Vec::new();
+                    for u in &o.uses {
+                        match self.c.symbol(u) {
+                            Some(Symbol::Device(i)) => devices.push(i),
+                            Some(Symbol::Actuator(i)) => actuators.push(i),
+                            _ => {}
+                        }
+                    }
+                    devices.sort_unstable();
+                    devices.dedup();
+                    actuators.sort_unstable();
+                    actuators.dedup();
+                    self.ops.push(OpIr {
+                        name: o.name.name.clone(),
+                        params: self.formals(&o.params),
+                        ret: o.ret.as_ref().map(|t| self.resolve_type(t)),
+                        devices,
+                        actuators,
+                        takes_ms: 0,
+                        atomic: o.atomic,
+                        span: o.span,
+                    });
+                    self.op_decls.push(o);
+                }
+            }
+        }
+        self.n_platform_params = self.param_decls.len();
+        if let Some(prog) = &self.c.program {
+            for m in &prog.members {
+                if let ast::ProgramMember::Param(d) = m {
+                    self.param_decls.push(d);
+                }
+            }
+        }
+    }
+
+    /// Param defaults, in order (a default may use earlier params).
+    fn params(&mut self) {
+        for (i, d) in self.param_decls.clone().into_iter().enumerate() {
+            let ty = self.resolve_type(&d.ty);
+            self.note_folded(&d.default);
+            let value = self.const_value(&d.default, &ty);
+            self.params.push(ParamIr {
+                name: d.name.name.clone(),
+                ty,
+                value,
+                origin: if i < self.n_platform_params {
+                    ParamOrigin::Platform
+                } else {
+                    ParamOrigin::Program
+                },
+                span: d.span,
+            });
+        }
+    }
+
+    /// `takes` and `restore`, once the param values are final.
+    fn finish_platform(&mut self) {
+        for (i, o) in self.op_decls.clone().into_iter().enumerate() {
+            if let Some(t) = &o.takes {
+                self.note_folded(t);
+                let ms = self.duration_ms(t);
+                self.ops[i].takes_ms = bound_to_u32(ms);
+            }
+        }
+        for (i, d) in self.device_decls.clone().into_iter().enumerate() {
+            if let Some(r) = &d.restore {
+                self.note_folded(r);
+                let ms = self.duration_ms(r);
+                self.devices[i].restore_ms = bound_to_u32(ms);
+            }
+        }
+    }
+
+    fn note_folded(&mut self, e: &ast::Expr) {
+        let mut ids = Vec::new();
+        self.params_in(e, &mut ids);
+        for p in ids {
+            if !self.folded.contains(&p) {
+                self.folded.push(p);
+            }
+        }
+    }
+
+    fn params_in(&self, e: &ast::Expr, out: &mut Vec<ParamId>) {
+        use ast::ExprKind as K;
+        match &e.kind {
+            K::Name(id) => {
+                if let Some(p) = self.param_of(id) {
+                    out.push(p);
+                }
+            }
+            K::Tuple(es) => es.iter().for_each(|x| self.params_in(x, out)),
+            K::Call { args, .. } => args.iter().for_each(|x| self.params_in(x, out)),
+            K::Method { recv, args, .. } => {
+                self.params_in(recv, out);
+                args.iter().for_each(|x| self.params_in(x, out));
+            }
+            K::Paren(x) | K::Field { base: x, .. } | K::Unary { operand: x, .. } => {
+                self.params_in(x, out)
+            }
+            K::Binary { lhs, rhs, .. } => {
+                self.params_in(lhs, out);
+                self.params_in(rhs, out);
+            }
+            _ => {}
+        }
+    }
+
+    fn param_of(&self, id: &ast::Ident) -> Option<ParamId> {
+        match self.c.symbol(id)? {
+            Symbol::PlatformParam(i) => Some(i),
+            Symbol::ProgramParam(j) => Some(self.n_platform_params + j),
+            _ => None,
+        }
+    }
+
+    // ----- constant and interval evaluation -------------------------------------------------
+
+    /// The value of a constant expression (param values known), converted to `ty`.
+    fn const_value(&self, e: &ast::Expr, ty: &Type) -> Value {
+        let v = self.eval(e).unwrap_or_else(|| Value::zero(ty));
+        convert(v, ty)
+    }
+
+    fn eval(&self, e: &ast::Expr) -> Option<Value> {
+        use ast::ExprKind as K;
+        let ty = self.ty(e);
+        Some(match &e.kind {
+            K::Int(i) => convert(Value::Int(*i as i32), &ty),
+            K::Real(x) => Value::Num(*x as f32),
+            K::Quantity { value, unit } => Value::Num((*value * unit.to_si()) as f32),
+            K::Bool(b) => Value::Bool(*b),
+            K::None => Value::None,
+            K::Color(c) => Value::Color(crate::types::color_index(c).unwrap_or(0)),
+            K::Paren(x) => convert(self.eval(x)?, &ty),
+            K::Tuple(es) => {
+                let v: Vec<f32> = es
+                    .iter()
+                    .map(|x| self.eval(x).map(Value::as_f32))
+                    .collect::<Option<_>>()?;
+                match v.as_slice() {
+                    [x, y] => Value::Pos(*x, *y),
+                    [x, y, t] => Value::Pose(*x, *y, *t),
+                    _ => return None,
+                }
+            }
+            K::Name(id) => {
+                let p = self.param_of(id)?;
+                convert(self.params.get(p)?.value, &ty)
+            }
+            K::Field { base, field } => {
+                let b = self.eval(base)?;
+                match (b, field.name.as_str()) {
+                    (Value::Pos(x, _) | Value::Pose(x, _, _), "x") => Value::Num(x),
+                    (Value::Pos(_, y) | Value::Pose(_, y, _), "y") => Value::Num(y),
+                    (Value::Pose(_, _, t), "theta") => Value::Num(t),
+                    _ => return None,
+                }
+            }
+            K::Unary { op, operand } => {
+                let v = self.eval(operand)?;
+                match (op, v) {
+                    (ast::UnOp::Not, Value::Bool(b)) => Value::Bool(!b),
+                    (ast::UnOp::Neg, Value::Int(i)) => Value::Int(i.wrapping_neg()),
+                    (ast::UnOp::Neg, Value::Num(x)) => Value::Num(-x),
+                    _ => return None,
+                }
+            }
+            K::Binary { op, lhs, rhs } => {
+                let (a, b) = (self.eval(lhs)?, self.eval(rhs)?);
+                binary_const(*op, a, b, &ty)?
+            }
+            K::Call { callee, args } => match self.c.symbol(callee)? {
+                Symbol::Builtin(bi) => {
+                    let vs: Vec<Value> =
+                        args.iter().map(|x| self.eval(x)).collect::<Option<_>>()?;
+                    builtin_const(bi, &vs, &ty)?
+                }
+                _ => return None,
+            },
+            K::Method { .. } => return None,
+        })
+    }
+
+    /// Interval of a numeric expression in SI units; `None` when it depends on sensors, vars or
+    /// locals (rule H-wcet).
+    fn interval(&self, e: &ast::Expr) -> Option<Iv> {
+        use ast::ExprKind as K;
+        match &e.kind {
+            K::Int(i) => Some(Iv::pt(*i as f64)),
+            K::Real(x) => Some(Iv::pt(*x)),
+            K::Quantity { value, unit } => Some(Iv::pt(*value * unit.to_si())),
+            K::Paren(x) => self.interval(x),
+            K::Name(id) => {
+                let p = self.param_of(id)?;
+                Some(Iv::pt(f64::from(self.params.get(p)?.value.as_f32())))
+            }
+            K::Unary {
+                op: ast::UnOp::Neg,
+                operand,
+            } => {
+                let v = self.interval(operand)?;
+                Some(Iv {
+                    lo: -v.hi,
+                    hi: -v.lo,
+                })
+            }
+            K::Binary { op, lhs, rhs } => {
+                let (a, b) = (self.interval(lhs)?, self.interval(rhs)?);
+                match op {
+                    ast::BinOp::Add => Some(Iv {
+                        lo: a.lo + b.lo,
+                        hi: a.hi + b.hi,
+                    }),
+                    ast::BinOp::Sub => Some(Iv {
+                        lo: a.lo - b.hi,
+                        hi: a.hi - b.lo,
+                    }),
+                    ast::BinOp::Mul => Some(a.mul(b)),
+                    ast::BinOp::Div if b.lo > 0.0 || b.hi < 0.0 => Some(a.mul(Iv {
+                        lo: 1.0 / b.hi,
+                        hi: 1.0 / b.lo,
+                    })),
+                    _ => None,
+                }
+            }
+            K::Call { callee, args } => {
+                let vs: Vec<Iv> = args
+                    .iter()
+                    .map(|x| self.interval(x))
+                    .collect::<Option<_>>()?;
+                match (self.c.symbol(callee)?, vs.as_slice()) {
+                    (Symbol::Builtin(Builtin::Random), [lo, hi]) => Some(Iv {
+                        lo: lo.lo,
+                        hi: hi.hi,
+                    }),
+                    (Symbol::Builtin(Builtin::Min), [a, b]) => Some(Iv {
+                        lo: a.lo.min(b.lo),
+                        hi: a.hi.min(b.hi),
+                    }),
+                    (Symbol::Builtin(Builtin::Max), [a, b]) => Some(Iv {
+                        lo: a.lo.max(b.lo),
+                        hi: a.hi.max(b.hi),
+                    }),
+                    (Symbol::Builtin(Builtin::Abs), [a]) => {
+                        let hi = a.lo.abs().max(a.hi.abs());
+                        let lo = if a.lo <= 0.0 && a.hi >= 0.0 {
+                            0.0
+                        } else {
+                            a.lo.abs().min(a.hi.abs())
+                        };
+                        Some(Iv { lo, hi })
+                    }
+                    (Symbol::Builtin(Builtin::Clamp), [x, lo, hi]) => Some(Iv {
+                        lo: x.lo.max(lo.lo).min(hi.hi),
+                        hi: x.hi.min(hi.hi).max(lo.lo),
+                    }),
+                    _ => None,
+                }
+            }
+            _ => None,
+        }
+    }
+
+    /// Worst-case duration of a duration expression, in ms (`ir::secs_to_ms` of the upper end).
+    fn duration_ms(&self, e: &ast::Expr) -> Bound {
+        match self.interval(e) {
+            Some(iv) if iv.hi.is_finite() => Bound::Ms(u64::from(secs_to_ms(iv.hi as f32))),
+            _ => Bound::Unbounded,
+        }
+    }
+
+    // ----- `--set` -------------------------------------------------------------------------
+
+    fn apply_overrides(
+        &mut self,
+        sources: &mut SourceMap,
+        overrides: &[String],
+    ) -> Result<(), Vec<Diagnostic>> {
+        let text = overrides.join(" ");
+        let file = sources.add("<command line>", text.clone());
+        let mut errs = Vec::new();
+        let mut at = 0usize;
+        for o in overrides {
+            let whole = Span::new(file, at, at + o.len());
+            let start = at;
+            at += o.len() + 1;
+            let Some((name, value)) = o.split_once('=') else {
+                errs.push(
+                    Diagnostic::error(
+                        "E0603",
+                        format!("`--set {o}` is not `name=value`"),
+                        whole,
+                        "expected `name=value`",
+                    )
+                    .with_help("write e.g. `--set localize_time=18s`"),
+                );
+                continue;
+            };
+            let name_t = name.trim();
+            let nstart = start + (name.len() - name.trim_start().len());
+            let name_span = Span::new(file, nstart, nstart + name_t.len());
+            let vstart = start + name.len() + 1;
+            let value_span = Span::new(file, vstart, vstart + value.len());
+            let Some(pid) = self.params.iter().position(|p| p.name == name_t) else {
+                let mut d = Diagnostic::error(
+                    "E0601",
+                    format!("`--set`: no param named `{name_t}`"),
+                    name_span,
+                    "unknown param",
+                );
+                if let Some(s) = closest(name_t, self.params.iter().map(|p| p.name.as_str())) {
+                    d = d.with_help(format!("did you mean `{s}`?"));
+                } else {
+                    let all: Vec<&str> = self.params.iter().map(|p| p.name.as_str()).collect();
+                    d = d.with_help(format!("the params are: {}", all.join(", ")));
+                }
+                errs.push(d);
+                continue;
+            };
+            let ty = self.params[pid].ty.clone();
+            match parse_literal(value.trim()) {
+                Err(why) => errs.push(
+                    Diagnostic::error(
+                        "E0603",
+                        format!("`--set {name_t}`: the value is not a literal constant ({why})"),
+                        value_span,
+                        format!("expected a {ty} literal"),
+                    )
+                    .with_help(format!("write a literal, e.g. `{name_t}={}`", example(&ty))),
+                ),
+                Ok((v, found)) => match fit(v, &found, &ty) {
+                    Some(v) => self.params[pid].value = v,
+                    None => errs.push(
+                        Diagnostic::error(
+                            "E0602",
+                            format!("`--set {name_t}`: expected {ty}, found {found}"),
+                            value_span,
+                            format!("this is {} {found}", article(&found)),
+                        )
+                        .with_label(
+                            self.params[pid].span,
+                            format!("`{name_t}` is declared {ty} here"),
+                        )
+                        .with_help(format!("write e.g. `{name_t}={}`", example(&ty))),
+                    ),
+                },
+            }
+        }
+        if errs.is_empty() {
+            Ok(())
+        } else {
+            Err(errs)
+        }
+    }
+
+    // ----- program -------------------------------------------------------------------------
+
+    fn program(&mut self) {
+        let Some(prog) = &self.c.program else {
+            self.resources = (0..self.devices.len())
+                .map(|d| ResourceIr {
+                    device: d,
+                    protocol: ast::Protocol::None,
+                    span: None,
+                })
+                .collect();
+            return;
+        };
+        self.resources = (0..self.devices.len())
+            .map(|d| ResourceIr {
+                device: d,
+                protocol: ast::Protocol::None,
+                span: None,
+            })
+            .collect();
+        let mut state_decls = Vec::new();
+        for m in &prog.members {
+            match m {
+                ast::ProgramMember::Var(v) => {
+                    let ty = self.resolve_type(&v.ty);
+                    let init = match &v.init {
+                        Some(e) => {
+                            self.note_folded(e);
+                            self.const_value(e, &ty)
+                        }
+                        None => Value::zero(&ty),
+                    };
+                    self.vars.push(VarIr {
+                        name: v.name.name.clone(),
+                        ty,
+                        init,
+                        span: v.span,
+                    });
+                }
+                ast::ProgramMember::Resource(r) => {
+                    if let Some(Symbol::Device(d)) = self.c.symbol(&r.device) {
+                        if let Some(slot) = self.resources.get_mut(d) {
+                            slot.protocol = r.protocol;
+                            slot.span = Some(r.span);
+                        }
+                    }
+                }
+                ast::ProgramMember::State(s) => state_decls.push(s),
+                ast::ProgramMember::Param(_) => {}
+            }
+        }
+        for (sid, s) in state_decls.iter().enumerate() {
+            if s.initial {
+                self.initial = sid;
+            }
+            let mut behaviors = Vec::new();
+            for (bid, b) in s.behaviors.iter().enumerate() {
+                behaviors.push(self.behavior(sid, bid, b));
+            }
+            let mut st = StateIr {
+                name: s.name.name.clone(),
+                initial: s.initial,
+                behaviors,
+                ceilings: Vec::new(),
+                span: s.span,
+            };
+            st.ceilings = vec![None; self.devices.len()];
+            for b in &st.behaviors {
+                for &d in &b.devices_locked {
+                    if let Some(c) = st.ceilings.get_mut(d) {
+                        *c = Some(c.map_or(b.priority, |p: u32| p.max(b.priority)));
+                    }
+                }
+            }
+            self.states.push(st);
+        }
+    }
+
+    fn behavior(&mut self, sid: usize, bid: usize, b: &'a ast::Behavior) -> BehaviorIr {
+        let locals: Vec<LocalIr> = self
+            .c
+            .behaviors
+            .get(&(sid, bid))
+            .map(|cb| {
+                cb.locals
+                    .iter()
+                    .map(|l| LocalIr {
+                        name: l.name.clone(),
+                        ty: l.ty.clone(),
+                    })
+                    .collect()
+            })
+            .unwrap_or_default();
+        let trigger = match b.trigger.as_ref().map(|t| &t.kind) {
+            Some(ast::TriggerKind::When(e)) => Trigger::When(self.expr(e)),
+            Some(ast::TriggerKind::Every { period, when }) => Trigger::Every {
+                period: self.expr(period),
+                when: when.as_ref().map(|w| self.expr(w)),
+            },
+            Some(ast::TriggerKind::Always) | None => Trigger::Always,
+        };
+        let deadline_ms = b.deadline.as_ref().map(|d| {
+            self.note_folded(d);
+            bound_to_u32(self.duration_ms(d))
+        });
+        let preserves: Vec<DeviceId> = b
+            .preserves
+            .iter()
+            .filter_map(|p| match self.c.symbol(p) {
+                Some(Symbol::Device(d)) => Some(d),
+                _ => None,
+            })
+            .collect();
+        let mut f = Fn {
+            cx: self,
+            locals,
+            code: Vec::new(),
+            spans: Vec::new(),
+            held: Vec::new(),
+            cur_held: Vec::new(),
+            sections: Vec::new(),
+            repeats: 0,
+        };
+        let w = f.block(&b.body);
+        f.emit(
+            Instr::End,
+            Span::new(
+                b.body.span.file,
+                b.body.span.end as usize,
+                b.body.span.end as usize,
+            ),
+        );
+        let Fn {
+            locals,
+            code,
+            spans,
+            held,
+            mut sections,
+            ..
+        } = f;
+        sections.sort_by_key(|s| s.start);
+        let mut atomic_calls = Vec::new();
+        let mut devices_used = Vec::new();
+        let mut actuators_used = Vec::new();
+        for (pc, ins) in code.iter().enumerate() {
+            match ins {
+                Instr::Call { op, .. } => {
+                    if let Some(o) = self.ops.get(*op) {
+                        devices_used.extend(o.devices.iter().copied());
+                        actuators_used.extend(o.actuators.iter().copied());
+                        if o.atomic {
+                            atomic_calls.push(AtomicCall {
+                                pc,
+                                op: *op,
+                                wcet: Bound::Ms(u64::from(o.takes_ms)),
+                            });
+                        }
+                    }
+                }
+                Instr::Command { actuator, .. } | Instr::CommandFor { actuator, .. } => {
+                    actuators_used.push(*actuator)
+                }
+                _ => {}
+            }
+        }
+        devices_used.sort_unstable();
+        devices_used.dedup();
+        actuators_used.sort_unstable();
+        actuators_used.dedup();
+        let mut devices_locked: Vec<DeviceId> = sections
+            .iter()
+            .flat_map(|s| s.resources.iter().copied())
+            .collect();
+        devices_locked.sort_unstable();
+        devices_locked.dedup();
+        BehaviorIr {
+            name: b.name.name.clone(),
+            priority: b.priority,
+            trigger,
+            deadline_ms,
+            preserves,
+            locals,
+            code,
+            spans,
+            held,
+            sections,
+            atomic_calls,
+            devices_used,
+            devices_locked,
+            actuators_used,
+            wcet: w.total(),
+            span: b.span,
+            name_span: b.name.span,
+            priority_span: b.priority_span,
+            deadline_span: b.deadline.as_ref().map(|d| d.span),
+        }
+    }
+
+    // ----- expressions ---------------------------------------------------------------------
+
+    fn place(&self, id: &ast::Ident) -> Option<Place> {
+        match self.c.symbol(id)? {
+            Symbol::Var(v) => Some(Place::Var(v)),
+            Symbol::Local(l) => Some(Place::Local(l)),
+            _ => None,
+        }
+    }
+
+    fn recv_place(&self, e: &ast::Expr) -> Option<Place> {
+        match &e.kind {
+            ast::ExprKind::Name(id) => self.place(id),
+            ast::ExprKind::Paren(x) => self.recv_place(x),
+            _ => None,
+        }
+    }
+
+    fn expr(&self, e: &ast::Expr) -> Expr {
+        use ast::ExprKind as K;
+        let ty = self.ty(e);
+        let kind = match &e.kind {
+            K::Int(_) | K::Real(_) | K::Quantity { .. } | K::Bool(_) | K::None | K::Color(_) => {
+                ExprKind::Const(self.eval(e).map_or(Value::zero(&ty), |v| convert(v, &ty)))
+            }
+            K::Paren(x) => {
+                let mut inner = self.expr(x);
+                inner.ty = ty;
+                return inner;
+            }
+            K::Tuple(es) => ExprKind::Tuple(es.iter().map(|x| self.expr(x)).collect()),
+            K::Name(id) => match self.c.symbol(id) {
+                Some(Symbol::Sensor(s)) => ExprKind::Sensor(s),
+                Some(Symbol::PlatformParam(_) | Symbol::ProgramParam(_)) => {
+                    ExprKind::Param(self.param_of(id).unwrap_or(0))
+                }
+                Some(Symbol::Var(v)) => ExprKind::Var(v),
+                Some(Symbol::Local(l)) => ExprKind::Local(l),
+                _ => ExprKind::Const(Value::zero(&ty)),
+            },
+            K::Field { base, field } => {
+                let f = match field.name.as_str() {
+                    "x" => Field::X,
+                    "y" => Field::Y,
+                    _ => Field::Theta,
+                };
+                ExprKind::Field(Box::new(self.expr(base)), f)
+            }
+            K::Unary { op, operand } => ExprKind::Unary(
+                match op {
+                    ast::UnOp::Not => UnOp::Not,
+                    ast::UnOp::Neg => UnOp::Neg,
+                },
+                Box::new(self.expr(operand)),
+            ),
+            K::Binary { op, lhs, rhs } => ExprKind::Binary(
+                binop(*op),
+                Box::new(self.expr(lhs)),
+                Box::new(self.expr(rhs)),
+            ),
+            K::Call { callee, args } => match self.c.symbol(callee) {
+                Some(Symbol::Builtin(b)) => {
+                    ExprKind::Builtin(b, args.iter().map(|x| self.expr(x)).collect())
+                }
+                _ => ExprKind::Const(Value::zero(&ty)),
+            },
+            K::Method { recv, method, .. } => {
+                match (self.recv_place(recv), StackMethod::from_name(&method.name)) {
+                    (Some(p), Some(m)) => ExprKind::Stack(m, p),
+                    _ => ExprKind::Const(Value::zero(&ty)),
+                }
+            }
+        };
+        Expr { kind, ty }
+    }
+}
+
+/// Lowering of one behavior's body.
+struct Fn<'c, 'a> {
+    cx: &'c mut Cx<'a>,
+    locals: Vec<LocalIr>,
+    code: Vec<Instr>,
+    spans: Vec<Span>,
+    held: Vec<Vec<DeviceId>>,
+    cur_held: Vec<DeviceId>,
+    sections: Vec<CriticalSection>,
+    repeats: usize,
+}
+
+impl Fn<'_, '_> {
+    fn emit(&mut self, i: Instr, span: Span) -> Pc {
+        self.code.push(i);
+        self.spans.push(span);
+        self.held.push(self.cur_held.clone());
+        self.code.len() - 1
+    }
+    fn pc(&self) -> Pc {
+        self.code.len()
+    }
+    fn patch(&mut self, at: Pc, to: Pc) {
+        match self.code.get_mut(at) {
+            Some(Instr::Jump { target }) => *target = to,
+            Some(Instr::Branch { els, .. }) => *els = to,
+            Some(Instr::BranchSome { none, .. }) => *none = to,
+            _ => {}
+        }
+    }
+
+    fn block(&mut self, b: &ast::Block) -> W {
+        let mut w = W::ZERO;
+        for s in &b.stmts {
+            w = w.then(self.stmt(s));
+        }
+        w
+    }
+
+    fn op_call(
+        &mut self,
+        callee: &ast::Ident,
+        args: &[ast::Expr],
+        dest: Option<Place>,
+        span: Span,
+    ) -> Option<W> {
+        let cx = &*self.cx;
+        match cx.c.symbol(callee)? {
+            Symbol::Op(op) => {
+                let args = args.iter().map(|a| cx.expr(a)).collect();
+                let takes = cx.ops.get(op).map_or(0, |o| o.takes_ms);
+                self.emit(Instr::Call { op, args, dest }, span);
+                Some(W::cost(Bound::Ms(u64::from(takes))))
+            }
+            Symbol::Actuator(actuator) if dest.is_none() => {
+                let args = args.iter().map(|a| cx.expr(a)).collect();
+                self.emit(Instr::Command { actuator, args }, span);
+                Some(W::ZERO)
+            }
+            _ => None,
+        }
+    }
+
+    /// `place = value`, where value may be an op call or a `pop`.
+    fn assign(&mut self, place: Option<Place>, value: &ast::Expr, span: Span) -> W {
+        let Some(place) = place else { return W::ZERO };
+        match &value.kind {
+            ast::ExprKind::Call { callee, args } => {
+                if let Some(w) = self.op_call(callee, args, Some(place), span) {
+                    return w;
+                }
+            }
+            ast::ExprKind::Method { recv, method, .. } if method.name == "pop" => {
+                if let Some(stack) = self.cx.recv_place(recv) {
+                    self.emit(
+                        Instr::Pop {
+                            stack,
+                            dest: Some(place),
+                        },
+                        span,
+                    );
+                    return W::ZERO;
+                }
+            }
+            _ => {}
+        }
+        let mut v = self.cx.expr(value);
+        // The place's type is the value's result type: an int assigned to a real widens here.
+        let pty = match place {
+            Place::Local(l) => self.locals.get(l).map(|x| x.ty.clone()),
+            Place::Var(x) => self.cx.vars.get(x).map(|x| x.ty.clone()),
+        };
+        if let Some(pty) = pty {
+            if matches!(v.ty, Type::Int) && (pty == Type::Real || pty.is_quantity()) {
+                if let ExprKind::Const(c) = v.kind {
+                    v.kind = ExprKind::Const(convert(c, &pty));
+                }
+                v.ty = pty;
+            }
+        }
+        self.emit(Instr::Assign { place, value: v }, span);
+        W::ZERO
+    }
+
+    fn stmt(&mut self, s: &ast::Stmt) -> W {
+        use ast::StmtKind as S;
+        let span = s.span;
+        match &s.kind {
+            S::Let { name, value, .. } => {
+                let place = self.cx.place(name);
+                self.assign(place, value, span)
+            }
+            S::Assign { target, value } => {
+                let place = self.cx.place(target);
+                self.assign(place, value, span)
+            }
+            S::Expr(e) => match &e.kind {
+                ast::ExprKind::Call { callee, args } => {
+                    self.op_call(callee, args, None, span).unwrap_or(W::ZERO)
+                }
+                ast::ExprKind::Method { recv, method, args } => {
+                    let Some(stack) = self.cx.recv_place(recv) else {
+                        return W::ZERO;
+                    };
+                    match method.name.as_str() {
+                        "push" => {
+                            if let Some(a) = args.first() {
+                                let value = self.cx.expr(a);
+                                self.emit(Instr::Push { stack, value }, span);
+                            }
+                        }
+                        "pop" => {
+                            self.emit(Instr::Pop { stack, dest: None }, span);
+                        }
+                        _ => {}
+                    }
+                    W::ZERO
+                }
+                _ => W::ZERO,
+            },
+            S::For { call, duration } => {
+                let d = self.cx.duration_ms(duration);
+                if let ast::ExprKind::Call { callee, args } = &call.kind {
+                    if let Some(Symbol::Actuator(actuator)) = self.cx.c.symbol(callee) {
+                        let args = args.iter().map(|a| self.cx.expr(a)).collect();
+                        let duration = self.cx.expr(duration);
+                        self.emit(
+                            Instr::CommandFor {
+                                actuator,
+                                args,
+                                duration,
+                            },
+                            span,
+                        );
+                    }
+                }
+                W::cost(d)
+            }
+            S::Wait(e) => {
+                let d = self.cx.duration_ms(e);
+                let duration = self.cx.expr(e);
+                self.emit(Instr::Wait { duration }, span);
+                W::cost(d)
+            }
+            S::WaitUntil(e) => {
+                let cond = self.cx.expr(e);
+                self.emit(Instr::WaitUntil { cond }, span);
+                W::cost(Bound::Unbounded)
+            }
+            S::If { cond, then, els } => {
+                let cond = self.cx.expr(cond);
+                let at = self.pc();
+                self.emit(
+                    Instr::Branch {
+                        cond,
+                        then: at + 1,
+                        els: at + 1,
+                    },
+                    span,
+                );
+                self.arms(at, then, els.as_deref(), span)
+            }
+            S::IfLet {
+                name,
+                value,
+                then,
+                els,
+            } => {
+                let value = self.cx.expr(value);
+                let bind = match self.cx.c.symbol(name) {
+                    Some(Symbol::Local(l)) => l,
+                    _ => 0,
+                };
+                let at = self.pc();
+                self.emit(
+                    Instr::BranchSome {
+                        value,
+                        bind,
+                        some: at + 1,
+                        none: at + 1,
+                    },
+                    span,
+                );
+                self.arms(at, then, els.as_deref(), span)
+            }
+            S::Loop(b) => {
+                let start = self.pc();
+                let w = self.block(b);
+                self.emit(Instr::Yield { target: start }, span);
+                // Only a `goto` leaves a loop, after any number of iterations.
+                W {
+                    fall: None,
+                    exit: w.exit.map(|_| Bound::Unbounded),
+                }
+            }
+            S::Repeat { count, body } => {
+                let n = self.cx.interval(count).map(|iv| iv.hi);
+                let counter = self.locals.len();
+                self.repeats += 1;
+                self.locals.push(LocalIr {
+                    name: format!("repeat#{}", self.repeats),
+                    ty: Type::Int,
+                });
+                let c = Place::Local(counter);
+                let cval = self.cx.expr(count);
+                self.emit(
+                    Instr::Assign {
+                        place: c,
+                        value: cval,
+                    },
+                    span,
+                );
+                let local = |k| Expr {
+                    kind: k,
+                    ty: Type::Int,
+                };
+                let test = self.emit(
+                    Instr::Branch {
+                        cond: Expr {
+                            kind: ExprKind::Binary(
+                                BinOp::Gt,
+                                Box::new(local(ExprKind::Local(counter))),
+                                Box::new(Expr::constant(Value::Int(0), Type::Int)),
+                            ),
+                            ty: Type::Bool,
+                        },
+                        then: 0,
+                        els: 0,
+                    },
+                    span,
+                );
+                if let Some(Instr::Branch { then, .. }) = self.code.get_mut(test) {
+                    *then = test + 1;
+                }
+                let w = self.block(body);
+                self.emit(
+                    Instr::Assign {
+                        place: c,
+                        value: local(ExprKind::Binary(
+                            BinOp::Sub,
+                            Box::new(local(ExprKind::Local(counter))),
+                            Box::new(Expr::constant(Value::Int(1), Type::Int)),
+                        )),
+                    },
+                    span,
+                );
+                self.emit(Instr::Yield { target: test }, span);
+                let end = self.pc();
+                self.patch(test, end);
+                match n {
+                    Some(hi) if hi.is_finite() => {
+                        let k = if hi <= 0.0 {
+                            0
+                        } else {
+                            hi.floor().min(u64::MAX as f64) as u64
+                        };
+                        let per = omax(w.fall, w.exit).unwrap_or(Bound::ZERO);
+                        W {
+                            fall: w.fall.map(|f| f.times(k)),
+                            exit: w.exit.map(|_| per.times(k)),
+                        }
+                    }
+                    _ => W::cost(Bound::Unbounded),
+                }
+            }
+            S::Lock { resources, body } => {
+                let mut ids: Vec<DeviceId> = resources
+                    .iter()
+                    .filter_map(|r| match self.cx.c.symbol(r) {
+                        Some(Symbol::Device(d)) => Some(d),
+                        _ => None,
+                    })
+                    .collect();
+                let rspan = match (resources.first(), resources.last()) {
+                    (Some(a), Some(b)) => a.span.to(b.span),
+                    _ => span,
+                };
+                let outer = self.cur_held.clone();
+                let start = self.emit(
+                    Instr::Lock {
+                        resources: ids.clone(),
+                    },
+                    span,
+                );
+                let before = self.cur_held.clone();
+                for &d in &ids {
+                    if !self.cur_held.contains(&d) {
+                        self.cur_held.push(d);
+                    }
+                }
+                self.cur_held.sort_unstable();
+                let w = self.block(body);
+                self.cur_held = before;
+                let end = self.emit(
+                    Instr::Unlock {
+                        resources: ids.clone(),
+                    },
+                    span,
+                );
+                let yields = (start + 1..end)
+                    .filter(|&pc| {
+                        let ins = &self.code[pc];
+                        match ins {
+                            Instr::Call { op, .. } => self
+                                .cx
+                                .ops
+                                .get(*op)
+                                .is_some_and(|o| !o.atomic && o.takes_ms > 0),
+                            _ => ins.is_yield_point(),
+                        }
+                    })
+                    .collect();
+                // Sorted, duplicates kept: `lock camera, camera` is E0306.
+                let mut resources_list = std::mem::take(&mut ids);
+                resources_list.sort_unstable();
+                self.sections.push(CriticalSection {
+                    resources: resources_list,
+                    outer,
+                    start,
+                    end,
+                    wcet: w.total(),
+                    yields,
+                    span: rspan,
+                });
+                w
+            }
+            S::Goto(id) => {
+                let state = match self.cx.c.symbol(id) {
+                    Some(Symbol::State(s)) => s,
+                    _ => 0,
+                };
+                self.emit(Instr::Goto { state }, span);
+                W {
+                    fall: None,
+                    exit: Some(Bound::ZERO),
+                }
+            }
+        }
+    }
+
+    /// The arms of an `if` whose branch instruction is at `at`.
+    fn arms(&mut self, at: Pc, then: &ast::Block, els: Option<&ast::Else>, span: Span) -> W {
+        let wt = self.block(then);
+        match els {
+            None => {
+                let end = self.pc();
+                self.patch(at, end);
+                wt.or(W::ZERO)
+            }
+            Some(e) => {
+                let jump = self.emit(Instr::Jump { target: 0 }, span);
+                let else_start = self.pc();
+                self.patch(at, else_start);
+                let we = match e {
+                    ast::Else::Block(b) => self.block(b),
+                    ast::Else::If(s) => self.stmt(s),
+                };
+                let end = self.pc();
+                self.patch(jump, end);
+                wt.or(we)
+            }
+        }
+    }
+}
+
+impl Cx<'_> {
+    fn module(self) -> Module {
+        let name = self.c.program.as_ref().map_or_else(
+            || self.c.platform.name.name.clone(),
+            |p| p.name.name.clone(),
+        );
+        let span = self
+            .c
+            .program
+            .as_ref()
+            .map_or(self.c.platform.span, |p| p.span);
+        let mut folded = self.folded;
+        folded.sort_unstable();
+        Module {
+            name,
+            platform: PlatformIr {
+                name: self.c.platform.name.name.clone(),
+                sensors: self.sensors,
+                actuators: self.actuators,
+                devices: self.devices,
+                ops: self.ops,
+            },
+            params: self.params,
+            vars: self.vars,
+            resources: self.resources,
+            states: self.states,
+            initial: self.initial,
+            span,
+            folded_params: folded,
+        }
+    }
+}
+
+fn bound_to_u32(b: Bound) -> u32 {
+    match b {
+        Bound::Ms(ms) => ms.min(u64::from(u32::MAX)) as u32,
+        Bound::Unbounded => u32::MAX,
+    }
+}
+
+/// A value as type `ty`: an int becomes a number where a real or a quantity is expected.
+fn convert(v: Value, ty: &Type) -> Value {
+    match (v, ty) {
+        (Value::Int(i), t) if *t == Type::Real || t.is_quantity() => Value::Num(i as f32),
+        (v, Type::Option(inner)) => convert(v, inner),
+        (v, _) => v,
+    }
+}
+
+fn binop(op: ast::BinOp) -> BinOp {
+    match op {
+        ast::BinOp::Or => BinOp::Or,
+        ast::BinOp::And => BinOp::And,
+        ast::BinOp::Eq => BinOp::Eq,
+        ast::BinOp::Ne => BinOp::Ne,
+        ast::BinOp::Lt => BinOp::Lt,
+        ast::BinOp::Le => BinOp::Le,
+        ast::BinOp::Gt => BinOp::Gt,
+        ast::BinOp::Ge => BinOp::Ge,
+        ast::BinOp::Add => BinOp::Add,
+        ast::BinOp::Sub => BinOp::Sub,
+        ast::BinOp::Mul => BinOp::Mul,
+        ast::BinOp::Div => BinOp::Div,
+    }
+}
+
+/// Constant folding with the run-time rules (D-arith), for param defaults and var inits.
+fn binary_const(op: ast::BinOp, a: Value, b: Value, ty: &Type) -> Option<Value> {
+    use ast::BinOp as B;
+    Some(match (op, a, b) {
+        (B::And, Value::Bool(x), Value::Bool(y)) => Value::Bool(x && y),
+        (B::Or, Value::Bool(x), Value::Bool(y)) => Value::Bool(x || y),
+        (B::Add, Value::Int(x), Value::Int(y)) => Value::Int(x.wrapping_add(y)),
+        (B::Sub, Value::Int(x), Value::Int(y)) => Value::Int(x.wrapping_sub(y)),
+        (B::Mul, Value::Int(x), Value::Int(y)) => Value::Int(x.wrapping_mul(y)),
+        (B::Div, Value::Int(x), Value::Int(y)) => {
+            Value::Int(if y == 0 { 0 } else { x.wrapping_div(y) })
+        }
+        (B::Add | B::Sub | B::Mul | B::Div, x, y) => {
+            let (x, y) = (x.as_f32(), y.as_f32());
+            let r = match op {
+                B::Add => x + y,
+                B::Sub => x - y,
+                B::Mul => x * y,
+                _ if y == 0.0 => 0.0,
+                _ => x / y,
+            };
+            convert(Value::Num(r), ty)
+        }
+        (B::Eq, x, y) => Value::Bool(x == y),
+        (B::Ne, x, y) => Value::Bool(x != y),
+        (B::Lt, x, y) => Value::Bool(x.as_f32() < y.as_f32()),
+        (B::Le, x, y) => Value::Bool(x.as_f32() <= y.as_f32()),
+        (B::Gt, x, y) => Value::Bool(x.as_f32() > y.as_f32()),
+        (B::Ge, x, y) => Value::Bool(x.as_f32() >= y.as_f32()),
+        _ => return None,
+    })
+}
+
+fn builtin_const(b: Builtin, vs: &[Value], ty: &Type) -> Option<Value> {
+    Some(match (b, vs) {
+        (Builtin::Min, [a, c]) => {
+            if c.as_f32() < a.as_f32() {
+                *c
+            } else {
+                *a
+            }
+        }
+        (Builtin::Max, [a, c]) => {
+            if c.as_f32() > a.as_f32() {
+                *c
+            } else {
+                *a
+            }
+        }
+        (Builtin::Abs, [Value::Int(i)]) => Value::Int(i.wrapping_abs()),
+        (Builtin::Abs, [Value::Num(x)]) => Value::Num(crate::mathf::abs(*x)),
+        (Builtin::Clamp, [x, lo, hi]) => {
+            if x.as_f32() < lo.as_f32() {
+                *lo
+            } else if x.as_f32() > hi.as_f32() {
+                *hi
+            } else {
+                *x
+            }
+        }
+        _ => return None,
+    })
+    .map(|v| convert(v, ty))
+}
+
+fn article(t: &Type) -> &'static str {
+    let s = t.to_string();
+    if s.starts_with(['a', 'e', 'i', 'o', 'u']) {
+        "an"
+    } else {
+        "a"
+    }
+}
+
+fn example(t: &Type) -> &'static str {
+    match t {
+        Type::Bool => "true",
+        Type::Int => "3",
+        Type::Real => "0.5",
+        Type::Length => "1.5m",
+        Type::Duration => "18s",
+        Type::Angle => "90deg",
+        Type::Pos => "(1m, 2m)",
+        Type::Pose => "(1m, 2m, 90deg)",
+        Type::Color => "#red",
+        _ => "none",
+    }
+}
+
+/// A literal from the command line: its value (SI units) and type.
+fn parse_literal(s: &str) -> Result<(Value, Type), String> {
+    if s.is_empty() {
+        return Err("it is empty".into());
+    }
+    match s {
+        "true" => return Ok((Value::Bool(true), Type::Bool)),
+        "false" => return Ok((Value::Bool(false), Type::Bool)),
+        "none" => return Ok((Value::None, Type::NoneLit)),
+        _ => {}
+    }
+    if let Some(c) = s.strip_prefix('#') {
+        return crate::types::color_index(c)
+            .map(|i| (Value::Color(i), Type::Color))
+            .ok_or_else(|| format!("`#{c}` is not a color"));
+    }
+    if let Some(inner) = s.strip_prefix('(').and_then(|x| x.strip_suffix(')')) {
+        let parts: Vec<(Value, Type)> = inner
+            .split(',')
+            .map(|p| parse_literal(p.trim()))
+            .collect::<Result<_, _>>()?;
+        let ok_len = |i: usize| parts.get(i).is_some_and(|(_, t)| *t == Type::Length);
+        return match parts.len() {
+            2 if ok_len(0) && ok_len(1) => Ok((
+                Value::Pos(parts[0].0.as_f32(), parts[1].0.as_f32()),
+                Type::Pos,
+            )),
+            3 if ok_len(0) && ok_len(1) && parts[2].1 == Type::Angle => Ok((
+                Value::Pose(
+                    parts[0].0.as_f32(),
+                    parts[1].0.as_f32(),
+                    parts[2].0.as_f32(),
+                ),
+                Type::Pose,
+            )),
+            _ => Err("a position is `(x, y)` or `(x, y, theta)` with lengths and an angle".into()),
+        };
+    }
+    let split = s
+        .char_indices()
+        .find(|(i, c)| c.is_ascii_alphabetic() && *i != 0)
+        .map_or(s.len(), |(i, _)| i);
+    let (num, unit) = s.split_at(split);
+    let is_int = !num.contains(['.', 'e', 'E']);
+    let x: f64 = num.parse().map_err(|_| format!("`{s}` is not a number"))?;
+    if !x.is_finite() {
+        return Err(format!("`{s}` is not a finite number"));
+    }
+    if unit.is_empty() {
+        return Ok(if is_int && x.abs() <= f64::from(i32::MAX) {
+            (Value::Int(x as i32), Type::Int)
+        } else {
+            (Value::Num(x as f32), Type::Real)
+        });
+    }
+    let u = ast::Unit::from_suffix(unit)
+        .ok_or_else(|| format!("`{unit}` is not a unit (m cm mm s ms deg rad)"))?;
+    let ty = match u {
+        ast::Unit::M | ast::Unit::Cm | ast::Unit::Mm => Type::Length,
+        ast::Unit::S | ast::Unit::Ms => Type::Duration,
+        ast::Unit::Deg | ast::Unit::Rad => Type::Angle,
+    };
+    Ok((Value::Num((x * u.to_si()) as f32), ty))
+}
+
+/// The literal as a value of the param's type, if it fits (an int fits a real).
+fn fit(v: Value, found: &Type, want: &Type) -> Option<Value> {
+    match (found, want) {
+        (a, b) if a == b => Some(v),
+        (Type::Int, Type::Real) => Some(Value::Num(v.as_f32())),
+        (Type::NoneLit, Type::Option(_)) => Some(Value::None),
+        (f, Type::Option(inner)) => fit(v, f, inner),
+        _ => None,
+    }
+}
+
+/// The closest name within edit distance max(1, len/3), for "did you mean".
+fn closest<'n>(name: &str, names: impl Iterator<Item = &'n str>) -> Option<&'n str> {
+    let limit = (name.chars().count() / 3).max(1);
+    names
+        .map(|n| (edit_distance(name, n), n))
+        .filter(|(d, _)| *d <= limit)
+        .min_by_key(|(d, _)| *d)
+        .map(|(_, n)| n)
+}
+
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut prev: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut cur = vec![i + 1; b.len() + 1];
+        for (j, cb) in b.iter().enumerate() {
+            cur[j + 1] = (prev[j] + usize::from(ca != *cb))
+                .min(prev[j + 1] + 1)
+                .min(cur[j] + 1);
+        }
+        prev = cur;
+    }
+    prev[b.len()]
+}
