@@ -158,6 +158,22 @@ pub fn preemptible(module: &Module, b: &BehaviorIr, s: &CriticalSection) -> bool
     })
 }
 
+/// The least effective priority `b` runs at anywhere inside section `s`: its base, raised by
+/// the ceilings of the `ceiling` resources it holds there (the section's own and the outer).
+pub(crate) fn held_floor(
+    module: &Module,
+    ceil: &[Option<u32>],
+    b: &BehaviorIr,
+    s: &CriticalSection,
+) -> u32 {
+    s.resources
+        .iter()
+        .chain(s.outer.iter())
+        .filter(|&&d| protocol(module, d) == Protocol::Ceiling)
+        .filter_map(|&d| ceil.get(d).copied().flatten())
+        .fold(b.priority, u32::max)
+}
+
 /// A section's duration as blocking: its wcet plus any non-preemptible run that carries on
 /// after its `Unlock`.
 fn section_block(cont: &[Bound], s: &CriticalSection) -> Bound {
@@ -359,8 +375,7 @@ fn blocking_of(
                 // and H is ready: anything in between can starve it (rule H-block, case none).
                 let floor = match p {
                     Protocol::Inherit => None,
-                    Protocol::None => Some(b.priority),
-                    Protocol::Ceiling => Some(ceil.get(d).copied().flatten().unwrap_or(b.priority)),
+                    Protocol::None | Protocol::Ceiling => Some(held_floor(module, ceil, b, s)),
                 };
                 let preempter = floor.and_then(|f| {
                     state

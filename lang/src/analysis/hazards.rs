@@ -5,7 +5,7 @@
 //! Knows the IR and the facts of [`super::blocking`]; must not know the AST or the runtime.
 //! Every diagnostic names the parties in the paper's words and points at the statements.
 
-use super::blocking::{devices_at, is_preemption_point, preemptible, protocol};
+use super::blocking::{devices_at, held_floor, is_preemption_point, preemptible, protocol};
 use super::{BlockingTerm, BlockingWhat, StateFacts};
 use crate::diag::Diagnostic;
 use crate::ir::{BehaviorIr, Bound, DeviceId, Module, Pc, StateIr};
@@ -55,6 +55,8 @@ fn inversion(module: &Module, state: &StateIr, out: &mut Vec<Diagnostic>) {
     let bs = &state.behaviors;
     let mut by_prio: Vec<usize> = (0..bs.len()).collect();
     by_prio.sort_by_key(|&i| std::cmp::Reverse(bs[i].priority));
+    let ceil = super::blocking::ceilings(module, state);
+    let mut reported: Vec<(usize, usize, Pc)> = Vec::new();
     for r in 0..module.platform.devices.len() {
         if protocol(module, r) != Protocol::None {
             continue;
@@ -69,18 +71,25 @@ fn inversion(module: &Module, state: &StateIr, out: &mut Vec<Diagnostic>) {
                 if lb.priority >= hb.priority || !lb.devices_locked.contains(&r) {
                     return None;
                 }
-                let sec = lb
-                    .sections
+                lb.sections
                     .iter()
-                    .find(|s| s.resources.contains(&r) && preemptible(module, lb, s))?;
-                let m = by_prio.iter().copied().find(|&m| {
-                    bs[m].priority < hb.priority
-                        && bs[m].priority > lb.priority
-                        && !bs[m].devices_locked.contains(&r)
-                })?;
-                Some((l, sec, m))
+                    .filter(|s| s.resources.contains(&r) && preemptible(module, lb, s))
+                    .find_map(|sec| {
+                        // Ceiling resources held with R keep L above anything up to them.
+                        let floor = held_floor(module, &ceil, lb, sec);
+                        let m = by_prio.iter().copied().find(|&m| {
+                            bs[m].priority < hb.priority
+                                && bs[m].priority > floor
+                                && !bs[m].devices_locked.contains(&r)
+                        })?;
+                        Some((l, sec, m))
+                    })
             });
             let Some((l, lsec, m)) = found else { continue };
+            if reported.contains(&(h, l, lsec.start)) {
+                continue;
+            }
+            reported.push((h, l, lsec.start));
             let rn = dev_name(module, r);
             let hspan = hb
                 .sections
