@@ -1,2 +1,390 @@
-//! A generator of well-typed MBL programs for property tests (this crate's and the runtime's
-//! soundness tests). Hidden from the docs: a test helper, not an API.
+//! A generator of well-typed MBL programs, as source text, for property tests: this crate's
+//! (`tests/analysis_props.rs`) and the runtime's soundness tests. Hidden from the docs: a test
+//! helper, not an API. Deterministic: a tiny xorshift, so it needs no dependency.
+//!
+//! Each program declares its own platform (sensors, one actuator, devices, timed and atomic
+//! ops) and a program with random protocols, states, prioritized behaviors, nested locks,
+//! waits, `for` commands, `repeat`, `if`, `goto`, deadlines and `preserves`. It never
+//! generates `loop` or `wait until` outside what the checker accepts, nor `goto` inside a
+//! `lock`. [`Variant`] renders the same program renamed, reordered or with a changed
+//! protocol, deadline or `preserves`, for metamorphic properties.
+
+use std::fmt::Write;
+
+/// xorshift64*: small, fast, good enough for test generation.
+#[derive(Clone, Debug)]
+pub struct Rng(u64);
+
+impl Rng {
+    pub fn new(seed: u64) -> Rng {
+        Rng(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1)
+    }
+    pub fn next_u64(&mut self) -> u64 {
+        let mut x = self.0;
+        x ^= x >> 12;
+        x ^= x << 25;
+        x ^= x >> 27;
+        self.0 = x;
+        x.wrapping_mul(0x2545_F491_4F6C_DD1D)
+    }
+    /// Uniform in `0..n` (0 when `n == 0`).
+    pub fn below(&mut self, n: usize) -> usize {
+        if n == 0 {
+            0
+        } else {
+            (self.next_u64() % n as u64) as usize
+        }
+    }
+    pub fn chance(&mut self, percent: u64) -> bool {
+        self.next_u64() % 100 < percent
+    }
+}
+
+#[derive(Clone, Debug)]
+enum Stmt {
+    Drive(u32),
+    Wait(u32),
+    Op(usize),
+    Lock(Vec<usize>, Vec<Stmt>),
+    If(usize, Vec<Stmt>, Vec<Stmt>),
+    Repeat(u32, Vec<Stmt>),
+    Goto(usize),
+}
+
+#[derive(Clone, Debug)]
+enum Trig {
+    When(usize),
+    Always,
+    Every(u32),
+}
+
+#[derive(Clone, Debug)]
+struct Beh {
+    prio: u32,
+    trig: Trig,
+    deadline: Option<u32>,
+    preserves: Vec<usize>,
+    body: Vec<Stmt>,
+}
+
+#[derive(Clone, Debug)]
+struct Op {
+    uses: Vec<usize>,
+    takes: u32,
+    atomic: bool,
+}
+
+/// The abstract program [`render`] prints.
+#[derive(Clone, Debug)]
+struct Prog {
+    sensors: usize,
+    stateful: Vec<bool>,
+    ops: Vec<Op>,
+    /// 0 none, 1 inherit, 2 ceiling; per device.
+    protocols: Vec<u8>,
+    states: Vec<Vec<Beh>>,
+}
+
+/// How to render a generated program (the identity by default).
+#[derive(Clone, Debug, Default)]
+pub struct Variant {
+    /// Prefix of every identifier: a renaming (a bijection) for any non-empty value.
+    pub prefix: String,
+    /// Reverse the order of declarations (platform members, resources, states, behaviors).
+    pub reorder: bool,
+    /// Every resource under `ceiling`.
+    pub all_ceiling: bool,
+    /// Every behavior `preserves` every stateful device it may use.
+    pub add_preserves: bool,
+    /// Added to every deadline.
+    pub deadline_extra_ms: u32,
+}
+
+/// A well-typed program from `seed`; `size` (1..) scales the number of states, behaviors,
+/// devices and statements.
+pub fn generate_program(seed: u64, size: usize) -> String {
+    generate_variant(seed, size, &Variant::default())
+}
+
+pub fn generate_variant(seed: u64, size: usize, v: &Variant) -> String {
+    render(&build(seed, size), v)
+}
+
+fn build(seed: u64, size: usize) -> Prog {
+    let mut r = Rng::new(seed);
+    let size = size.max(1);
+    let sensors = 1 + r.below(3);
+    let devices = 1 + r.below(size.min(4) + 1);
+    let stateful = (0..devices).map(|_| r.chance(50)).collect();
+    let nops = 1 + r.below(devices + 2);
+    let ops = (0..nops)
+        .map(|_| {
+            let mut uses: Vec<usize> = (0..devices).filter(|_| r.chance(40)).collect();
+            if uses.is_empty() {
+                uses.push(r.below(devices));
+            }
+            Op {
+                uses,
+                takes: [0, 100, 300, 1000, 5000][r.below(5)],
+                atomic: r.chance(30),
+            }
+        })
+        .collect();
+    let protocols = (0..devices).map(|_| r.below(3) as u8).collect();
+    let nstates = 1 + r.below(size.min(3));
+    let mut p = Prog {
+        sensors,
+        stateful,
+        ops,
+        protocols,
+        states: Vec::new(),
+    };
+    for s in 0..nstates {
+        let nb = 1 + r.below(size.min(4) + 1);
+        let mut prios: Vec<u32> = (1..=8).collect();
+        let mut behs = Vec::new();
+        for _ in 0..nb {
+            let prio = prios.remove(r.below(prios.len()));
+            let trig = match r.below(4) {
+                0 => Trig::Always,
+                1 => Trig::Every(1000 * (1 + r.below(10) as u32)),
+                _ => Trig::When(r.below(sensors)),
+            };
+            let n = 2 + r.below(size + 1);
+            let mut body = gen_block(&mut r, &p, n, 0);
+            if nstates > 1 && r.chance(30) {
+                body.push(Stmt::Goto((s + 1 + r.below(nstates - 1)) % nstates));
+            }
+            let deadline = r.chance(40).then(|| [100, 500, 2000, 6000][r.below(4)]);
+            let preserves = (0..devices)
+                .filter(|&d| p.stateful[d] && r.chance(25))
+                .collect();
+            behs.push(Beh {
+                prio,
+                trig,
+                deadline,
+                preserves,
+                body,
+            });
+        }
+        p.states.push(behs);
+    }
+    p
+}
+
+fn gen_block(r: &mut Rng, p: &Prog, n: usize, depth: usize) -> Vec<Stmt> {
+    let mut out = Vec::new();
+    for _ in 0..n {
+        let s = match r.below(if depth >= 2 { 3 } else { 7 }) {
+            0 => Stmt::Drive([100, 500, 1000][r.below(3)]),
+            1 => Stmt::Wait([100, 200, 1000][r.below(3)]),
+            2 => Stmt::Op(r.below(p.ops.len())),
+            3 | 4 => {
+                let devs = p.protocols.len();
+                let mut ds: Vec<usize> = (0..devs).filter(|_| r.chance(40)).collect();
+                if ds.is_empty() {
+                    ds.push(r.below(devs));
+                }
+                let n = 1 + r.below(3);
+                let inner = gen_block(r, p, n, depth + 1);
+                Stmt::Lock(ds, inner)
+            }
+            5 => {
+                let n = 1 + r.below(2);
+                let a = gen_block(r, p, n, depth + 1);
+                let b = if r.chance(50) {
+                    gen_block(r, p, 1, depth + 1)
+                } else {
+                    Vec::new()
+                };
+                Stmt::If(r.below(p.sensors), a, b)
+            }
+            _ => {
+                let k = 1 + r.below(3) as u32;
+                let n = 1 + r.below(2);
+                Stmt::Repeat(k, gen_block(r, p, n, depth + 1))
+            }
+        };
+        out.push(s);
+    }
+    out
+}
+
+fn order<T>(v: Vec<T>, reverse: bool) -> Vec<T> {
+    if reverse {
+        v.into_iter().rev().collect()
+    } else {
+        v
+    }
+}
+
+fn render(p: &Prog, v: &Variant) -> String {
+    let x = &v.prefix;
+    let mut s = String::new();
+    let _ = writeln!(s, "platform {x}Gen {{");
+    let mut members = Vec::new();
+    for i in 0..p.sensors {
+        members.push(format!("    sensor {x}s{i}: bool"));
+    }
+    members.push(format!("    actuator {x}drive(left: real, right: real)"));
+    for (d, st) in p.stateful.iter().enumerate() {
+        members.push(format!(
+            "    device {x}d{d}{}",
+            if *st { " stateful restore 100ms" } else { "" }
+        ));
+    }
+    for (i, o) in p.ops.iter().enumerate() {
+        let uses: Vec<String> = o.uses.iter().map(|d| format!("{x}d{d}")).collect();
+        let takes = if o.takes > 0 {
+            format!(" takes {}ms", o.takes)
+        } else {
+            String::new()
+        };
+        members.push(format!(
+            "    op {x}op{i}() uses {}{takes}{}",
+            uses.join(", "),
+            if o.atomic { " atomic" } else { "" }
+        ));
+    }
+    for m in order(members, v.reorder) {
+        let _ = writeln!(s, "{m}");
+    }
+    let _ = writeln!(s, "}}\n\nprogram {x}P on {x}Gen {{");
+    let res: Vec<String> = p
+        .protocols
+        .iter()
+        .enumerate()
+        .map(|(d, pr)| {
+            let name = match (v.all_ceiling, pr) {
+                (true, _) | (_, 2) => "ceiling",
+                (_, 1) => "inherit",
+                _ => "none",
+            };
+            format!("    resource {x}d{d}: {name}")
+        })
+        .collect();
+    for r in order(res, v.reorder) {
+        let _ = writeln!(s, "{r}");
+    }
+    let states: Vec<String> = p
+        .states
+        .iter()
+        .enumerate()
+        .map(|(si, behs)| {
+            let mut st = format!(
+                "\n    {}state {x}S{si} {{\n",
+                if si == 0 { "initial " } else { "" }
+            );
+            let bs: Vec<String> = behs
+                .iter()
+                .enumerate()
+                .map(|(bi, b)| render_beh(p, v, bi, b))
+                .collect();
+            for b in order(bs, v.reorder) {
+                st.push_str(&b);
+            }
+            st.push_str("    }\n");
+            st
+        })
+        .collect();
+    for st in order(states, v.reorder) {
+        s.push_str(&st);
+    }
+    s.push_str("}\n");
+    s
+}
+
+fn uses_of(p: &Prog, body: &[Stmt], out: &mut Vec<usize>) {
+    for st in body {
+        match st {
+            Stmt::Op(o) => {
+                if let Some(op) = p.ops.get(*o) {
+                    out.extend(op.uses.iter().copied());
+                }
+            }
+            Stmt::Lock(_, b) | Stmt::Repeat(_, b) => uses_of(p, b, out),
+            Stmt::If(_, a, b) => {
+                uses_of(p, a, out);
+                uses_of(p, b, out);
+            }
+            _ => {}
+        }
+    }
+}
+
+fn render_beh(p: &Prog, v: &Variant, bi: usize, b: &Beh) -> String {
+    let x = &v.prefix;
+    let trig = match &b.trig {
+        Trig::When(s) => format!("when {x}s{s}"),
+        Trig::Always => "always".to_string(),
+        Trig::Every(ms) => format!("every {ms}ms"),
+    };
+    let mut head = format!("        behavior {x}B{bi} priority {} {trig}", b.prio);
+    if let Some(d) = b.deadline {
+        let _ = write!(
+            head,
+            " deadline {}ms",
+            d.saturating_add(v.deadline_extra_ms)
+        );
+    }
+    let mut pres = b.preserves.clone();
+    if v.add_preserves {
+        uses_of(p, &b.body, &mut pres);
+        pres.retain(|&d| p.stateful.get(d).copied().unwrap_or(false));
+    }
+    pres.sort_unstable();
+    pres.dedup();
+    if !pres.is_empty() {
+        let names: Vec<String> = pres.iter().map(|d| format!("{x}d{d}")).collect();
+        let _ = write!(head, " preserves {}", names.join(", "));
+    }
+    head.push_str(" {\n");
+    render_block(&mut head, x, &b.body, 3);
+    head.push_str("        }\n");
+    head
+}
+
+fn render_block(out: &mut String, x: &str, body: &[Stmt], indent: usize) {
+    let pad = "    ".repeat(indent);
+    if body.is_empty() {
+        let _ = writeln!(out, "{pad}{x}drive(0, 0)");
+    }
+    for st in body {
+        match st {
+            Stmt::Drive(ms) => {
+                let _ = writeln!(out, "{pad}{x}drive(0.5, 0.5) for {ms}ms");
+            }
+            Stmt::Wait(ms) => {
+                let _ = writeln!(out, "{pad}wait {ms}ms");
+            }
+            Stmt::Op(o) => {
+                let _ = writeln!(out, "{pad}{x}op{o}()");
+            }
+            Stmt::Lock(ds, b) => {
+                let names: Vec<String> = ds.iter().map(|d| format!("{x}d{d}")).collect();
+                let _ = writeln!(out, "{pad}lock {} {{", names.join(", "));
+                render_block(out, x, b, indent + 1);
+                let _ = writeln!(out, "{pad}}}");
+            }
+            Stmt::If(s, a, b) => {
+                let _ = writeln!(out, "{pad}if {x}s{s} {{");
+                render_block(out, x, a, indent + 1);
+                if b.is_empty() {
+                    let _ = writeln!(out, "{pad}}}");
+                } else {
+                    let _ = writeln!(out, "{pad}}} else {{");
+                    render_block(out, x, b, indent + 1);
+                    let _ = writeln!(out, "{pad}}}");
+                }
+            }
+            Stmt::Repeat(n, b) => {
+                let _ = writeln!(out, "{pad}repeat {n} {{");
+                render_block(out, x, b, indent + 1);
+                let _ = writeln!(out, "{pad}}}");
+            }
+            Stmt::Goto(s) => {
+                let _ = writeln!(out, "{pad}goto {x}S{s}");
+            }
+        }
+    }
+}
