@@ -897,7 +897,7 @@ impl Fn<'_, '_> {
         let Some(place) = place else { return W::ZERO };
         match &value.kind {
             ast::ExprKind::Call { callee, args } => {
-                if let Some(w) = self.op_call(callee, args, Some(place), span) {
+                if let Some(w) = self.op_call(callee, args, Some(place), value.span) {
                     return w;
                 }
             }
@@ -947,7 +947,7 @@ impl Fn<'_, '_> {
             }
             S::Expr(e) => match &e.kind {
                 ast::ExprKind::Call { callee, args } => {
-                    self.op_call(callee, args, None, span).unwrap_or(W::ZERO)
+                    self.op_call(callee, args, None, e.span).unwrap_or(W::ZERO)
                 }
                 ast::ExprKind::Method { recv, method, args } => {
                     let Some(stack) = self.cx.recv_place(recv) else {

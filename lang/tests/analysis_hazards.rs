@@ -1,0 +1,234 @@
+//! The whole pipeline (check → lower → analyze) on the hazard examples: every failing example
+//! fails with exactly its code, every fixed one is clean, and each hazard's diagnostics are
+//! pinned by snapshot, human and JSON (rules H-inversion, H-deadline, H-reentrancy,
+//! H-deadlock, H-race, H-relock). Also the forager's report and `--set` errors (E0601-E0603).
+
+use mindart_lang::analysis::{self, Analysis};
+use mindart_lang::check;
+use mindart_lang::diag::{self, Diagnostic};
+use mindart_lang::ir::{self, Module};
+use mindart_lang::source::SourceMap;
+
+fn root() -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+struct Run {
+    sources: SourceMap,
+    module: Module,
+    analysis: Analysis,
+    /// Checker and analysis diagnostics together, sorted.
+    diags: Vec<Diagnostic>,
+}
+
+fn run_src(
+    name: &str,
+    src: &str,
+    overrides: &[String],
+) -> Result<Run, (SourceMap, Vec<Diagnostic>)> {
+    let c = check::check_str(name, src);
+    let mut sources = c.sources;
+    let Some(checked) = c.checked else {
+        return Err((sources, c.diagnostics));
+    };
+    let module = match ir::lower::lower(&checked, &mut sources, overrides) {
+        Ok(m) => m,
+        Err(e) => return Err((sources, e)),
+    };
+    let analysis = analysis::analyze(&module);
+    let mut diags = c.diagnostics;
+    diags.extend(analysis.diagnostics.iter().cloned());
+    diag::sort(&mut diags);
+    Ok(Run {
+        sources,
+        module,
+        analysis,
+        diags,
+    })
+}
+
+fn run_file(rel: &str) -> Run {
+    let text = std::fs::read_to_string(root().join(rel)).unwrap_or_default();
+    match run_src(rel, &text, &[]) {
+        Ok(r) => r,
+        Err((s, d)) => panic!("{rel} does not check:\n{}", rendered(&d, &s)),
+    }
+}
+
+fn rendered(diags: &[Diagnostic], sources: &SourceMap) -> String {
+    diags
+        .iter()
+        .map(|d| diag::render(d, sources, false))
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+fn json(diags: &[Diagnostic], sources: &SourceMap) -> String {
+    diags
+        .iter()
+        .map(|d| diag::to_json(d, sources))
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+fn codes(r: &Run) -> Vec<&'static str> {
+    let mut c: Vec<&str> = r.diags.iter().map(|d| d.code).collect();
+    c.sort_unstable();
+    c.dedup();
+    c
+}
+
+fn fail_case(code: &str) {
+    let lower = code.to_ascii_lowercase();
+    let r = run_file(&format!("examples/hazards/{lower}_fail.mbl"));
+    assert_eq!(codes(&r), vec![code], "{}", rendered(&r.diags, &r.sources));
+    insta::assert_snapshot!(format!("{lower}_human"), rendered(&r.diags, &r.sources));
+    insta::assert_snapshot!(format!("{lower}_json"), json(&r.diags, &r.sources));
+    let fixed = run_file(&format!("examples/hazards/{lower}_fixed.mbl"));
+    assert!(
+        fixed.diags.is_empty(),
+        "{lower}_fixed is not clean:\n{}",
+        rendered(&fixed.diags, &fixed.sources)
+    );
+}
+
+/// Rule H-inversion.
+#[test]
+fn h_inversion_e0301_example() {
+    fail_case("E0301");
+}
+
+/// Rule H-deadline: the paper's 5 s atomic scan against a 1 s deadline.
+#[test]
+fn h_deadline_e0302_example() {
+    fail_case("E0302");
+}
+
+/// Rule H-reentrancy: the paper's turret.
+#[test]
+fn h_reentrancy_e0303_example() {
+    fail_case("E0303");
+}
+
+/// Rule H-deadlock.
+#[test]
+fn h_deadlock_e0304_example() {
+    fail_case("E0304");
+}
+
+/// Rule H-race.
+#[test]
+fn h_race_e0305_example() {
+    fail_case("E0305");
+}
+
+/// Rule H-relock.
+#[test]
+fn h_relock_e0306_example() {
+    fail_case("E0306");
+}
+
+/// DESIGN §5: the faithful paper forager is rejected with E0302 (and the other hazards its
+/// comment lists).
+#[test]
+fn h_deadline_paper_forager_is_rejected() {
+    let r = run_file("examples/hazards/paper_forager.mbl");
+    let c = codes(&r);
+    assert!(c.contains(&"E0302"), "{c:?}");
+    insta::assert_snapshot!("paper_forager_codes", format!("{c:?}"));
+    insta::assert_snapshot!("paper_forager_human", rendered(&r.diags, &r.sources));
+    insta::assert_snapshot!("paper_forager_json", json(&r.diags, &r.sources));
+}
+
+/// The forager checks clean, and its report (priorities, ceilings, B(H), slack) is pinned.
+#[test]
+fn h_block_forager_is_clean_and_reported() {
+    let r = run_file("examples/forager.mbl");
+    assert!(r.diags.is_empty(), "{}", rendered(&r.diags, &r.sources));
+    insta::assert_snapshot!("forager_report_text", r.analysis.report_text(&r.module));
+    insta::assert_json_snapshot!("forager_report_json", r.analysis.report_json(&r.module));
+}
+
+const SET_PROGRAM: &str = r#"import "mindart"
+
+program P on MinDART {
+    param speed: real = 0.8
+    param count: int = 2
+    initial state S {
+        behavior Go priority 1 always {
+            repeat count {
+                drive(speed, speed) for localize_time
+            }
+        }
+    }
+}
+"#;
+
+fn set_errors(overrides: &[&str]) -> (SourceMap, Vec<Diagnostic>) {
+    let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    match run_src("set.mbl", SET_PROGRAM, &o) {
+        Ok(r) => panic!("no error; module params {:?}", r.module.params),
+        Err(e) => e,
+    }
+}
+
+#[test]
+fn set_applies_overrides_to_params_and_bounds() {
+    let o = vec![
+        "localize_time=18s".to_string(),
+        "count=3".into(),
+        "speed=1".into(),
+    ];
+    let r =
+        run_src("set.mbl", SET_PROGRAM, &o).unwrap_or_else(|(s, d)| panic!("{}", rendered(&d, &s)));
+    let p = |n: &str| {
+        r.module
+            .params
+            .iter()
+            .find(|p| p.name == n)
+            .map(|p| p.value)
+    };
+    assert_eq!(p("localize_time"), Some(ir::Value::Num(18.0)));
+    assert_eq!(p("count"), Some(ir::Value::Int(3)));
+    assert_eq!(p("speed"), Some(ir::Value::Num(1.0)));
+    // localize's `takes` and the body's worst case follow the override: 3 x 18 s.
+    let op = r.module.platform.ops.iter().find(|o| o.name == "localize");
+    assert_eq!(op.map(|o| o.takes_ms), Some(18_000));
+    assert_eq!(r.module.states[0].behaviors[0].wcet, ir::Bound::Ms(54_000));
+}
+
+#[test]
+fn set_e0601_unknown_param_suggests() {
+    let (s, d) = set_errors(&["localise_time=18s"]);
+    assert_eq!(d.iter().map(|d| d.code).collect::<Vec<_>>(), vec!["E0601"]);
+    insta::assert_snapshot!(
+        "set_e0601",
+        format!("{}\n{}", rendered(&d, &s), json(&d, &s))
+    );
+}
+
+#[test]
+fn set_e0602_wrong_type() {
+    let (s, d) = set_errors(&["localize_time=18m", "count=1.5"]);
+    assert_eq!(
+        d.iter().map(|d| d.code).collect::<Vec<_>>(),
+        vec!["E0602", "E0602"]
+    );
+    insta::assert_snapshot!(
+        "set_e0602",
+        format!("{}\n{}", rendered(&d, &s), json(&d, &s))
+    );
+}
+
+#[test]
+fn set_e0603_not_a_literal() {
+    let (s, d) = set_errors(&["speed", "count=2*3"]);
+    assert_eq!(
+        d.iter().map(|d| d.code).collect::<Vec<_>>(),
+        vec!["E0603", "E0603"]
+    );
+    insta::assert_snapshot!(
+        "set_e0603",
+        format!("{}\n{}", rendered(&d, &s), json(&d, &s))
+    );
+}
