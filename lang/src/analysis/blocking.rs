@@ -65,8 +65,8 @@ pub fn ceilings(module: &Module, state: &StateIr) -> Vec<Option<u32>> {
 }
 
 /// Effective priorities (rule H-eff): base; raised to ceiling(R) for each `ceiling` resource it
-/// locks; raised to the effective priority of any behavior that locks an `inherit` resource it
-/// also locks (that behavior may block on it), to a fixpoint (transitive inheritance).
+/// locks; raised to the priority at which another behavior may wait on an `inherit` resource
+/// it also locks, to a fixpoint (transitive inheritance).
 pub fn effective_priorities(module: &Module, state: &StateIr, ceil: &[Option<u32>]) -> Vec<u32> {
     let bs = &state.behaviors;
     let mut eff: Vec<u32> = bs
@@ -91,16 +91,35 @@ pub fn effective_priorities(module: &Module, state: &StateIr, ceil: &[Option<u32
         .collect();
     loop {
         let mut changed = false;
-        for i in 0..bs.len() {
-            for j in 0..bs.len() {
-                if i != j
-                    && eff[j] > eff[i]
-                    && inherit_locks[i]
-                        .iter()
-                        .any(|d| inherit_locks[j].contains(d))
+        for j in 0..bs.len() {
+            for s in &bs[j].sections {
+                // The priority j waits at when it blocks on this lock: its base, raised by
+                // the ceilings it holds there, or (if it holds an `inherit` resource there)
+                // anything it may have inherited.
+                let waiter = if s
+                    .outer
+                    .iter()
+                    .any(|&d| protocol(module, d) == Protocol::Inherit)
                 {
-                    eff[i] = eff[j];
-                    changed = true;
+                    eff[j]
+                } else {
+                    s.outer
+                        .iter()
+                        .filter(|&&d| protocol(module, d) == Protocol::Ceiling)
+                        .filter_map(|&d| ceil.get(d).copied().flatten())
+                        .fold(bs[j].priority, u32::max)
+                };
+                for i in 0..bs.len() {
+                    if i != j
+                        && waiter > eff[i]
+                        && s.resources.iter().any(|d| {
+                            protocol(module, *d) == Protocol::Inherit
+                                && inherit_locks[i].contains(d)
+                        })
+                    {
+                        eff[i] = waiter;
+                        changed = true;
+                    }
                 }
             }
         }
