@@ -151,7 +151,7 @@ fn build(seed: u64, size: usize) -> Prog {
                 _ => Trig::When(r.below(sensors)),
             };
             let n = 2 + r.below(size + 1);
-            let mut body = gen_block(&mut r, &p, n, 0);
+            let mut body = gen_block(&mut r, &p, n, 0, &[]);
             if nstates > 1 && r.chance(30) {
                 body.push(Stmt::Goto((s + 1 + r.below(nstates - 1)) % nstates));
             }
@@ -172,28 +172,60 @@ fn build(seed: u64, size: usize) -> Prog {
     p
 }
 
-fn gen_block(r: &mut Rng, p: &Prog, n: usize, depth: usize) -> Vec<Stmt> {
+/// `held`: the devices locked around this block. Most uses are generated under a lock of
+/// their devices and most nested locks take only devices not yet held, so that a fair share
+/// of programs is accepted (the runtime's soundness tests need accepted programs); the rest
+/// exercise E0305 and E0306.
+fn gen_block(r: &mut Rng, p: &Prog, n: usize, depth: usize, held: &[usize]) -> Vec<Stmt> {
     let mut out = Vec::new();
     for _ in 0..n {
         let s = match r.below(if depth >= 2 { 3 } else { 7 }) {
             0 => Stmt::Drive([100, 500, 1000][r.below(3)]),
             1 => Stmt::Wait([100, 200, 1000][r.below(3)]),
-            2 => Stmt::Op(r.below(p.ops.len())),
+            2 => {
+                let o = r.below(p.ops.len());
+                let missing: Vec<usize> = p.ops[o]
+                    .uses
+                    .iter()
+                    .copied()
+                    .filter(|d| !held.contains(d))
+                    .collect();
+                if !missing.is_empty() && r.chance(85) {
+                    Stmt::Lock(missing, vec![Stmt::Op(o)])
+                } else {
+                    Stmt::Op(o)
+                }
+            }
             3 | 4 => {
                 let devs = p.protocols.len();
-                let mut ds: Vec<usize> = (0..devs).filter(|_| r.chance(40)).collect();
+                let relock = r.chance(5);
+                let mut ds: Vec<usize> = (0..devs)
+                    .filter(|d| relock || !held.contains(d))
+                    .filter(|_| r.chance(40))
+                    .collect();
                 if ds.is_empty() {
-                    ds.push(r.below(devs));
+                    let free: Vec<usize> = (0..devs).filter(|d| !held.contains(d)).collect();
+                    if free.is_empty() && !relock {
+                        out.push(Stmt::Wait(100));
+                        continue;
+                    }
+                    ds.push(if free.is_empty() {
+                        r.below(devs)
+                    } else {
+                        free[r.below(free.len())]
+                    });
                 }
+                let mut inner_held = held.to_vec();
+                inner_held.extend(ds.iter().copied());
                 let n = 1 + r.below(3);
-                let inner = gen_block(r, p, n, depth + 1);
+                let inner = gen_block(r, p, n, depth + 1, &inner_held);
                 Stmt::Lock(ds, inner)
             }
             5 => {
                 let n = 1 + r.below(2);
-                let a = gen_block(r, p, n, depth + 1);
+                let a = gen_block(r, p, n, depth + 1, held);
                 let b = if r.chance(50) {
-                    gen_block(r, p, 1, depth + 1)
+                    gen_block(r, p, 1, depth + 1, held)
                 } else {
                     Vec::new()
                 };
@@ -202,7 +234,7 @@ fn gen_block(r: &mut Rng, p: &Prog, n: usize, depth: usize) -> Vec<Stmt> {
             _ => {
                 let k = 1 + r.below(3) as u32;
                 let n = 1 + r.below(2);
-                Stmt::Repeat(k, gen_block(r, p, n, depth + 1))
+                Stmt::Repeat(k, gen_block(r, p, n, depth + 1, held))
             }
         };
         out.push(s);
