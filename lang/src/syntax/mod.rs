@@ -3,4 +3,8 @@
 
 pub mod ast;
 pub mod format;
+pub mod lexer;
 pub mod parser;
+
+pub use format::{format_file, format_source};
+pub use parser::{parse_expr, parse_file};

@@ -1,0 +1,313 @@
+//! A coarse token scan of MBL source, used beside the pest grammar for what a PEG cannot do
+//! well: collecting comments for the formatter, reporting lexical errors (unterminated string,
+//! stray character, unbalanced brackets) once each, and telling the recovery loop where
+//! brackets open and close so it can resynchronise at member and statement boundaries.
+//!
+//! It must agree with `mbl.pest` on what is a comment, a string and a bracket; it knows
+//! nothing of the grammar's productions.
+
+use crate::diag::Diagnostic;
+use crate::source::{FileId, Span};
+use crate::syntax::ast::Comment;
+
+/// Brackets nested deeper than this are refused (E0110), so no later recursive pass can run
+/// out of stack on hostile input.
+pub const MAX_NESTING: usize = 64;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TokKind {
+    /// An identifier-shaped word (keyword or name).
+    Word,
+    /// Digits with an optional fraction and suffix.
+    Number,
+    Str,
+    Color,
+    Open(u8),
+    Close(u8),
+    /// Any other punctuation (`:`, `,`, `->`, `==`, `+`, ...).
+    Punct,
+}
+
+#[derive(Clone, Debug)]
+pub struct Tok {
+    pub kind: TokKind,
+    pub start: usize,
+    pub end: usize,
+    /// First token on its line.
+    pub line_first: bool,
+    /// Column (in bytes) of the first token of this token's line: its indentation.
+    pub indent: usize,
+    /// Bracket depth outside this token (an opener and its closer have the depth around them).
+    pub depth: usize,
+    /// For an opener: the byte offset where its contents end (its closer's start, or where
+    /// the recovery decided it must have been closed) and the offset after its closer.
+    pub close: Option<(usize, usize)>,
+}
+
+pub struct Lexed {
+    pub toks: Vec<Tok>,
+    pub comments: Vec<Comment>,
+    pub diags: Vec<Diagnostic>,
+}
+
+fn is_word_start(c: u8) -> bool {
+    c.is_ascii_alphabetic() || c == b'_'
+}
+fn is_word_char(c: u8) -> bool {
+    c.is_ascii_alphanumeric() || c == b'_'
+}
+
+pub fn closer_of(open: u8) -> u8 {
+    match open {
+        b'(' => b')',
+        b'[' => b']',
+        _ => b'}',
+    }
+}
+
+pub fn lex(src: &str, file: FileId) -> Lexed {
+    let b = src.as_bytes();
+    let mut toks: Vec<Tok> = Vec::new();
+    let mut comments = Vec::new();
+    let mut diags = Vec::new();
+    let mut i = 0;
+    let mut line_start = 0;
+    let mut line_has_tok = false;
+    let mut indent = 0;
+    let sp = |s: usize, e: usize| Span::new(file, s, e);
+    while i < b.len() {
+        let c = b[i];
+        if c == b'\n' {
+            i += 1;
+            line_start = i;
+            line_has_tok = false;
+            continue;
+        }
+        if c == b' ' || c == b'\t' || c == b'\r' {
+            i += 1;
+            continue;
+        }
+        if c == b'/' && b.get(i + 1) == Some(&b'/') {
+            let end = src[i..].find('\n').map(|n| i + n).unwrap_or(b.len());
+            comments.push(Comment {
+                text: src[i..end].trim_end_matches('\r').to_string(),
+                span: sp(i, end),
+            });
+            i = end;
+            continue;
+        }
+        let start = i;
+        let kind;
+        if is_word_start(c) {
+            while i < b.len() && is_word_char(b[i]) {
+                i += 1;
+            }
+            kind = TokKind::Word;
+        } else if c.is_ascii_digit() {
+            while i < b.len() && b[i].is_ascii_digit() {
+                i += 1;
+            }
+            if b.get(i) == Some(&b'.') && b.get(i + 1).is_some_and(|d| d.is_ascii_digit()) {
+                i += 1;
+                while i < b.len() && b[i].is_ascii_digit() {
+                    i += 1;
+                }
+            }
+            while i < b.len() && is_word_char(b[i]) {
+                i += 1;
+            }
+            kind = TokKind::Number;
+        } else if c == b'"' {
+            i += 1;
+            while i < b.len() && b[i] != b'"' && b[i] != b'\n' {
+                i += 1;
+            }
+            if b.get(i) == Some(&b'"') {
+                i += 1;
+            } else {
+                diags.push(
+                    Diagnostic::error(
+                        "E0105",
+                        "unterminated string literal",
+                        sp(start, i),
+                        "this string has no closing `\"`",
+                    )
+                    .with_help("close the string with `\"` on the same line"),
+                );
+            }
+            kind = TokKind::Str;
+        } else if c == b'#' && b.get(i + 1).is_some_and(|&d| is_word_start(d)) {
+            i += 1;
+            while i < b.len() && is_word_char(b[i]) {
+                i += 1;
+            }
+            kind = TokKind::Color;
+        } else if matches!(c, b'(' | b'{' | b'[') {
+            i += 1;
+            kind = TokKind::Open(c);
+        } else if matches!(c, b')' | b'}' | b']') {
+            i += 1;
+            kind = TokKind::Close(c);
+        } else if b"=!<>-".contains(&c)
+            && matches!(
+                (c, b.get(i + 1)),
+                (b'=' | b'!' | b'<' | b'>', Some(b'=')) | (b'-', Some(b'>'))
+            )
+        {
+            i += 2;
+            kind = TokKind::Punct;
+        } else if b":,.=<>+-*/".contains(&c) {
+            i += 1;
+            kind = TokKind::Punct;
+        } else {
+            // One whole character, however many bytes, so the span is on a char boundary.
+            let len = src[i..].chars().next().map(char::len_utf8).unwrap_or(1);
+            i += len;
+            let shown = &src[start..i];
+            let d = Diagnostic::error(
+                "E0106",
+                format!("stray character `{}` in the program", shown.escape_debug()),
+                sp(start, i),
+                "not part of any MBL token",
+            );
+            let d = match c {
+                b'#' => d.with_help("a color literal is `#` followed by a name, as in `#red`"),
+                b'!' => d.with_help("negation is written `not`; `!=` is not-equal"),
+                b'&' | b'|' => d.with_help("write `and` / `or`"),
+                b';' => d.with_help("statements need no separator: put each on its own line"),
+                b'/' | b'*' => d,
+                _ => d.with_help("remove it"),
+            };
+            diags.push(d);
+            continue;
+        }
+        let first = !line_has_tok;
+        if first {
+            indent = start - line_start;
+        }
+        line_has_tok = true;
+        toks.push(Tok {
+            kind,
+            start,
+            end: i,
+            line_first: first,
+            indent,
+            depth: 0,
+            close: None,
+        });
+    }
+    match_brackets(&mut toks, src.len(), file, &mut diags);
+    Lexed {
+        toks,
+        comments,
+        diags,
+    }
+}
+
+/// Pairs brackets and sets depths. A closer that is first on a line indented less than its
+/// would-be opener's line is taken to close an outer bracket: the inner opener is reported
+/// unclosed (E0102) there, the way a reader who trusts the indentation would see it.
+fn match_brackets(toks: &mut [Tok], eof: usize, file: FileId, diags: &mut Vec<Diagnostic>) {
+    let mut stack: Vec<usize> = Vec::new();
+    let mut too_deep_reported = false;
+    for k in 0..toks.len() {
+        match toks[k].kind {
+            TokKind::Open(_) => {
+                toks[k].depth = stack.len();
+                stack.push(k);
+                if stack.len() > MAX_NESTING && !too_deep_reported {
+                    too_deep_reported = true;
+                    diags.push(
+                        Diagnostic::error(
+                            "E0110",
+                            "brackets nested too deeply",
+                            Span::new(file, toks[k].start, toks[k].end),
+                            format!("more than {MAX_NESTING} levels of nesting"),
+                        )
+                        .with_help("split the expression or block into smaller pieces"),
+                    );
+                }
+            }
+            TokKind::Close(c) => {
+                // Pop openers this closer skips over because of indentation or kind.
+                loop {
+                    let Some(&top) = stack.last() else {
+                        toks[k].depth = 0;
+                        diags.push(
+                            Diagnostic::error(
+                                "E0108",
+                                format!("unexpected closing `{}`", c as char),
+                                Span::new(file, toks[k].start, toks[k].end),
+                                "nothing is open here",
+                            )
+                            .with_help(
+                                "remove it, or add the opening bracket it was meant to close",
+                            ),
+                        );
+                        break;
+                    };
+                    let TokKind::Open(o) = toks[top].kind else {
+                        break;
+                    };
+                    let same_kind = closer_of(o) == c;
+                    let dedented = toks[k].line_first && toks[k].indent < toks[top].indent;
+                    let outer_matches = stack[..stack.len() - 1].iter().rev().any(|&o2| {
+                        matches!(toks[o2].kind, TokKind::Open(x) if closer_of(x) == c)
+                            && (!toks[k].line_first || toks[k].indent >= toks[o2].indent)
+                    });
+                    if same_kind && !(dedented && outer_matches) {
+                        stack.pop();
+                        toks[top].close = Some((toks[k].start, toks[k].end));
+                        toks[k].depth = stack.len();
+                        break;
+                    }
+                    if !outer_matches {
+                        // Nothing outside fits either: this closer is the stray one.
+                        toks[k].depth = stack.len();
+                        diags.push(
+                            Diagnostic::error(
+                                "E0108",
+                                format!("unexpected closing `{}`", c as char),
+                                Span::new(file, toks[k].start, toks[k].end),
+                                format!("expected `{}` here", closer_of(o) as char),
+                            )
+                            .with_label(
+                                Span::new(file, toks[top].start, toks[top].end),
+                                "to close this bracket",
+                            )
+                            .with_help("remove it, or make it match the open bracket"),
+                        );
+                        break;
+                    }
+                    stack.pop();
+                    toks[top].close = Some((toks[k].start, toks[k].start));
+                    diags.push(unclosed(file, &toks[top], toks[k].start, toks[k].end));
+                }
+            }
+            _ => toks[k].depth = stack.len(),
+        }
+    }
+    while let Some(top) = stack.pop() {
+        toks[top].close = Some((eof, eof));
+        diags.push(unclosed(file, &toks[top], eof, eof));
+    }
+}
+
+fn unclosed(file: FileId, open: &Tok, at: usize, at_end: usize) -> Diagnostic {
+    let o = match open.kind {
+        TokKind::Open(o) => o,
+        _ => b'{',
+    };
+    let c = closer_of(o) as char;
+    Diagnostic::error(
+        "E0102",
+        format!("unclosed `{}`", o as char),
+        Span::new(file, at, at_end),
+        format!("expected `{c}` before this"),
+    )
+    .with_label(
+        Span::new(file, open.start, open.end),
+        "this bracket is never closed",
+    )
+    .with_help(format!("add the missing `{c}`"))
+}
