@@ -19,6 +19,9 @@ pub struct File {
     pub items: Vec<Item>,
     /// Every `//` and `///` comment, in source order, so the formatter can keep them.
     pub comments: Vec<Comment>,
+    /// Byte offset of the first line of each run of blank lines, so the formatter can keep
+    /// the user's grouping of members and statements.
+    pub blank_lines: Vec<u32>,
     pub span: Span,
 }
 
@@ -26,6 +29,8 @@ pub struct File {
 pub struct Comment {
     /// The text including the leading `//` or `///`, without the newline.
     pub text: String,
+    /// Nothing but whitespace precedes the comment on its line (else it trails code).
+    pub own_line: bool,
     pub span: Span,
 }
 

@@ -47,6 +47,8 @@ pub struct Tok {
 pub struct Lexed {
     pub toks: Vec<Tok>,
     pub comments: Vec<Comment>,
+    /// Start of each run of blank lines (see [`crate::syntax::ast::File::blank_lines`]).
+    pub blank_lines: Vec<u32>,
     pub diags: Vec<Diagnostic>,
 }
 
@@ -73,14 +75,23 @@ pub fn lex(src: &str, file: FileId) -> Lexed {
     let mut i = 0;
     let mut line_start = 0;
     let mut line_has_tok = false;
+    let mut line_has_comment = false;
+    let mut prev_blank = false;
+    let mut blank_lines = Vec::new();
     let mut indent = 0;
     let sp = |s: usize, e: usize| Span::new(file, s, e);
     while i < b.len() {
         let c = b[i];
         if c == b'\n' {
+            let blank = !line_has_tok && !line_has_comment;
+            if blank && !prev_blank && line_start > 0 {
+                blank_lines.push(line_start as u32);
+            }
+            prev_blank = blank;
             i += 1;
             line_start = i;
             line_has_tok = false;
+            line_has_comment = false;
             continue;
         }
         if c == b' ' || c == b'\t' || c == b'\r' {
@@ -89,10 +100,13 @@ pub fn lex(src: &str, file: FileId) -> Lexed {
         }
         if c == b'/' && b.get(i + 1) == Some(&b'/') {
             let end = src[i..].find('\n').map(|n| i + n).unwrap_or(b.len());
+            let text = src[i..end].trim_end_matches('\r');
             comments.push(Comment {
-                text: src[i..end].trim_end_matches('\r').to_string(),
-                span: sp(i, end),
+                text: text.to_string(),
+                own_line: !line_has_tok,
+                span: sp(i, i + text.len()),
             });
+            line_has_comment = true;
             i = end;
             continue;
         }
@@ -200,6 +214,7 @@ pub fn lex(src: &str, file: FileId) -> Lexed {
     Lexed {
         toks,
         comments,
+        blank_lines,
         diags,
     }
 }

@@ -94,6 +94,7 @@ pub fn parse_file(src: &str, file: FileId, next_id: &mut u32) -> (ast::File, Vec
             let f = ast::File {
                 items,
                 comments: lexed.comments,
+                blank_lines: lexed.blank_lines,
                 span: whole,
             };
             return (f, diags);
@@ -117,6 +118,7 @@ pub fn parse_file(src: &str, file: FileId, next_id: &mut u32) -> (ast::File, Vec
     let f = ast::File {
         items,
         comments: lexed.comments.clone(),
+        blank_lines: lexed.blank_lines.clone(),
         span: whole,
     };
     (f, diags)
@@ -1011,54 +1013,54 @@ fn assemble_behavior(head: BehaviorHead, body: Block) -> Behavior {
 // -----------------------------------------------------------------------------------------
 // Turning a pest error into an E01xx diagnostic.
 
-fn describe(r: Rule) -> Option<&'static str> {
-    use Rule::*;
+fn describe(r: &str) -> Option<&'static str> {
     Some(match r {
-        ident | word | named_type => "a name",
-        expr | and_expr | cmp_expr | add_expr | mul_expr | unary | postfix | number | call
-        | name | paren_or_tuple | color | kw_true | kw_false | kw_none | op_unary | kw_not
-        | neg | digits => "an expression",
-        op_or | op_and | op_cmp | op_add | op_mul | kw_or | kw_and => "an operator",
-        method_suffix | field_suffix => "`.`",
-        type_expr | option_type | stack_type | kw_option | kw_stack => "a type",
-        capacity => "a stack capacity (a whole number)",
-        priority => "a priority number",
-        string => "a string",
-        let_stmt | if_let | if_stmt | loop_stmt | repeat_stmt | lock_stmt | goto_stmt
-        | wait_until | wait_stmt | assign | expr_stmt | kw_let | kw_if | kw_loop | kw_repeat
-        | kw_lock | kw_goto | kw_wait => "a statement",
-        trigger | when_trigger | every_trigger | kw_always | kw_when | kw_every => {
+        "ident" | "word" | "named_type" => "a name",
+        "expr" | "and_expr" | "cmp_expr" | "add_expr" | "mul_expr" | "unary" | "postfix"
+        | "number" | "call" | "name" | "paren_or_tuple" | "color" | "kw_true" | "kw_false"
+        | "kw_none" | "op_unary" | "kw_not" | "neg" | "digits" => "an expression",
+        "op_or" | "op_and" | "op_cmp" | "op_add" | "op_mul" | "kw_or" | "kw_and" => "an operator",
+        "method_suffix" | "field_suffix" => "`.`",
+        "type_expr" | "option_type" | "stack_type" | "kw_option" | "kw_stack" => "a type",
+        "capacity" => "a stack capacity (a whole number)",
+        "priority" => "a priority number",
+        "string" => "a string",
+        "let_stmt" | "if_let" | "if_stmt" | "loop_stmt" | "repeat_stmt" | "lock_stmt"
+        | "goto_stmt" | "wait_until" | "wait_stmt" | "assign" | "expr_stmt" | "kw_let"
+        | "kw_if" | "kw_loop" | "kw_repeat" | "kw_lock" | "kw_goto" | "kw_wait" => "a statement",
+        "trigger" | "when_trigger" | "every_trigger" | "kw_always" | "kw_when" | "kw_every" => {
             "a trigger (`when`, `every` or `always`)"
         }
-        deadline | kw_deadline => "`deadline`",
-        preserves | kw_preserves => "`preserves`",
-        sensor | actuator | device | param | op | kw_sensor | kw_actuator | kw_device
-        | kw_param | kw_op => "a member",
-        var | resource | state | state_head | kw_var | kw_resource | kw_state | kw_initial => {
-            "a member"
+        "deadline" | "kw_deadline" => "`deadline`",
+        "preserves" | "kw_preserves" => "`preserves`",
+        "sensor" | "actuator" | "device" | "param" | "op" | "kw_sensor" | "kw_actuator"
+        | "kw_device" | "kw_param" | "kw_op" => "a member",
+        "var" | "resource" | "state" | "state_head" | "kw_var" | "kw_resource" | "kw_state"
+        | "kw_initial" => "a member",
+        "behavior" | "behavior_head" | "kw_behavior" => "a behavior",
+        "import" | "platform" | "program" | "platform_head" | "program_head" | "kw_import"
+        | "kw_platform" | "kw_program" => "an item (`import`, `platform` or `program`)",
+        "protocol" | "kw_inherit" | "kw_ceiling" => {
+            "a lock protocol (`none`, `inherit` or `ceiling`)"
         }
-        behavior | behavior_head | kw_behavior => "a behavior",
-        import | platform | program | platform_head | program_head | kw_import | kw_platform
-        | kw_program => "an item (`import`, `platform` or `program`)",
-        protocol | kw_inherit | kw_ceiling => "a lock protocol (`none`, `inherit` or `ceiling`)",
-        kw_on => "`on`",
-        kw_priority => "`priority`",
-        kw_stateful => "`stateful`",
-        kw_restore => "`restore`",
-        kw_uses => "`uses`",
-        kw_takes => "`takes`",
-        kw_atomic => "`atomic`",
-        kw_else => "`else`",
-        kw_until => "`until`",
-        kw_for => "`for`",
-        op_ret => "`->`",
-        op_uses => "`uses`",
-        op_takes => "`takes`",
-        block => "`{`",
-        formals | args => "`(`",
-        formal => "a parameter",
-        ident_list => "a name",
-        assign_op => "`=`",
+        "kw_on" => "`on`",
+        "kw_priority" => "`priority`",
+        "kw_stateful" => "`stateful`",
+        "kw_restore" => "`restore`",
+        "kw_uses" => "`uses`",
+        "kw_takes" => "`takes`",
+        "kw_atomic" => "`atomic`",
+        "kw_else" => "`else`",
+        "kw_until" => "`until`",
+        "kw_for" => "`for`",
+        "op_ret" => "`->`",
+        "op_uses" => "`uses`",
+        "op_takes" => "`takes`",
+        "block" => "`{`",
+        "formals" | "args" => "`(`",
+        "formal" => "a parameter",
+        "ident_list" => "a name",
+        "assign_op" => "`=`",
         _ => return None,
     })
 }
@@ -1114,62 +1116,97 @@ fn error_diag(
             expected.push(s);
         }
     };
+    let mut at_loc: Vec<String> = Vec::new();
     if let pest::error::ErrorVariant::ParsingError { positives, .. } = &e.variant {
         for r in positives {
-            if let Some(d) = describe(*r) {
-                push(d.to_string());
+            if let Some(d) = describe(&format!("{r:?}")) {
+                if !at_loc.iter().any(|x| x == d) {
+                    at_loc.push(d.to_string());
+                }
             }
         }
     }
-    if let Some(att) = e.parse_attempts() {
-        for t in att.expected_tokens() {
+    // Checks that only make sense where pest's rule attempts stopped.
+    {
+        let (span, found, found_kw) = found_at(lexed, src, file, pos);
+        let only = |s: &str| at_loc.len() == 1 && at_loc[0] == s;
+        if only("a priority number") {
+            return Diagnostic::error(
+                "E0101",
+                "expected a priority number after `priority`",
+                span,
+                format!("found {found}"),
+            )
+            .with_help("write a whole number, as in `priority 3`; the higher number wins");
+        }
+        if let Some(kw) = found_kw {
+            if only("a name") {
+                return Diagnostic::error(
+                    "E0104",
+                    format!("`{kw}` is a reserved word and cannot be used as a name"),
+                    span,
+                    "reserved word",
+                )
+                .with_help(format!("choose another name, such as `{kw}_` or `my_{kw}`"));
+            }
+        }
+    }
+    let attempts = e.parse_attempts();
+    let loc = pos;
+    let att_pos = attempts.as_ref().map(|a| base + a.max_position);
+    let pos = att_pos.map_or(loc, |p| p.max(loc));
+    if loc == pos {
+        for d in at_loc {
+            push(d);
+        }
+    }
+    if let Some(att) = attempts.filter(|_| att_pos == Some(pos)) {
+        for cs in att.call_stacks() {
+            // `Rule(name)` names the rule that failed; a bare token is listed below. A rule
+            // that stands for a whole construct says less than the token it was missing.
+            let shown = format!("{:?}", cs.deepest);
+            if let Some(name) = shown
+                .strip_prefix("Rule(")
+                .and_then(|x| x.strip_suffix(')'))
             {
-                let token = t.to_string();
-                let trimmed = token.trim();
-                if trimmed == "BUILTIN_RULE" || (trimmed.len() == 4 && trimmed.contains("..")) {
-                    continue;
+                if let Some(d) = describe(name) {
+                    if loc == pos
+                        || !matches!(d, "a member" | "a statement" | "a behavior")
+                            && !d.starts_with("an item")
+                    {
+                        push(d.to_string());
+                    }
                 }
-                if trimmed.is_empty()
-                    || trimmed.starts_with("//")
-                    || trimmed == "\""
-                    || trimmed == "_"
-                {
-                    continue;
-                }
-                if trimmed.chars().all(|c| c.is_ascii_alphabetic()) && is_keyword(trimmed) {
-                    continue;
-                }
+            }
+        }
+        for t in att.expected_tokens() {
+            let token = t.to_string();
+            let trimmed = token.trim();
+            let skip = trimmed.is_empty()
+                || trimmed == "BUILTIN_RULE"
+                || (trimmed.len() == 4 && trimmed.contains(".."))
+                || trimmed.starts_with("//")
+                || trimmed == "\""
+                || trimmed == "_"
+                || trimmed.chars().all(|c| c.is_ascii_alphabetic());
+            if !skip {
                 push(format!("`{trimmed}`"));
             }
         }
+    }
+    // The tokens an expression may start with are already said by "an expression".
+    if expected.iter().any(|s| s == "an expression") {
+        expected.retain(|s| !matches!(s.as_str(), "`#`" | "`(`" | "`-`"));
+    }
+    if expected.iter().any(|s| s.starts_with("a lock protocol")) {
+        expected.retain(|s| s != "an expression");
     }
     // Operators are always possible after an operand; name them only when nothing else fits.
     if expected.len() > 1 {
         expected.retain(|s| s != "an operator" && s != "`.`");
     }
-    let (span, found, found_kw) = found_at(lexed, src, file, pos);
+    let (span, found, _) = found_at(lexed, src, file, pos);
     let before = token_before(lexed, src, pos).unwrap_or("");
-    let only = |s: &str| expected.len() == 1 && expected[0] == s;
-    if only("a priority number") {
-        return Diagnostic::error(
-            "E0101",
-            "expected a priority number after `priority`",
-            span,
-            format!("found {found}"),
-        )
-        .with_help("write a whole number, as in `priority 3`; the higher number wins");
-    }
-    if let Some(kw) = found_kw {
-        if only("a name") {
-            return Diagnostic::error(
-                "E0104",
-                format!("`{kw}` is a reserved word and cannot be used as a name"),
-                span,
-                "reserved word",
-            )
-            .with_help(format!("choose another name, such as `{kw}_` or `my_{kw}`"));
-        }
-    }
     let message = match expected.len() {
         0 => format!("unexpected {found}"),
         _ => format!("expected {}, found {found}", join_or(&expected)),
