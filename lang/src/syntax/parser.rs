@@ -719,6 +719,17 @@ impl<'a> Builder<'a> {
             Rule::expr_stmt => {
                 let mut es = all(&ps, Rule::expr).into_iter();
                 let call = self.expr_or_dummy(es.next(), span);
+                if !matches!(call.kind, ExprKind::Call { .. } | ExprKind::Method { .. }) {
+                    self.diags.push(
+                        Diagnostic::error(
+                            "E0101",
+                            "expected a statement, found an expression",
+                            call.span,
+                            "only a call can stand alone as a statement",
+                        )
+                        .with_help("assign it (`x = ...`), test it (`if ... { }`), or remove it"),
+                    );
+                }
                 match es.next() {
                     Some(d) => StmtKind::For {
                         call,
@@ -1295,16 +1306,13 @@ impl Recovery<'_> {
             }
             Ctx::State => w == "behavior",
             Ctx::Block => {
-                if STMT_KEYWORDS.contains(&w) {
-                    let continues =
-                        (w == "if" && prev_text == "else") || (w == "let" && prev_text == "if");
-                    return !continues;
-                }
-                if is_keyword(w) || !t.line_first {
+                let kw_start = STMT_KEYWORDS.contains(&w);
+                if !kw_start && (is_keyword(w) || !t.line_first) {
                     return false;
                 }
-                // A name first on its line starts a statement unless the line before left
-                // something open (an operator, a comma, a keyword wanting an operand).
+                // A statement keyword, or a name first on its line, starts a statement unless
+                // what precedes left something open (an operator, a comma, a keyword wanting
+                // an operand, as `let` before `loop` in `let loop = 1`).
                 match prev.map(|p| &self.lexed.toks[p]) {
                     None => true,
                     Some(p) => match p.kind {
