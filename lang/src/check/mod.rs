@@ -8,6 +8,16 @@
 //! [`Symbol`] are declaration order among members of the same kind (the i-th `sensor` of the
 //! platform is `Sensor(i)`), which is also the order the IR uses.
 
+mod checker;
+mod driver;
+mod expr;
+mod stmt;
+pub mod suggest;
+
+pub use checker::MAX_STACK;
+pub use driver::{check_path, check_str, Compilation};
+pub use expr::fits;
+
 use crate::source::Span;
 use crate::syntax::ast::{self, ExprId};
 use crate::types::Type;
