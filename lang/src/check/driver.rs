@@ -316,9 +316,8 @@ fn check_files<'a>(
                         .collect()
                 })
                 .unwrap_or_default();
-            match (root.as_slice(), platforms.len()) {
-                ([one], _) => Some(*one),
-                ([], 1) => Some(0),
+            match root.as_slice() {
+                [one] => Some(*one),
                 _ => {
                     let span = files.first().map(|f| f.span).unwrap_or_default();
                     let span = Span {

@@ -223,7 +223,9 @@ impl<'a, 't> Checker<'a, 't> {
                 }
             }
             for (i, s) in states.iter().enumerate() {
-                if !seen[i] {
+                // A duplicate state already has its E0203; it cannot be a goto target.
+                let canonical = self.states.get(s.name.name.as_str()) == Some(&i);
+                if !seen[i] && canonical {
                     self.emit(
                         Diagnostic::warning(
                             "W0401",

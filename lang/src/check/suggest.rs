@@ -1,20 +1,33 @@
 //! "Did you mean" suggestions for undefined names: edit distance over the names a use could
 //! have meant. Knows nothing of symbols or scopes; callers pass the candidates.
 
-/// Levenshtein distance between two names (in characters).
+/// Edit distance between two names (in characters): insertions, deletions, substitutions
+/// and transpositions of neighbours (`angel` for `angle` is one edit), each costing one.
 pub fn edit_distance(a: &str, b: &str) -> usize {
+    let a: Vec<char> = a.chars().collect();
     let b: Vec<char> = b.chars().collect();
-    let mut prev: Vec<usize> = (0..=b.len()).collect();
-    let mut cur = vec![0; b.len() + 1];
-    for (i, ca) in a.chars().enumerate() {
-        cur[0] = i + 1;
-        for (j, cb) in b.iter().enumerate() {
-            let sub = prev[j] + usize::from(ca != *cb);
-            cur[j + 1] = sub.min(prev[j + 1] + 1).min(cur[j] + 1);
-        }
-        std::mem::swap(&mut prev, &mut cur);
+    let w = b.len() + 1;
+    // Three rows: two back (for transpositions), one back, current.
+    let mut rows = vec![vec![0usize; w]; 3];
+    for (j, cell) in rows[1].iter_mut().enumerate() {
+        *cell = j;
     }
-    prev[b.len()]
+    for i in 1..=a.len() {
+        let (back2, rest) = rows.split_at_mut(1);
+        let (back1, cur) = rest.split_at_mut(1);
+        let (back2, back1, cur) = (&back2[0], &back1[0], &mut cur[0]);
+        cur[0] = i;
+        for j in 1..w {
+            let cost = usize::from(a[i - 1] != b[j - 1]);
+            let mut d = (back1[j - 1] + cost).min(back1[j] + 1).min(cur[j - 1] + 1);
+            if i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] {
+                d = d.min(back2[j - 2] + 1);
+            }
+            cur[j] = d;
+        }
+        rows.rotate_left(1);
+    }
+    rows[1][b.len()]
 }
 
 /// The closest candidate within a third of the name's length (at least one edit), ties broken
@@ -49,6 +62,8 @@ mod tests {
         assert_eq!(edit_distance("ir_frnt", "ir_front"), 1);
         assert_eq!(edit_distance("", "abc"), 3);
         assert_eq!(edit_distance("kitten", "sitting"), 3);
+        assert_eq!(edit_distance("angel", "angle"), 1);
+        assert_eq!(edit_distance("abc", ""), 3);
     }
 
     #[test]
