@@ -519,13 +519,21 @@ impl<'a> Cx<'a> {
                 continue;
             };
             let ty = self.params[pid].ty.clone();
-            match parse_literal(value.trim()) {
+            let padded = format!("{}{value}", " ".repeat(vstart));
+            let mut next_id = 0u32;
+            let parsed = crate::syntax::parser::parse_expr(&padded, file, &mut next_id)
+                .map_err(|ds| {
+                    ds.first()
+                        .map_or_else(|| "it does not parse".to_string(), |d| d.message.clone())
+                })
+                .and_then(|e| literal(&e));
+            match parsed {
                 Err(why) => errs.push(
                     Diagnostic::error(
                         "E0603",
                         format!("`--set {name_t}`: the value is not a literal constant ({why})"),
                         value_span,
-                        format!("expected a {ty} literal"),
+                        format!("expected {} {ty} literal", article(&ty)),
                     )
                     .with_help(format!("write a literal, e.g. `{name_t}={}`", example(&ty))),
                 ),
@@ -1369,69 +1377,66 @@ fn example(t: &Type) -> &'static str {
     }
 }
 
-/// A literal from the command line: its value (SI units) and type.
-fn parse_literal(s: &str) -> Result<(Value, Type), String> {
-    if s.is_empty() {
-        return Err("it is empty".into());
-    }
-    match s {
-        "true" => return Ok((Value::Bool(true), Type::Bool)),
-        "false" => return Ok((Value::Bool(false), Type::Bool)),
-        "none" => return Ok((Value::None, Type::NoneLit)),
-        _ => {}
-    }
-    if let Some(c) = s.strip_prefix('#') {
-        return crate::types::color_index(c)
-            .map(|i| (Value::Color(i), Type::Color))
-            .ok_or_else(|| format!("`#{c}` is not a color"));
-    }
-    if let Some(inner) = s.strip_prefix('(').and_then(|x| x.strip_suffix(')')) {
-        let parts: Vec<(Value, Type)> = inner
-            .split(',')
-            .map(|p| parse_literal(p.trim()))
-            .collect::<Result<_, _>>()?;
-        let ok_len = |i: usize| parts.get(i).is_some_and(|(_, t)| *t == Type::Length);
-        return match parts.len() {
-            2 if ok_len(0) && ok_len(1) => Ok((
-                Value::Pos(parts[0].0.as_f32(), parts[1].0.as_f32()),
-                Type::Pos,
-            )),
-            3 if ok_len(0) && ok_len(1) && parts[2].1 == Type::Angle => Ok((
-                Value::Pose(
-                    parts[0].0.as_f32(),
-                    parts[1].0.as_f32(),
-                    parts[2].0.as_f32(),
+/// A literal from the command line (parsed by `syntax::parser::parse_expr`): its value in SI
+/// units and its type. Anything but a literal (a name, an operator other than a leading `-`, a
+/// call) is refused.
+fn literal(e: &ast::Expr) -> Result<(Value, Type), String> {
+    use ast::ExprKind as K;
+    Ok(match &e.kind {
+        K::Int(i) => match i32::try_from(*i) {
+            Ok(i) => (Value::Int(i), Type::Int),
+            Err(_) => return Err(format!("{i} does not fit an int")),
+        },
+        K::Real(x) => (Value::Num(*x as f32), Type::Real),
+        K::Quantity { value, unit } => {
+            let ty = match unit {
+                ast::Unit::M | ast::Unit::Cm | ast::Unit::Mm => Type::Length,
+                ast::Unit::S | ast::Unit::Ms => Type::Duration,
+                ast::Unit::Deg | ast::Unit::Rad => Type::Angle,
+            };
+            (Value::Num((*value * unit.to_si()) as f32), ty)
+        }
+        K::Bool(b) => (Value::Bool(*b), Type::Bool),
+        K::None => (Value::None, Type::NoneLit),
+        K::Color(c) => match crate::types::color_index(c) {
+            Some(i) => (Value::Color(i), Type::Color),
+            None => return Err(format!("`#{c}` is not a color")),
+        },
+        K::Paren(x) => literal(x)?,
+        K::Unary {
+            op: ast::UnOp::Neg,
+            operand,
+        } => match literal(operand)? {
+            (Value::Int(i), t) => (Value::Int(i.wrapping_neg()), t),
+            (Value::Num(x), t) => (Value::Num(-x), t),
+            _ => return Err("only a number can be negated".into()),
+        },
+        K::Tuple(es) => {
+            let parts: Vec<(Value, Type)> = es.iter().map(literal).collect::<Result<_, _>>()?;
+            let len = |i: usize| parts.get(i).is_some_and(|(_, t)| *t == Type::Length);
+            match parts.len() {
+                2 if len(0) && len(1) => (
+                    Value::Pos(parts[0].0.as_f32(), parts[1].0.as_f32()),
+                    Type::Pos,
                 ),
-                Type::Pose,
-            )),
-            _ => Err("a position is `(x, y)` or `(x, y, theta)` with lengths and an angle".into()),
-        };
-    }
-    let split = s
-        .char_indices()
-        .find(|(i, c)| c.is_ascii_alphabetic() && *i != 0)
-        .map_or(s.len(), |(i, _)| i);
-    let (num, unit) = s.split_at(split);
-    let is_int = !num.contains(['.', 'e', 'E']);
-    let x: f64 = num.parse().map_err(|_| format!("`{s}` is not a number"))?;
-    if !x.is_finite() {
-        return Err(format!("`{s}` is not a finite number"));
-    }
-    if unit.is_empty() {
-        return Ok(if is_int && x.abs() <= f64::from(i32::MAX) {
-            (Value::Int(x as i32), Type::Int)
-        } else {
-            (Value::Num(x as f32), Type::Real)
-        });
-    }
-    let u = ast::Unit::from_suffix(unit)
-        .ok_or_else(|| format!("`{unit}` is not a unit (m cm mm s ms deg rad)"))?;
-    let ty = match u {
-        ast::Unit::M | ast::Unit::Cm | ast::Unit::Mm => Type::Length,
-        ast::Unit::S | ast::Unit::Ms => Type::Duration,
-        ast::Unit::Deg | ast::Unit::Rad => Type::Angle,
-    };
-    Ok((Value::Num((x * u.to_si()) as f32), ty))
+                3 if len(0) && len(1) && parts[2].1 == Type::Angle => (
+                    Value::Pose(
+                        parts[0].0.as_f32(),
+                        parts[1].0.as_f32(),
+                        parts[2].0.as_f32(),
+                    ),
+                    Type::Pose,
+                ),
+                _ => {
+                    return Err(
+                        "a position is `(x, y)` or `(x, y, theta)` with lengths and an angle"
+                            .into(),
+                    )
+                }
+            }
+        }
+        _ => return Err("it is an expression, not a literal".into()),
+    })
 }
 
 /// The literal as a value of the param's type, if it fits (an int fits a real).
