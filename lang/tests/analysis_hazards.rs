@@ -232,3 +232,50 @@ fn set_e0603_not_a_literal() {
         format!("{}\n{}", rendered(&d, &s), json(&d, &s))
     );
 }
+
+/// The lints of rules H-shadow and H-unused, on one program with its platform in the file.
+#[test]
+fn h_shadow_and_h_unused_lints() {
+    let src = r#"platform Bot {
+    sensor bump: bool
+    sensor light: bool
+    actuator drive(left: real, right: real)
+    device arm
+    device cam
+    op look() uses cam takes 100ms
+}
+
+program P on Bot {
+    param speed: real = 0.8
+    param unused_time: duration = 1s
+    var backed: bool = false
+    resource arm: ceiling
+    initial state S {
+        behavior Wander priority 2 always {
+            drive(speed, speed) for 1s
+            look()
+        }
+        behavior Back priority 1 when bump {
+            backed = true
+            drive(-0.5, -0.5) for 1s
+        }
+    }
+}
+"#;
+    let r = run_src("lints.mbl", src, &[]).unwrap_or_else(|(s, d)| panic!("{}", rendered(&d, &s)));
+    assert_eq!(codes(&r), vec!["W0410", "W0411", "W0412", "W0413", "W0414"]);
+    insta::assert_snapshot!("lints_human", rendered(&r.diags, &r.sources));
+}
+
+/// Graphviz views of the forager: the state machine and the resource graph.
+#[test]
+fn dot_views_of_the_forager() {
+    let r = run_file("examples/forager.mbl");
+    let fsm = analysis::dot(&r.module, analysis::GraphKind::Fsm);
+    assert!(fsm.contains("FindTarget (initial)"), "{fsm}");
+    insta::assert_snapshot!("forager_dot_fsm", fsm);
+    let res = analysis::dot(&r.module, analysis::GraphKind::Resources);
+    assert!(res.contains("FindTarget.OrientToTarget (2)"), "{res}");
+    let locks = analysis::dot(&r.module, analysis::GraphKind::Locks);
+    assert!(locks.contains("camera"), "{locks}");
+}

@@ -318,9 +318,11 @@ fn term(
     duration: Bound,
     span: crate::source::Span,
 ) -> BlockingTerm {
+    // The name is filled in once, for the terms that make the final bound.
+    let _ = state;
     BlockingTerm {
         behavior: l,
-        behavior_name: state.behaviors[l].name.clone(),
+        behavior_name: String::new(),
         what,
         duration,
         span,
@@ -433,43 +435,43 @@ fn blocking_of(
         firsts.push(first);
         chains.push(items);
     }
-    // Per-behavior bound.
+    // Per-behavior bound: durations first, terms only for the winning choice of L0.
     let chain_of = |i: usize| -> Option<&BlockingTerm> {
         chains[i]
             .iter()
             .map(|it| &it.term)
             .max_by(|a, b| a.duration.cmp(&b.duration))
     };
-    let chain_sum: Bound = (0..lower.len())
-        .filter_map(|i| chain_of(i).map(|t| t.duration))
-        .fold(Bound::ZERO, Bound::add);
-    let mut best_beh: (Bound, Vec<BlockingTerm>) = (
-        chain_sum,
-        (0..lower.len())
-            .filter_map(|i| chain_of(i).cloned())
-            .collect(),
-    );
-    for (i0, first) in firsts.iter().enumerate() {
-        let own = match (first, chain_of(i0)) {
-            (Some(f), Some(c)) if c.duration > f.duration => Some(c.clone()),
-            (Some(f), _) => Some(f.clone()),
-            (None, c) => c.cloned(),
-        };
-        let Some(own) = own else { continue };
-        let mut terms = vec![own];
-        terms.extend(
-            (0..lower.len())
-                .filter(|&i| i != i0)
-                .filter_map(|i| chain_of(i).cloned()),
-        );
-        let total = terms
+    let chain_d: Vec<Bound> = (0..lower.len())
+        .map(|i| chain_of(i).map_or(Bound::ZERO, |t| t.duration))
+        .collect();
+    let own_of = |i0: usize| -> Option<&BlockingTerm> {
+        match (firsts[i0].as_ref(), chain_of(i0)) {
+            (Some(f), Some(c)) if c.duration > f.duration => Some(c),
+            (Some(f), _) => Some(f),
+            (None, c) => c,
+        }
+    };
+    let mut best: (Bound, Option<usize>) =
+        (chain_d.iter().copied().fold(Bound::ZERO, Bound::add), None);
+    for i0 in 0..lower.len() {
+        let Some(own) = own_of(i0) else { continue };
+        let total = chain_d
             .iter()
-            .map(|t| t.duration)
-            .fold(Bound::ZERO, Bound::add);
-        if total > best_beh.0 {
-            best_beh = (total, terms);
+            .enumerate()
+            .filter(|&(i, _)| i != i0)
+            .fold(own.duration, |acc, (_, d)| acc.add(*d));
+        if total > best.0 {
+            best = (total, Some(i0));
         }
     }
+    let mut beh_terms: Vec<BlockingTerm> = best.1.and_then(own_of).cloned().into_iter().collect();
+    beh_terms.extend(
+        (0..lower.len())
+            .filter(|&i| Some(i) != best.1)
+            .filter_map(|i| chain_of(i).cloned()),
+    );
+    let best_beh = (best.0, beh_terms);
     // Per-resource bound.
     let mut res_terms: Vec<BlockingTerm> = firsts
         .iter()
@@ -499,5 +501,8 @@ fn blocking_of(
         best_beh
     };
     terms.retain(|t| t.duration != Bound::ZERO);
+    for t in &mut terms {
+        t.behavior_name = state.behaviors[t.behavior].name.clone();
+    }
     (total, terms)
 }

@@ -1,0 +1,103 @@
+//! Lowering + hazard analysis of a large program: 50 states x 16 behaviors x 8 devices
+//! (target < 50 ms; `docs/benchmarks-analysis.md`).
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use mindart_lang::{analysis, check, ir};
+use std::fmt::Write;
+
+/// A program whose behaviors lock, nest, wait and call timed and atomic ops on 8 devices under
+/// mixed protocols, so every analysis (blocking, dataflow, lock-order graph) has work to do.
+fn big_program(states: usize, behaviors: usize, devices: usize) -> String {
+    let mut s = String::from("platform Big {\n    sensor s0: bool\n    sensor s1: bool\n");
+    s.push_str("    actuator drive(left: real, right: real)\n");
+    for d in 0..devices {
+        let _ = writeln!(
+            s,
+            "    device d{d}{}",
+            if d % 2 == 0 {
+                " stateful restore 100ms"
+            } else {
+                ""
+            }
+        );
+    }
+    for d in 0..devices {
+        let _ = writeln!(
+            s,
+            "    op use{d}() uses d{d} takes {}ms{}",
+            100 + 50 * d,
+            if d % 3 == 0 { " atomic" } else { "" }
+        );
+        let _ = writeln!(
+            s,
+            "    op pair{d}() uses d{d}, d{} takes 200ms",
+            (d + 1) % devices
+        );
+    }
+    s.push_str("}\n\nprogram P on Big {\n");
+    for d in 0..devices {
+        let p = ["ceiling", "inherit", "none"][d % 3];
+        let _ = writeln!(s, "    resource d{d}: {p}");
+    }
+    for st in 0..states {
+        let _ = writeln!(
+            s,
+            "    {}state S{st} {{",
+            if st == 0 { "initial " } else { "" }
+        );
+        for b in 0..behaviors {
+            let d = (st + b) % devices;
+            let e = (d + 1) % devices;
+            let trig = match b % 3 {
+                0 => "when s0".to_string(),
+                1 => "every 2s when s1".to_string(),
+                _ => "when s1".to_string(),
+            };
+            let _ = writeln!(
+                s,
+                "        behavior B{b} priority {} {trig} deadline {}ms {{",
+                b + 1,
+                500 + 100 * b
+            );
+            let _ = writeln!(s, "            lock d{d} {{\n                use{d}()\n                wait 100ms\n            }}");
+            let _ = writeln!(
+                s,
+                "            lock d{d}, d{e} {{\n                pair{d}()\n            }}"
+            );
+            let _ = writeln!(s, "            repeat 2 {{\n                drive(0.5, 0.5) for 200ms\n            }}");
+            let _ = writeln!(s, "            if s0 {{\n                lock d{e} {{\n                    use{e}()\n                }}\n            }}");
+            if b == 0 {
+                let _ = writeln!(s, "            goto S{}", (st + 1) % states);
+            }
+            s.push_str("        }\n");
+        }
+        s.push_str("    }\n");
+    }
+    s.push_str("}\n");
+    s
+}
+
+fn bench(c: &mut Criterion) {
+    let src = big_program(50, 16, 8);
+    let comp = check::check_str("big.mbl", &src);
+    let Some(checked) = comp.checked else {
+        panic!(
+            "the benchmark program does not check: {:?}",
+            comp.diagnostics.first().map(|d| &d.message)
+        );
+    };
+    let sources = comp.sources;
+    c.bench_function("lower+analyze 50x16x8", |b| {
+        b.iter(|| {
+            let mut s = sources.clone();
+            let m = ir::lower::lower(&checked, &mut s, &[]).unwrap_or_else(|e| panic!("{e:?}"));
+            analysis::analyze(&m)
+        })
+    });
+    let m =
+        ir::lower::lower(&checked, &mut sources.clone(), &[]).unwrap_or_else(|e| panic!("{e:?}"));
+    c.bench_function("analyze 50x16x8", |b| b.iter(|| analysis::analyze(&m)));
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
