@@ -307,25 +307,58 @@ fn reach(module: &Module, state: &StateIr, h: usize, before_start: bool) -> Vec<
 
 /// One candidate term with the resource it is charged to (for the per-resource bound).
 struct Item {
-    term: BlockingTerm,
+    term: Cand,
     resource: Option<DeviceId>,
 }
 
-fn term(
-    state: &StateIr,
-    l: usize,
-    what: BlockingWhat,
+/// A candidate term, allocation-free until it makes the final bound.
+#[derive(Clone, Copy)]
+struct Cand {
+    behavior: usize,
+    what: What,
     duration: Bound,
     span: crate::source::Span,
-) -> BlockingTerm {
-    // The name is filled in once, for the terms that make the final bound.
-    let _ = state;
+}
+
+#[derive(Clone, Copy)]
+enum What {
+    Atomic {
+        op: usize,
+        pc: Pc,
+    },
+    /// Index into the behavior's sections.
+    Section(usize),
+    Preempted(usize, usize),
+}
+
+fn materialize(state: &StateIr, c: &Cand) -> BlockingTerm {
+    let b = &state.behaviors[c.behavior];
+    let sec = |i: usize| {
+        b.sections
+            .get(i)
+            .map_or((Vec::new(), 0), |s| (s.resources.clone(), s.start))
+    };
+    let what = match c.what {
+        What::Atomic { op, pc } => BlockingWhat::AtomicRun { op, pc },
+        What::Section(i) => {
+            let (resources, start) = sec(i);
+            BlockingWhat::Section { resources, start }
+        }
+        What::Preempted(i, m) => {
+            let (resources, start) = sec(i);
+            BlockingWhat::Preempted {
+                resources,
+                start,
+                preempter: m,
+            }
+        }
+    };
     BlockingTerm {
-        behavior: l,
-        behavior_name: String::new(),
+        behavior: c.behavior,
+        behavior_name: b.name.clone(),
         what,
-        duration,
-        span,
+        duration: c.duration,
+        span: c.span,
     }
 }
 
@@ -354,13 +387,13 @@ fn blocking_of(
     let lower: Vec<usize> = (0..state.behaviors.len())
         .filter(|&l| state.behaviors[l].priority < hp)
         .collect();
-    let mut firsts: Vec<Option<BlockingTerm>> = Vec::new();
+    let mut firsts: Vec<Option<Cand>> = Vec::new();
     let mut chains: Vec<Vec<Item>> = Vec::new();
     for &l in &lower {
         let b = &state.behaviors[l];
         let cont = &conts[l];
-        let mut first: Option<BlockingTerm> = None;
-        let mut consider = |t: BlockingTerm| {
+        let mut first: Option<Cand> = None;
+        let mut consider = |t: Cand| {
             if first.as_ref().is_none_or(|f| t.duration > f.duration) {
                 first = Some(t);
             }
@@ -368,27 +401,27 @@ fn blocking_of(
         for (pc, ins) in b.code.iter().enumerate() {
             if let (true, Instr::Call { op, .. }) = (is_atomic_call(module, ins), ins) {
                 let span = b.spans.get(pc).copied().unwrap_or(b.span);
-                consider(term(
-                    state,
-                    l,
-                    BlockingWhat::AtomicRun { op: *op, pc },
-                    cont[pc],
+                consider(Cand {
+                    behavior: l,
+                    what: What::Atomic { op: *op, pc },
+                    duration: cont[pc],
                     span,
-                ));
+                });
             }
         }
         let mut items = Vec::new();
-        for s in &b.sections {
+        for (si, s) in b.sections.iter().enumerate() {
             let counts_ceiling = s.resources.iter().any(|&d| {
                 protocol(module, d) == Protocol::Ceiling
                     && ceil.get(d).copied().flatten().is_some_and(|c| c >= hp)
             });
-            let what = BlockingWhat::Section {
-                resources: s.resources.clone(),
-                start: s.start,
-            };
             if counts_ceiling {
-                consider(term(state, l, what.clone(), section_block(cont, s), s.span));
+                consider(Cand {
+                    behavior: l,
+                    what: What::Section(si),
+                    duration: section_block(cont, s),
+                    span: s.span,
+                });
             }
             for &d in s.resources.iter().filter(|d| reached.contains(d)) {
                 let p = protocol(module, d);
@@ -412,18 +445,18 @@ fn blocking_of(
                 let pre = preemptible(module, b, s);
                 if pre {
                     let t = match preempter {
-                        Some(m) if p != Protocol::Inherit => term(
-                            state,
-                            l,
-                            BlockingWhat::Preempted {
-                                resources: s.resources.clone(),
-                                start: s.start,
-                                preempter: m,
-                            },
-                            Bound::Unbounded,
-                            s.span,
-                        ),
-                        _ => term(state, l, what.clone(), s.wcet, s.span),
+                        Some(m) if p != Protocol::Inherit => Cand {
+                            behavior: l,
+                            what: What::Preempted(si, m),
+                            duration: Bound::Unbounded,
+                            span: s.span,
+                        },
+                        _ => Cand {
+                            behavior: l,
+                            what: What::Section(si),
+                            duration: s.wcet,
+                            span: s.span,
+                        },
                     };
                     items.push(Item {
                         term: t,
@@ -436,7 +469,7 @@ fn blocking_of(
         chains.push(items);
     }
     // Per-behavior bound: durations first, terms only for the winning choice of L0.
-    let chain_of = |i: usize| -> Option<&BlockingTerm> {
+    let chain_of = |i: usize| -> Option<&Cand> {
         chains[i]
             .iter()
             .map(|it| &it.term)
@@ -445,7 +478,7 @@ fn blocking_of(
     let chain_d: Vec<Bound> = (0..lower.len())
         .map(|i| chain_of(i).map_or(Bound::ZERO, |t| t.duration))
         .collect();
-    let own_of = |i0: usize| -> Option<&BlockingTerm> {
+    let own_of = |i0: usize| -> Option<&Cand> {
         match (firsts[i0].as_ref(), chain_of(i0)) {
             (Some(f), Some(c)) if c.duration > f.duration => Some(c),
             (Some(f), _) => Some(f),
@@ -465,19 +498,19 @@ fn blocking_of(
             best = (total, Some(i0));
         }
     }
-    let mut beh_terms: Vec<BlockingTerm> = best.1.and_then(own_of).cloned().into_iter().collect();
+    let mut beh_terms: Vec<Cand> = best.1.and_then(own_of).copied().into_iter().collect();
     beh_terms.extend(
         (0..lower.len())
             .filter(|&i| Some(i) != best.1)
-            .filter_map(|i| chain_of(i).cloned()),
+            .filter_map(|i| chain_of(i).copied()),
     );
     let best_beh = (best.0, beh_terms);
     // Per-resource bound.
-    let mut res_terms: Vec<BlockingTerm> = firsts
+    let mut res_terms: Vec<Cand> = firsts
         .iter()
         .flatten()
         .max_by(|a, b| a.duration.cmp(&b.duration))
-        .cloned()
+        .copied()
         .into_iter()
         .collect();
     for &d in &reached {
@@ -488,7 +521,7 @@ fn blocking_of(
             .map(|it| &it.term)
             .max_by(|a, b| a.duration.cmp(&b.duration))
         {
-            res_terms.push(t.clone());
+            res_terms.push(*t);
         }
     }
     let res_total = res_terms
@@ -501,8 +534,5 @@ fn blocking_of(
         best_beh
     };
     terms.retain(|t| t.duration != Bound::ZERO);
-    for t in &mut terms {
-        t.behavior_name = state.behaviors[t.behavior].name.clone();
-    }
-    (total, terms)
+    (total, terms.iter().map(|c| materialize(state, c)).collect())
 }
