@@ -749,24 +749,29 @@ impl<'a> Builder<'a> {
         let span = self.span(&p);
         self.depth += 1;
         let e = if self.depth > MAX_EXPR_DEPTH {
-            if !self.too_deep {
-                self.too_deep = true;
-                self.diags.push(
-                    Diagnostic::error(
-                        "E0110",
-                        "expression nested too deeply",
-                        span,
-                        format!("more than {MAX_EXPR_DEPTH} levels of nesting"),
-                    )
-                    .with_help("split the expression with `let` locals"),
-                );
-            }
-            self.mk(ExprKind::Int(0), span)
+            self.refuse_deep(span)
         } else {
             self.expr_inner(p, span)
         };
         self.depth -= 1;
         e
+    }
+
+    /// E0110 (once per piece) and a placeholder for the refused expression.
+    fn refuse_deep(&mut self, span: Span) -> Expr {
+        if !self.too_deep {
+            self.too_deep = true;
+            self.diags.push(
+                Diagnostic::error(
+                    "E0110",
+                    "expression nested too deeply",
+                    span,
+                    format!("more than {MAX_EXPR_DEPTH} levels of nesting"),
+                )
+                .with_help("split the expression with `let` locals"),
+            );
+        }
+        self.mk(ExprKind::Int(0), span)
     }
 
     fn expr_inner(&mut self, p: Pair<'_, Rule>, span: Span) -> Expr {
@@ -777,7 +782,13 @@ impl<'a> Builder<'a> {
                     Some(q) => self.expr(q),
                     None => return self.mk(ExprKind::Int(0), span),
                 };
+                let mut operands = 1;
                 while let (Some(op), Some(r)) = (it.next(), it.next()) {
+                    operands += 1;
+                    if operands > MAX_EXPR_DEPTH {
+                        // A longer chain would be a tree too deep for later passes.
+                        return self.refuse_deep(span);
+                    }
                     let op = binop(op.as_str());
                     let rhs = self.expr(r);
                     let sp = lhs.span.to(rhs.span);
@@ -807,7 +818,7 @@ impl<'a> Builder<'a> {
                     })
                     .collect();
                 if ops.len() > MAX_EXPR_DEPTH {
-                    self.depth = MAX_EXPR_DEPTH;
+                    return self.refuse_deep(span);
                 }
                 let mut e = self.expr_or_dummy(first(&ps, Rule::postfix), span);
                 for (op, sp) in ops.into_iter().rev() {
@@ -832,8 +843,7 @@ impl<'a> Builder<'a> {
                 for s in it {
                     n += 1;
                     if n > MAX_EXPR_DEPTH {
-                        self.depth = MAX_EXPR_DEPTH;
-                        return self.expr_or_dummy(None, span);
+                        return self.refuse_deep(span);
                     }
                     let sp = e.span.to(self.span(&s));
                     let rule = s.as_rule();
