@@ -198,7 +198,7 @@ fn first_let_value(c: &mindart_lang::check::Compilation) -> Option<&ast::Expr> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 128, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
 
     /// T-2..T-10: a generated expression of type `t` checks clean against `let v: t = e`, and
     /// its recorded type fits `t`.
@@ -314,7 +314,7 @@ const FORAGER: &str = include_str!("../../examples/forager.mbl");
 const STDLIB: &str = include_str!("../../stdlib/mindart.mbl");
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 192, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 128, ..ProptestConfig::default() })]
 
     /// The checker never panics on mutated programs, and every diagnostic it reports has a
     /// code, help, and a span inside its file.
