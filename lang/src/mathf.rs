@@ -6,7 +6,7 @@
 //! Uses only `core` arithmetic: keep it that way.
 
 /// pi as f32.
-pub const PI: f32 = 3.141_592_7;
+pub const PI: f32 = core::f32::consts::PI;
 
 pub fn abs(x: f32) -> f32 {
     if x < 0.0 {
@@ -18,7 +18,7 @@ pub fn abs(x: f32) -> f32 {
 
 /// Square root by Newton's method from a bit-level first guess (exact to about 1 ulp).
 pub fn sqrt(x: f32) -> f32 {
-    if x <= 0.0 || x != x {
+    if x <= 0.0 || x.is_nan() {
         return 0.0;
     }
     let mut y = f32::from_bits((x.to_bits() >> 1) + 0x1fbd_1df5);
@@ -32,7 +32,7 @@ pub fn sqrt(x: f32) -> f32 {
 
 /// Wrap an angle into (-pi, pi].
 pub fn wrap(a: f32) -> f32 {
-    if a != a {
+    if a.is_nan() {
         return 0.0;
     }
     let two_pi = 2.0 * PI;
@@ -86,7 +86,8 @@ pub fn sin(a: f32) -> f32 {
         x = -PI - x;
     }
     let x2 = x * x;
-    x * (1.0 - x2 / 6.0 * (1.0 - x2 / 20.0 * (1.0 - x2 / 42.0 * (1.0 - x2 / 72.0 * (1.0 - x2 / 110.0)))))
+    x * (1.0
+        - x2 / 6.0 * (1.0 - x2 / 20.0 * (1.0 - x2 / 42.0 * (1.0 - x2 / 72.0 * (1.0 - x2 / 110.0)))))
 }
 
 pub fn cos(a: f32) -> f32 {
