@@ -12,6 +12,7 @@ pub mod emit;
 pub mod explain;
 pub mod ir;
 pub mod mathf;
+
 pub mod source;
 pub mod stdlib;
 pub mod syntax;
