@@ -413,6 +413,26 @@ pub fn execute(
     }
 }
 
+/// `mindartc experiment` end to end: run the plan (or one shard of it) and write the output
+/// directory: the full output for a whole plan, runs and plan echo for a shard. The command
+/// line supplies the runner (the simulator and interpreter team run) and the progress bar.
+pub fn run_to_dir(
+    plan: &Plan,
+    runner: &dyn Runner,
+    shard: Option<Shard>,
+    threads: usize,
+    out: &std::path::Path,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<Results, OutputError> {
+    let results = execute(plan, runner, shard, threads, progress);
+    if shard.is_some() {
+        write_shard_output(&results, out)?;
+    } else {
+        write_output(&results, out)?;
+    }
+    Ok(results)
+}
+
 /// Why shards could not be merged.
 #[derive(Clone, Debug, PartialEq)]
 pub enum MergeError {

@@ -93,7 +93,11 @@ impl Plan {
             )
         ));
         s.push_str(&format!("runs = {}\n", self.runs));
-        s.push_str(&format!("seed = {}\n", self.seed));
+        if i64::try_from(self.seed).is_ok() {
+            s.push_str(&format!("seed = {}\n", self.seed));
+        } else {
+            s.push_str(&format!("seed = \"{}\"\n", self.seed));
+        }
         s.push_str(&format!("cap_s = {:?}\n", self.cap_s));
         s.push_str(&format!("targets = {}\n", self.targets));
         if let Some(sc) = &self.scenario {
@@ -157,10 +161,35 @@ struct RawPlan {
     layouts: Option<Spanned<Vec<Layout>>>,
     localization: Option<Spanned<Vec<Localization>>>,
     runs: Option<Spanned<u32>>,
-    seed: Option<Spanned<u64>>,
+    seed: Option<Spanned<RawSeed>>,
     cap_s: Option<Spanned<f64>>,
     targets: Option<Spanned<u32>>,
     scenario: Option<Spanned<String>>,
+}
+
+/// TOML integers are signed 64-bit, so a seed above `i64::MAX` is written as a decimal
+/// string; either form is accepted.
+#[derive(Deserialize)]
+#[serde(untagged)]
+enum RawSeed {
+    Int(i64),
+    Text(String),
+}
+
+impl RawSeed {
+    fn value(&self) -> Result<u64, String> {
+        match self {
+            RawSeed::Int(i) => {
+                u64::try_from(*i).map_err(|_| "a seed must not be negative".to_string())
+            }
+            RawSeed::Text(t) => t.trim().parse().map_err(|_| {
+                format!(
+                    "`{t}` is not a seed (a whole number from 0 to {})",
+                    u64::MAX
+                )
+            }),
+        }
+    }
 }
 
 fn line_col(text: &str, offset: usize) -> (usize, usize) {
@@ -228,7 +257,8 @@ fn parse(text: &str, origin: &str, base: Option<&Plan>) -> Result<Plan, PlanErro
     let ctx = Ctx { text, origin };
     let raw: RawPlan = toml::from_str(text).map_err(|e| {
         // The toml message repeats the location and quotes the line; keep only the reason.
-        ctx.error(e.message().trim().to_string(), e.span())
+        let message: Vec<&str> = e.message().lines().map(str::trim).collect();
+        ctx.error(message.join("; "), e.span())
     })?;
     let plan = Plan {
         robots: ctx.take(
@@ -271,7 +301,13 @@ fn parse(text: &str, origin: &str, base: Option<&Plan>) -> Result<Plan, PlanErro
             },
             |v| v,
         )?,
-        seed: ctx.take("seed", raw.seed, base.map(|b| b.seed), |_| Ok(()), |v| v)?,
+        seed: ctx.take(
+            "seed",
+            raw.seed,
+            base.map(|b| b.seed),
+            |v| v.value().map(|_| ()),
+            |v| v.value().unwrap_or_default(),
+        )?,
         cap_s: ctx.take(
             "cap_s",
             raw.cap_s,

@@ -56,6 +56,7 @@ fn draw(table: &Table, layout: Layout, svg: &mut String) -> Result<(), Box<dyn s
     let robots = table.robots.clone();
     chart
         .configure_mesh()
+        .disable_x_mesh()
         .x_desc("team size (robots)")
         .y_desc("seconds")
         .x_labels(robots.len().max(2) * 4)

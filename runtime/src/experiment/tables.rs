@@ -321,7 +321,8 @@ fn grid(table: &Table, header: &str, text: fn(&Cell) -> String) -> Vec<String> {
     let mut rule = "-".repeat(label_w);
     for (i, (layout, head, _)) in columns.iter().enumerate() {
         let first_of_layout = i == 0 || columns[i - 1].0 != *layout;
-        layout_line.push_str(" | ");
+        // A layout's label heads its group of columns; the bar marks where the group starts.
+        layout_line.push_str(if first_of_layout { " | " } else { "   " });
         layout_line.push_str(&pad(if first_of_layout { layout } else { "" }, widths[i]));
         head_line.push_str(" | ");
         head_line.push_str(&pad(head, widths[i]));
