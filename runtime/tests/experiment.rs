@@ -157,7 +157,8 @@ fn exp13_plan_error_location_fields() {
     assert!(e.message.contains("bogus"), "{}", e.message);
 }
 
-/// EXP-13: the strict parse of the embedded file requires every key.
+/// EXP-13: the plan echo reads back to an equal plan, even with a scenario path that needs
+/// escaping.
 #[test]
 fn exp13_plan_echo_round_trips() {
     let mut plan = small_plan();
