@@ -4,6 +4,8 @@
 //! crate may have none; so both consumers use these functions, and the emitter copies this
 //! file verbatim into every emitted crate. Same code, same rounding, same trace.
 //! Uses only `core` arithmetic: keep it that way.
+// `x != x` is the NaN test that needs no method; PI is spelled out so the copy stays self-contained.
+#![allow(clippy::approx_constant, clippy::eq_op)]
 
 /// pi as f32.
 pub const PI: f32 = core::f32::consts::PI;
