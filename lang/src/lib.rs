@@ -12,6 +12,7 @@ pub mod emit;
 pub mod explain;
 pub mod ir;
 pub mod mathf;
+pub mod pipeline;
 
 pub mod source;
 pub mod stdlib;
