@@ -1,1 +1,1196 @@
-//! The interpreter of the IR: one robot, one tick at a time, exactly rule D-1.. of docs/spec.md.
+//! The interpreter of the IR: one robot's program, one tick at a time, exactly rules D-1..D-21
+//! of `docs/spec/dynamic.md` (the emitted firmware implements the same rules and must produce
+//! the same trace).
+//!
+//! Owns the per-robot program state: the current state, each behavior's status, pc, timers, op
+//! in progress, saved device states and locals, the vars, the lock table, and the measurements
+//! of readiness and blocking. Reads only `mindart_lang::ir::Module`; talks to the robot only
+//! through [`RobotPort`]; must not know the AST, the checker, the analysis or the simulator.
+//!
+//! `tick` does not allocate when the trace sink is disabled: all storage is sized in
+//! [`Interp::new`], stacks are fixed runs of slots, argument lists reuse buffers.
+
+use crate::port::{DeviceState, OpStatus, RobotPort};
+use crate::trace::{BehaviorRef, Event, TraceSink};
+use mindart_lang::check::{Builtin, StackMethod};
+use mindart_lang::ir::{
+    secs_to_ms, BehaviorIr, BinOp, DeviceId, Expr, ExprKind, Field, Instr, Module, Pc, Place,
+    StateId, Trigger, UnOp, Value,
+};
+use mindart_lang::mathf;
+use mindart_lang::syntax::ast::Protocol;
+use mindart_lang::types::Type;
+
+/// Instructions one turn may execute without reaching a yield point (D-17's guard).
+pub const TURN_FUEL: u32 = 10_000;
+
+/// What was measured for one behavior (rule D-20). Times are in ms, counted in whole ticks.
+#[derive(Clone, Debug, Default, PartialEq, Eq, serde::Serialize)]
+pub struct BehaviorStats {
+    pub state: StateId,
+    pub behavior: usize,
+    /// Ticks it was wanting (ready, preempted or blocked) and did not run.
+    pub waiting_ms: u64,
+    /// Of those, ticks in which a lower base-priority behavior ran: blocking, priority inversion.
+    pub blocked_ms: u64,
+    /// The most blocking within one activation (ready to finish).
+    pub max_blocking_ms: u64,
+    /// The longest time from ready to start.
+    pub max_ready_to_start_ms: u64,
+    pub starts: u64,
+    pub preemptions: u64,
+    pub finishes: u64,
+    /// Starts later than the behavior's `deadline`.
+    pub deadline_misses: u64,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Status {
+    Idle,
+    Ready,
+    Started,
+}
+
+/// The run-time state of one behavior (of any state; only the current state's are live).
+#[derive(Clone, Debug)]
+struct Rt {
+    status: Status,
+    pc: Pc,
+    /// Paused by D-7 and not run since.
+    paused: bool,
+    blocked_on: Option<DeviceId>,
+    /// Wake-up time of the `Wait`/`CommandFor` timed step at `pc`.
+    wake: Option<u32>,
+    /// Wake-up time of the restore step (D-9).
+    restore_wake: Option<u32>,
+    op_active: bool,
+    ready_since: u32,
+    last_start: Option<u32>,
+    activation_blocking: u64,
+    /// The latched arguments of the `CommandFor` in progress (re-latched on resume).
+    cmd_args: Vec<Value>,
+    /// Saved state per `preserves` entry.
+    saved: Vec<DeviceState>,
+    held_count: u32,
+    local_base: usize,
+    /// Index into `Interp::local_offs` of this behavior's first local.
+    offs_base: usize,
+}
+
+/// How a turn ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum TurnEnd {
+    Yield,
+    Finished,
+}
+
+/// One robot's program state over an IR module.
+pub struct Interp<'m> {
+    m: &'m Module,
+    state: StateId,
+    now: u32,
+    /// First flat index of each state's behaviors.
+    state_base: Vec<usize>,
+    /// `(state, behavior)` of each flat index.
+    owner: Vec<BehaviorRef>,
+    rt: Vec<Rt>,
+    stats: Vec<BehaviorStats>,
+    /// Effective priority per flat behavior (live for the current state).
+    eff: Vec<u32>,
+    snapshot: Vec<Value>,
+    params: Vec<Value>,
+    vars: Vec<Value>,
+    var_slot: Vec<usize>,
+    locals: Vec<Value>,
+    /// Zero image of `locals` (D-stack), copied in when a behavior starts.
+    locals_zero: Vec<Value>,
+    local_offs: Vec<usize>,
+    /// Holder (flat behavior index) of each device's lock.
+    holder: Vec<Option<usize>>,
+    held_total: u32,
+    protocol: Vec<Protocol>,
+    /// The behavior that ran most recently and has not been paused since (D-6, D-7).
+    current: Option<usize>,
+    pending_goto: Option<StateId>,
+    scratch: Vec<Value>,
+    deadlocks: u64,
+}
+
+fn slots_for(ty: &Type) -> usize {
+    match ty {
+        Type::Stack(_, n) => 1 + *n as usize,
+        _ => 1,
+    }
+}
+
+fn zero_image(ty: &Type, out: &mut Vec<Value>) {
+    match ty {
+        Type::Stack(_, n) => {
+            out.push(Value::Int(0));
+            out.resize(out.len() + *n as usize, Value::Unit);
+        }
+        t => out.push(Value::zero(t)),
+    }
+}
+
+fn stack_shape(ty: &Type) -> (u32, Value) {
+    match ty {
+        Type::Stack(elem, n) => (*n, Value::zero(elem)),
+        _ => (0, Value::Unit),
+    }
+}
+
+fn num_cmp(a: Value, b: Value) -> Option<std::cmp::Ordering> {
+    match (a, b) {
+        (Value::Int(x), Value::Int(y)) => Some(x.cmp(&y)),
+        _ => a.as_f32().partial_cmp(&b.as_f32()),
+    }
+}
+
+fn values_equal(a: Value, b: Value) -> bool {
+    match (a, b) {
+        (Value::Int(x), Value::Num(y)) | (Value::Num(y), Value::Int(x)) => x as f32 == y,
+        _ => a == b,
+    }
+}
+
+fn xy(v: Value) -> (f32, f32) {
+    match v {
+        Value::Pos(x, y) | Value::Pose(x, y, _) => (x, y),
+        _ => (0.0, 0.0),
+    }
+}
+
+fn arith(op: BinOp, a: Value, b: Value) -> Value {
+    if let (Value::Int(x), Value::Int(y)) = (a, b) {
+        return Value::Int(match op {
+            BinOp::Add => x.wrapping_add(y),
+            BinOp::Sub => x.wrapping_sub(y),
+            BinOp::Mul => x.wrapping_mul(y),
+            _ => {
+                if y == 0 {
+                    0
+                } else {
+                    x.wrapping_div(y)
+                }
+            }
+        });
+    }
+    let (x, y) = (a.as_f32(), b.as_f32());
+    Value::Num(match op {
+        BinOp::Add => x + y,
+        BinOp::Sub => x - y,
+        BinOp::Mul => x * y,
+        _ => {
+            if y == 0.0 {
+                0.0
+            } else {
+                x / y
+            }
+        }
+    })
+}
+
+impl<'m> Interp<'m> {
+    /// Prepares every state's behaviors idle in the initial state (D-1); sizes all storage.
+    pub fn new(module: &'m Module) -> Interp<'m> {
+        let max_arity = module
+            .platform
+            .actuators
+            .iter()
+            .map(|a| a.params.len())
+            .chain(module.platform.ops.iter().map(|o| o.params.len()))
+            .max()
+            .unwrap_or(0);
+        let mut state_base = Vec::with_capacity(module.states.len());
+        let mut owner = Vec::new();
+        let mut rt = Vec::new();
+        let mut stats = Vec::new();
+        let mut locals_zero = Vec::new();
+        let mut local_offs = Vec::new();
+        for (s, st) in module.states.iter().enumerate() {
+            state_base.push(rt.len());
+            for (b, beh) in st.behaviors.iter().enumerate() {
+                owner.push((s, b));
+                let local_base = locals_zero.len();
+                let offs_base = local_offs.len();
+                for l in &beh.locals {
+                    local_offs.push(locals_zero.len() - local_base);
+                    zero_image(&l.ty, &mut locals_zero);
+                }
+                rt.push(Rt {
+                    status: Status::Idle,
+                    pc: 0,
+                    paused: false,
+                    blocked_on: None,
+                    wake: None,
+                    restore_wake: None,
+                    op_active: false,
+                    ready_since: 0,
+                    last_start: None,
+                    activation_blocking: 0,
+                    cmd_args: Vec::with_capacity(max_arity),
+                    saved: vec![DeviceState::default(); beh.preserves.len()],
+                    held_count: 0,
+                    local_base,
+                    offs_base,
+                });
+                stats.push(BehaviorStats {
+                    state: s,
+                    behavior: b,
+                    ..BehaviorStats::default()
+                });
+            }
+        }
+        let mut vars = Vec::new();
+        let mut var_slot = Vec::with_capacity(module.vars.len());
+        for v in &module.vars {
+            var_slot.push(vars.len());
+            match &v.ty {
+                Type::Stack(..) => zero_image(&v.ty, &mut vars),
+                _ => vars.push(v.init),
+            }
+            debug_assert_eq!(vars.len() - var_slot[var_slot.len() - 1], slots_for(&v.ty));
+        }
+        let n_dev = module.platform.devices.len();
+        let mut protocol = vec![Protocol::None; n_dev];
+        for r in &module.resources {
+            if let Some(p) = protocol.get_mut(r.device) {
+                *p = r.protocol;
+            }
+        }
+        let n = rt.len();
+        Interp {
+            m: module,
+            state: module.initial,
+            now: 0,
+            state_base,
+            owner,
+            rt,
+            stats,
+            eff: vec![0; n],
+            snapshot: vec![Value::Unit; module.platform.sensors.len()],
+            params: module.params.iter().map(|p| p.value).collect(),
+            vars,
+            var_slot,
+            locals: locals_zero.clone(),
+            locals_zero,
+            local_offs,
+            holder: vec![None; n_dev],
+            held_total: 0,
+            protocol,
+            current: None,
+            pending_goto: None,
+            scratch: Vec::with_capacity(max_arity),
+            deadlocks: 0,
+        }
+    }
+
+    /// The current state.
+    pub fn state(&self) -> StateId {
+        self.state
+    }
+
+    /// Measurements per `(state, behavior)`, in state order then behavior index order.
+    pub fn stats(&self) -> &[BehaviorStats] {
+        &self.stats
+    }
+
+    /// How many times a blocking closed a cycle of behaviors waiting on each other (D-13).
+    pub fn deadlocks(&self) -> u64 {
+        self.deadlocks
+    }
+
+    /// The holder of each device's lock, as `(state, behavior)`.
+    pub fn lock_holder(&self, device: DeviceId) -> Option<BehaviorRef> {
+        self.holder
+            .get(device)
+            .copied()
+            .flatten()
+            .map(|bi| self.bref(bi))
+    }
+
+    /// A var's value (a stack var gives its length as an int).
+    pub fn var(&self, var: usize) -> Option<Value> {
+        self.var_slot
+            .get(var)
+            .and_then(|&s| self.vars.get(s).copied())
+    }
+
+    fn bref(&self, bi: usize) -> BehaviorRef {
+        self.owner.get(bi).copied().unwrap_or((0, 0))
+    }
+
+    fn behavior(&self, bi: usize) -> &'m BehaviorIr {
+        let m = self.m;
+        let (s, b) = self.bref(bi);
+        &m.states[s].behaviors[b]
+    }
+
+    fn range(&self) -> (usize, usize) {
+        let lo = self.state_base.get(self.state).copied().unwrap_or(0);
+        let n = self
+            .m
+            .states
+            .get(self.state)
+            .map_or(0, |s| s.behaviors.len());
+        (lo, lo + n)
+    }
+
+    /// One tick of `dt_ms` at wall-clock `now_ms`: rules D-2 to D-20 in order.
+    pub fn tick(
+        &mut self,
+        port: &mut impl RobotPort,
+        now_ms: u32,
+        dt_ms: u32,
+        trace: &mut impl TraceSink,
+    ) {
+        self.now = now_ms;
+        // D-2 sample
+        for i in 0..self.snapshot.len() {
+            self.snapshot[i] = port.read_sensor(i);
+        }
+        let (lo, hi) = self.range();
+        let base = lo;
+        let state = self.state;
+        // D-3 ready
+        for bi in lo..hi {
+            let st = self.rt[bi].status;
+            if st == Status::Started {
+                continue;
+            }
+            let holds = self.trigger_holds(bi, port);
+            match (st, holds) {
+                (Status::Idle, true) => {
+                    let r = &mut self.rt[bi];
+                    r.status = Status::Ready;
+                    r.ready_since = now_ms;
+                    r.activation_blocking = 0;
+                    trace_ev(trace, now_ms, || Event::Ready {
+                        b: (state, bi - base),
+                    });
+                }
+                (Status::Ready, false) => {
+                    self.rt[bi].status = Status::Idle;
+                    trace_ev(trace, now_ms, || Event::Unready {
+                        b: (state, bi - base),
+                    });
+                }
+                _ => {}
+            }
+        }
+        // D-4 unblock
+        for bi in lo..hi {
+            if let Some(r) = self.rt[bi].blocked_on {
+                match self.first_foreign_held(bi) {
+                    None => {
+                        self.rt[bi].blocked_on = None;
+                        trace_ev(trace, now_ms, || Event::Unblock {
+                            b: (state, bi - base),
+                            resource: r,
+                        });
+                    }
+                    Some(r2) => self.rt[bi].blocked_on = Some(r2),
+                }
+            }
+        }
+        // D-5 effective priority
+        self.compute_eff(lo, hi);
+        // D-6 winner
+        let winner = self.pick_winner(lo, hi);
+        if let Some(w) = winner {
+            // D-7 preempt
+            if let Some(p) = self.current {
+                if p != w && self.rt[p].status == Status::Started && !self.rt[p].paused {
+                    self.pause(p, w, port, trace);
+                }
+            }
+            // D-8 run
+            let end = self.run(w, port, trace);
+            self.current = if end == TurnEnd::Finished {
+                None
+            } else {
+                Some(w)
+            };
+        }
+        // D-20 measurement
+        let wprio = winner.map(|w| self.behavior(w).priority);
+        for bi in lo..hi {
+            if Some(bi) == winner || self.rt[bi].status == Status::Idle {
+                continue;
+            }
+            let stats = &mut self.stats[bi];
+            stats.waiting_ms += dt_ms as u64;
+            if let Some(wp) = wprio {
+                if wp < self.m.states[state].behaviors[bi - base].priority {
+                    let r = &mut self.rt[bi];
+                    r.activation_blocking += dt_ms as u64;
+                    stats.blocked_ms += dt_ms as u64;
+                    stats.max_blocking_ms = stats.max_blocking_ms.max(r.activation_blocking);
+                }
+            }
+        }
+        // D-19 goto
+        if let Some(to) = self.pending_goto.take() {
+            self.switch_state(to, port, trace);
+        }
+    }
+
+    fn trigger_holds(&mut self, bi: usize, port: &mut impl RobotPort) -> bool {
+        let beh = self.behavior(bi);
+        match &beh.trigger {
+            Trigger::Always => true,
+            Trigger::When(e) => self.eval(e, bi, port).as_bool(),
+            Trigger::Every { period, when } => {
+                let p = secs_to_ms(self.eval(period, bi, port).as_f32());
+                let due = match self.rt[bi].last_start {
+                    None => true,
+                    Some(t) => self.now.saturating_sub(t) >= p,
+                };
+                due && match when {
+                    Some(e) => self.eval(e, bi, port).as_bool(),
+                    None => true,
+                }
+            }
+        }
+    }
+
+    /// The first resource of the `Lock` at `bi`'s pc held by another behavior.
+    fn first_foreign_held(&self, bi: usize) -> Option<DeviceId> {
+        let beh = self.behavior(bi);
+        match beh.code.get(self.rt[bi].pc) {
+            Some(Instr::Lock { resources }) => resources
+                .iter()
+                .copied()
+                .find(|&r| matches!(self.holder.get(r), Some(Some(h)) if *h != bi)),
+            _ => None,
+        }
+    }
+
+    fn compute_eff(&mut self, lo: usize, hi: usize) {
+        let st = &self.m.states[self.state];
+        for bi in lo..hi {
+            self.eff[bi] = st.behaviors[bi - lo].priority;
+        }
+        if self.held_total == 0 {
+            return;
+        }
+        for (r, h) in self.holder.iter().enumerate() {
+            if let Some(h) = *h {
+                if self.protocol[r] == Protocol::Ceiling {
+                    if let Some(Some(c)) = st.ceilings.get(r) {
+                        self.eff[h] = self.eff[h].max(*c);
+                    }
+                }
+            }
+        }
+        // Inheritance along blocked-on chains, to a fixed point (D-5); each round raises at
+        // least one value to one of finitely many priorities, so `hi - lo + 1` rounds suffice.
+        for _ in 0..=(hi - lo) {
+            let mut changed = false;
+            for w in lo..hi {
+                if let Some(r) = self.rt[w].blocked_on {
+                    if self.protocol.get(r) == Some(&Protocol::Inherit) {
+                        if let Some(Some(h)) = self.holder.get(r).copied() {
+                            if self.eff[h] < self.eff[w] {
+                                self.eff[h] = self.eff[w];
+                                changed = true;
+                            }
+                        }
+                    }
+                }
+            }
+            if !changed {
+                break;
+            }
+        }
+    }
+
+    fn in_atomic_op(&self, bi: usize) -> bool {
+        let r = &self.rt[bi];
+        if r.status != Status::Started || !r.op_active {
+            return false;
+        }
+        match self.behavior(bi).code.get(r.pc) {
+            Some(Instr::Call { op, .. }) => self.m.platform.ops.get(*op).is_some_and(|o| o.atomic),
+            _ => false,
+        }
+    }
+
+    fn pick_winner(&self, lo: usize, hi: usize) -> Option<usize> {
+        if let Some(c) = self.current {
+            if self.in_atomic_op(c) {
+                return Some(c);
+            }
+        }
+        let st = &self.m.states[self.state];
+        let mut best: Option<(usize, (u32, bool, u32))> = None;
+        for bi in lo..hi {
+            let r = &self.rt[bi];
+            let eligible = match r.status {
+                Status::Ready => true,
+                Status::Started => r.blocked_on.is_none(),
+                Status::Idle => false,
+            };
+            if !eligible {
+                continue;
+            }
+            let key = (
+                self.eff[bi],
+                r.held_count > 0,
+                st.behaviors[bi - lo].priority,
+            );
+            if best.map_or(true, |(_, k)| key > k) {
+                best = Some((bi, key));
+            }
+        }
+        best.map(|(bi, _)| bi)
+    }
+
+    /// D-7: pause `p` so that `by` can run.
+    fn pause(
+        &mut self,
+        p: usize,
+        by: usize,
+        port: &mut impl RobotPort,
+        trace: &mut impl TraceSink,
+    ) {
+        let now = self.now;
+        let (bp, bby) = (self.bref(p), self.bref(by));
+        trace_ev(trace, now, || Event::Preempt { b: bp, by: bby });
+        self.stats[p].preemptions += 1;
+        let beh = self.behavior(p);
+        if self.rt[p].op_active && !self.in_atomic_op(p) {
+            if let Some(Instr::Call { op, .. }) = beh.code.get(self.rt[p].pc) {
+                port.op_abort(*op);
+                let op = *op;
+                trace_ev(trace, now, || Event::OpAbort { b: bp, op });
+            }
+            self.rt[p].op_active = false;
+        }
+        if self.rt[p].restore_wake.is_none() {
+            for (i, &d) in beh.preserves.iter().enumerate() {
+                let saved = port.save_device(d);
+                self.rt[p].saved[i] = saved;
+                trace_ev(trace, now, || Event::Save { b: bp, device: d });
+            }
+        }
+        self.rt[p].paused = true;
+    }
+
+    /// D-8: start or resume `w`, then run its turn.
+    fn run(&mut self, w: usize, port: &mut impl RobotPort, trace: &mut impl TraceSink) -> TurnEnd {
+        let now = self.now;
+        let bw = self.bref(w);
+        let beh = self.behavior(w);
+        if self.rt[w].status == Status::Ready {
+            trace_ev(trace, now, || Event::Start { b: bw });
+            let r = &mut self.rt[w];
+            r.status = Status::Started;
+            r.pc = 0;
+            r.paused = false;
+            r.blocked_on = None;
+            r.wake = None;
+            r.restore_wake = None;
+            r.op_active = false;
+            r.last_start = Some(now);
+            let wait = now.saturating_sub(r.ready_since) as u64;
+            let start = r.local_base;
+            let end = self
+                .rt
+                .get(w + 1)
+                .map_or(self.locals.len(), |n| n.local_base);
+            self.locals[start..end].copy_from_slice(&self.locals_zero[start..end]);
+            let s = &mut self.stats[w];
+            s.starts += 1;
+            s.max_ready_to_start_ms = s.max_ready_to_start_ms.max(wait);
+            if beh.deadline_ms.is_some_and(|d| wait > d as u64) {
+                s.deadline_misses += 1;
+            }
+        } else if self.rt[w].paused {
+            self.rt[w].paused = false;
+            trace_ev(trace, now, || Event::Resume { b: bw });
+            let mut restore_ms: u32 = 0;
+            for (i, &d) in beh.preserves.iter().enumerate() {
+                port.restore_device(d, self.rt[w].saved[i]);
+                trace_ev(trace, now, || Event::Restore { b: bw, device: d });
+                let ms = self.m.platform.devices.get(d).map_or(0, |x| x.restore_ms);
+                restore_ms = restore_ms.saturating_add(ms);
+            }
+            if restore_ms > 0 {
+                self.rt[w].restore_wake = Some(now.saturating_add(restore_ms));
+            } else {
+                self.relatch(w, port, trace);
+            }
+        }
+        if let Some(t) = self.rt[w].restore_wake {
+            if now < t {
+                return TurnEnd::Yield;
+            }
+            self.rt[w].restore_wake = None;
+            self.relatch(w, port, trace);
+        }
+        self.turn(w, port, trace)
+    }
+
+    /// D-9: latch again the command of a `CommandFor` whose time has not run out.
+    fn relatch(&mut self, w: usize, port: &mut impl RobotPort, trace: &mut impl TraceSink) {
+        let beh = self.behavior(w);
+        let r = &self.rt[w];
+        if let (Some(Instr::CommandFor { actuator, .. }), Some(wake)) = (beh.code.get(r.pc), r.wake)
+        {
+            if self.now < wake {
+                port.command(*actuator, &r.cmd_args);
+                let b = self.bref(w);
+                trace_ev(trace, self.now, || Event::Command {
+                    b,
+                    actuator: *actuator,
+                    args: r.cmd_args.clone(),
+                });
+            }
+        }
+    }
+
+    /// D-10..D-17: execute from the pc until the turn ends.
+    fn turn(
+        &mut self,
+        bi: usize,
+        port: &mut impl RobotPort,
+        trace: &mut impl TraceSink,
+    ) -> TurnEnd {
+        let now = self.now;
+        let beh = self.behavior(bi);
+        let b = self.bref(bi);
+        let mut fuel = TURN_FUEL;
+        loop {
+            if fuel == 0 {
+                return TurnEnd::Yield;
+            }
+            fuel -= 1;
+            let pc = self.rt[bi].pc;
+            let Some(ins) = beh.code.get(pc) else {
+                // falling off the code is `End`
+                self.finish(bi, port, trace);
+                return TurnEnd::Finished;
+            };
+            match ins {
+                Instr::Assign { place, value } => {
+                    let v = self.eval(value, bi, port);
+                    self.write_place(*place, bi, v);
+                    self.rt[bi].pc = pc + 1;
+                }
+                Instr::Command { actuator, args } => {
+                    let mut buf = std::mem::take(&mut self.scratch);
+                    buf.clear();
+                    for a in args {
+                        buf.push(self.eval(a, bi, port));
+                    }
+                    port.command(*actuator, &buf);
+                    trace_ev(trace, now, || Event::Command {
+                        b,
+                        actuator: *actuator,
+                        args: buf.clone(),
+                    });
+                    self.scratch = buf;
+                    self.rt[bi].pc = pc + 1;
+                }
+                Instr::CommandFor {
+                    actuator,
+                    args,
+                    duration,
+                } => {
+                    if self.rt[bi].wake.is_none() {
+                        let mut buf = std::mem::take(&mut self.rt[bi].cmd_args);
+                        buf.clear();
+                        for a in args {
+                            buf.push(self.eval(a, bi, port));
+                        }
+                        let d = secs_to_ms(self.eval(duration, bi, port).as_f32());
+                        port.command(*actuator, &buf);
+                        trace_ev(trace, now, || Event::Command {
+                            b,
+                            actuator: *actuator,
+                            args: buf.clone(),
+                        });
+                        self.rt[bi].cmd_args = buf;
+                        self.rt[bi].wake = Some(now.saturating_add(d));
+                    }
+                    if !self.timed_step_done(bi) {
+                        return TurnEnd::Yield;
+                    }
+                }
+                Instr::Call { op, args, dest } => {
+                    if !self.rt[bi].op_active {
+                        let takes = self.m.platform.ops.get(*op).map_or(0, |o| o.takes_ms);
+                        let mut buf = std::mem::take(&mut self.scratch);
+                        buf.clear();
+                        for a in args {
+                            buf.push(self.eval(a, bi, port));
+                        }
+                        port.op_start(*op, &buf, now, takes);
+                        self.scratch = buf;
+                        trace_ev(trace, now, || Event::OpStart { b, op: *op });
+                        self.rt[bi].op_active = true;
+                        if takes > 0 {
+                            return TurnEnd::Yield;
+                        }
+                    }
+                    match port.op_poll(*op, now) {
+                        OpStatus::Running => return TurnEnd::Yield,
+                        OpStatus::Done(v) => {
+                            self.rt[bi].op_active = false;
+                            trace_ev(trace, now, || Event::OpEnd { b, op: *op });
+                            if let Some(d) = dest {
+                                self.write_place(*d, bi, v);
+                            }
+                            self.rt[bi].pc = pc + 1;
+                        }
+                    }
+                }
+                Instr::Push { stack, value } => {
+                    let v = self.eval(value, bi, port);
+                    self.push(*stack, bi, v);
+                    self.rt[bi].pc = pc + 1;
+                }
+                Instr::Pop { stack, dest } => {
+                    let v = self.pop(*stack, bi);
+                    if let Some(d) = dest {
+                        self.write_place(*d, bi, v);
+                    }
+                    self.rt[bi].pc = pc + 1;
+                }
+                Instr::Wait { duration } => {
+                    if self.rt[bi].wake.is_none() {
+                        let d = secs_to_ms(self.eval(duration, bi, port).as_f32());
+                        self.rt[bi].wake = Some(now.saturating_add(d));
+                    }
+                    if !self.timed_step_done(bi) {
+                        return TurnEnd::Yield;
+                    }
+                }
+                Instr::WaitUntil { cond } => {
+                    if self.eval(cond, bi, port).as_bool() {
+                        self.rt[bi].pc = pc + 1;
+                    } else {
+                        return TurnEnd::Yield;
+                    }
+                }
+                Instr::Jump { target } => self.rt[bi].pc = *target,
+                Instr::Branch { cond, then, els } => {
+                    let c = self.eval(cond, bi, port).as_bool();
+                    self.rt[bi].pc = if c { *then } else { *els };
+                }
+                Instr::BranchSome {
+                    value,
+                    bind,
+                    some,
+                    none,
+                } => {
+                    let v = self.eval(value, bi, port);
+                    if v == Value::None {
+                        self.rt[bi].pc = *none;
+                    } else {
+                        self.write_place(Place::Local(*bind), bi, v);
+                        self.rt[bi].pc = *some;
+                    }
+                }
+                Instr::Yield { target } => {
+                    self.rt[bi].pc = *target;
+                    return TurnEnd::Yield;
+                }
+                Instr::Lock { resources } => {
+                    self.rt[bi].blocked_on = None;
+                    if let Some(r) = self.first_foreign_held(bi) {
+                        self.rt[bi].blocked_on = Some(r);
+                        trace_ev(trace, now, || Event::Block { b, resource: r });
+                        if self.closes_cycle(bi, r) {
+                            self.deadlocks += 1;
+                            trace_ev(trace, now, || Event::Deadlock { b });
+                        }
+                        return TurnEnd::Yield;
+                    }
+                    for &r in resources {
+                        if let Some(h) = self.holder.get_mut(r) {
+                            if h.is_none() {
+                                *h = Some(bi);
+                                self.rt[bi].held_count += 1;
+                                self.held_total += 1;
+                            }
+                        }
+                    }
+                    trace_ev(trace, now, || Event::LockTake {
+                        b,
+                        resources: resources.clone(),
+                    });
+                    self.rt[bi].pc = pc + 1;
+                }
+                Instr::Unlock { resources } => {
+                    let mut released = trace.enabled().then(Vec::new);
+                    for &r in resources {
+                        if self.release(bi, r) {
+                            if let Some(v) = released.as_mut() {
+                                v.push(r);
+                            }
+                        }
+                    }
+                    if let Some(resources) = released.filter(|v| !v.is_empty()) {
+                        trace.record(now, Event::LockRelease { b, resources });
+                    }
+                    self.rt[bi].pc = pc + 1;
+                }
+                Instr::Goto { state } => {
+                    self.finish(bi, port, trace);
+                    self.pending_goto = Some(*state);
+                    return TurnEnd::Finished;
+                }
+                Instr::End => {
+                    self.finish(bi, port, trace);
+                    return TurnEnd::Finished;
+                }
+            }
+        }
+    }
+
+    /// D-10: completes the timed step at the pc if its time has come (and moves past it).
+    fn timed_step_done(&mut self, bi: usize) -> bool {
+        let r = &mut self.rt[bi];
+        match r.wake {
+            Some(t) if self.now < t => false,
+            _ => {
+                r.wake = None;
+                r.pc += 1;
+                true
+            }
+        }
+    }
+
+    fn release(&mut self, bi: usize, r: DeviceId) -> bool {
+        match self.holder.get_mut(r) {
+            Some(h) if *h == Some(bi) => {
+                *h = None;
+                self.rt[bi].held_count -= 1;
+                self.held_total -= 1;
+                true
+            }
+            _ => false,
+        }
+    }
+
+    fn release_all(&mut self, bi: usize, trace: &mut impl TraceSink) {
+        if self.rt[bi].held_count == 0 {
+            return;
+        }
+        let mut released = trace.enabled().then(Vec::new);
+        for r in 0..self.holder.len() {
+            if self.release(bi, r) {
+                if let Some(v) = released.as_mut() {
+                    v.push(r);
+                }
+            }
+        }
+        if let Some(resources) = released {
+            let b = self.bref(bi);
+            trace.record(self.now, Event::LockRelease { b, resources });
+        }
+    }
+
+    /// Following blocked-on → holder from `bi` (now blocked on `r`) leads back to `bi` (D-13).
+    fn closes_cycle(&self, bi: usize, r: DeviceId) -> bool {
+        let mut h = self.holder.get(r).copied().flatten();
+        for _ in 0..self.rt.len() {
+            match h {
+                Some(x) if x == bi => return true,
+                Some(x) => match self.rt[x].blocked_on {
+                    Some(r2) => h = self.holder.get(r2).copied().flatten(),
+                    None => return false,
+                },
+                None => return false,
+            }
+        }
+        false
+    }
+
+    /// D-17: `End` (or `Goto`): finish, release, become idle.
+    fn finish(&mut self, bi: usize, _port: &mut impl RobotPort, trace: &mut impl TraceSink) {
+        let b = self.bref(bi);
+        trace_ev(trace, self.now, || Event::Finish { b });
+        self.release_all(bi, trace);
+        self.stats[bi].finishes += 1;
+        let r = &mut self.rt[bi];
+        r.status = Status::Idle;
+        r.paused = false;
+        r.blocked_on = None;
+        r.wake = None;
+        r.restore_wake = None;
+        r.op_active = false;
+    }
+
+    /// D-19: stop the old state's behaviors and enter `to`.
+    fn switch_state(&mut self, to: StateId, port: &mut impl RobotPort, trace: &mut impl TraceSink) {
+        let from = self.state;
+        let to = if to < self.m.states.len() { to } else { from };
+        trace_ev(trace, self.now, || Event::StateChange { from, to });
+        let (lo, hi) = self.range();
+        for bi in lo..hi {
+            if self.rt[bi].status != Status::Started {
+                self.rt[bi].status = Status::Idle;
+                continue;
+            }
+            let b = self.bref(bi);
+            if self.rt[bi].op_active {
+                if let Some(Instr::Call { op, .. }) = self.behavior(bi).code.get(self.rt[bi].pc) {
+                    port.op_abort(*op);
+                    trace_ev(trace, self.now, || Event::OpAbort { b, op: *op });
+                }
+            }
+            self.release_all(bi, trace);
+            trace_ev(trace, self.now, || Event::Stop { b });
+            let r = &mut self.rt[bi];
+            r.status = Status::Idle;
+            r.paused = false;
+            r.blocked_on = None;
+            r.wake = None;
+            r.restore_wake = None;
+            r.op_active = false;
+        }
+        self.state = to;
+        let (lo, hi) = self.range();
+        for r in &mut self.rt[lo..hi] {
+            r.status = Status::Idle;
+            r.last_start = None;
+        }
+        self.current = None;
+    }
+
+    // ---- storage (D-stack) ----
+
+    fn slot(&self, place: Place, bi: usize) -> (bool, usize) {
+        match place {
+            Place::Var(v) => (true, self.var_slot.get(v).copied().unwrap_or(usize::MAX)),
+            Place::Local(l) => {
+                let r = &self.rt[bi];
+                let off = self.local_offs.get(r.offs_base + l).copied();
+                (false, off.map_or(usize::MAX, |o| r.local_base + o))
+            }
+        }
+    }
+
+    fn place_type(&self, place: Place, bi: usize) -> Option<&'m Type> {
+        match place {
+            Place::Var(v) => self.m.vars.get(v).map(|v| &v.ty),
+            Place::Local(l) => self.behavior(bi).locals.get(l).map(|l| &l.ty),
+        }
+    }
+
+    fn read_slot(&self, var: bool, s: usize) -> Value {
+        let store = if var { &self.vars } else { &self.locals };
+        store.get(s).copied().unwrap_or(Value::Unit)
+    }
+
+    fn write_slot(&mut self, var: bool, s: usize, v: Value) {
+        let store = if var {
+            &mut self.vars
+        } else {
+            &mut self.locals
+        };
+        if let Some(x) = store.get_mut(s) {
+            *x = v;
+        }
+    }
+
+    fn write_place(&mut self, place: Place, bi: usize, v: Value) {
+        let (var, s) = self.slot(place, bi);
+        self.write_slot(var, s, v);
+    }
+
+    fn push(&mut self, place: Place, bi: usize, v: Value) {
+        let (cap, _) = self
+            .place_type(place, bi)
+            .map_or((0, Value::Unit), stack_shape);
+        let (var, s) = self.slot(place, bi);
+        let len = self.read_slot(var, s).as_i32().max(0) as u32;
+        if len < cap {
+            self.write_slot(var, s + 1 + len as usize, v);
+            self.write_slot(var, s, Value::Int(len as i32 + 1));
+        }
+    }
+
+    fn pop(&mut self, place: Place, bi: usize) -> Value {
+        let (_, zero) = self
+            .place_type(place, bi)
+            .map_or((0, Value::Unit), stack_shape);
+        let (var, s) = self.slot(place, bi);
+        let len = self.read_slot(var, s).as_i32();
+        if len <= 0 {
+            return zero;
+        }
+        self.write_slot(var, s, Value::Int(len - 1));
+        self.read_slot(var, s + len as usize)
+    }
+
+    fn stack_method(&self, m: StackMethod, place: Place, bi: usize) -> Value {
+        let (cap, zero) = self
+            .place_type(place, bi)
+            .map_or((0, Value::Unit), stack_shape);
+        let (var, s) = self.slot(place, bi);
+        let len = self.read_slot(var, s).as_i32().max(0);
+        match m {
+            StackMethod::Empty => Value::Bool(len == 0),
+            StackMethod::Full => Value::Bool(len as u32 >= cap),
+            StackMethod::Len => Value::Int(len),
+            StackMethod::Top if len > 0 => self.read_slot(var, s + len as usize),
+            _ => zero,
+        }
+    }
+
+    // ---- expressions (D-arith, D-builtin, D-random) ----
+
+    fn eval(&self, e: &Expr, bi: usize, port: &mut impl RobotPort) -> Value {
+        match &e.kind {
+            ExprKind::Const(v) => *v,
+            ExprKind::Sensor(i) => self.snapshot.get(*i).copied().unwrap_or(Value::Unit),
+            ExprKind::Param(i) => self.params.get(*i).copied().unwrap_or(Value::Unit),
+            ExprKind::Var(_) | ExprKind::Local(_) => {
+                let place = match e.kind {
+                    ExprKind::Var(v) => Place::Var(v),
+                    ExprKind::Local(l) => Place::Local(l),
+                    _ => return Value::Unit,
+                };
+                let (var, s) = self.slot(place, bi);
+                self.read_slot(var, s)
+            }
+            ExprKind::Tuple(items) => match items.as_slice() {
+                [x, y] => {
+                    let x = self.eval(x, bi, port).as_f32();
+                    Value::Pos(x, self.eval(y, bi, port).as_f32())
+                }
+                [x, y, t] => {
+                    let x = self.eval(x, bi, port).as_f32();
+                    let y = self.eval(y, bi, port).as_f32();
+                    Value::Pose(x, y, self.eval(t, bi, port).as_f32())
+                }
+                _ => Value::Unit,
+            },
+            ExprKind::Field(inner, f) => {
+                let v = self.eval(inner, bi, port);
+                match (v, f) {
+                    (Value::Pos(x, _) | Value::Pose(x, _, _), Field::X) => Value::Num(x),
+                    (Value::Pos(_, y) | Value::Pose(_, y, _), Field::Y) => Value::Num(y),
+                    (Value::Pose(_, _, t), Field::Theta) => Value::Num(t),
+                    _ => Value::Num(0.0),
+                }
+            }
+            ExprKind::Unary(op, inner) => {
+                let v = self.eval(inner, bi, port);
+                match (op, v) {
+                    (UnOp::Not, v) => Value::Bool(!v.as_bool()),
+                    (UnOp::Neg, Value::Int(i)) => Value::Int(i.wrapping_neg()),
+                    (UnOp::Neg, v) => Value::Num(-v.as_f32()),
+                }
+            }
+            ExprKind::Binary(op, a, b) => {
+                let op = *op;
+                match op {
+                    BinOp::And => Value::Bool(
+                        self.eval(a, bi, port).as_bool() && self.eval(b, bi, port).as_bool(),
+                    ),
+                    BinOp::Or => Value::Bool(
+                        self.eval(a, bi, port).as_bool() || self.eval(b, bi, port).as_bool(),
+                    ),
+                    _ => {
+                        let x = self.eval(a, bi, port);
+                        let y = self.eval(b, bi, port);
+                        use std::cmp::Ordering::*;
+                        match op {
+                            BinOp::Eq => Value::Bool(values_equal(x, y)),
+                            BinOp::Ne => Value::Bool(!values_equal(x, y)),
+                            BinOp::Lt => Value::Bool(num_cmp(x, y) == Some(Less)),
+                            BinOp::Le => Value::Bool(matches!(num_cmp(x, y), Some(Less | Equal))),
+                            BinOp::Gt => Value::Bool(num_cmp(x, y) == Some(Greater)),
+                            BinOp::Ge => {
+                                Value::Bool(matches!(num_cmp(x, y), Some(Greater | Equal)))
+                            }
+                            _ => arith(op, x, y),
+                        }
+                    }
+                }
+            }
+            ExprKind::Builtin(f, args) => self.builtin(*f, args, bi, port),
+            ExprKind::Stack(m, place) => self.stack_method(*m, *place, bi),
+        }
+    }
+
+    fn builtin(&self, f: Builtin, args: &[Expr], bi: usize, port: &mut impl RobotPort) -> Value {
+        let mut vals = [Value::Unit; 3];
+        for (slot, a) in vals.iter_mut().zip(args) {
+            *slot = self.eval(a, bi, port);
+        }
+        let [a, b, c] = vals;
+        match f {
+            Builtin::Distance => {
+                let ((x0, y0), (x1, y1)) = (xy(a), xy(b));
+                Value::Num(mathf::hypot(x1 - x0, y1 - y0))
+            }
+            Builtin::Bearing => {
+                let (x, y, t) = match a {
+                    Value::Pose(x, y, t) => (x, y, t),
+                    Value::Pos(x, y) => (x, y, 0.0),
+                    _ => (0.0, 0.0, 0.0),
+                };
+                let (tx, ty) = xy(b);
+                Value::Num(mathf::bearing(x, y, t, tx, ty))
+            }
+            Builtin::Abs => match a {
+                Value::Int(i) => Value::Int(i.wrapping_abs()),
+                v => Value::Num(mathf::abs(v.as_f32())),
+            },
+            Builtin::Min => {
+                if num_cmp(b, a) == Some(std::cmp::Ordering::Less) {
+                    b
+                } else {
+                    a
+                }
+            }
+            Builtin::Max => {
+                if num_cmp(b, a) == Some(std::cmp::Ordering::Greater) {
+                    b
+                } else {
+                    a
+                }
+            }
+            Builtin::Clamp => {
+                if num_cmp(a, b) == Some(std::cmp::Ordering::Less) {
+                    b
+                } else if num_cmp(a, c) == Some(std::cmp::Ordering::Greater) {
+                    c
+                } else {
+                    a
+                }
+            }
+            Builtin::Random => {
+                let u = port.random_unit();
+                match (a, b) {
+                    (Value::Int(lo), Value::Int(hi)) => {
+                        if hi <= lo {
+                            Value::Int(lo)
+                        } else {
+                            let span = hi as i64 - lo as i64;
+                            let k = ((span as f32 * u) as i64).clamp(0, span - 1);
+                            Value::Int((lo as i64 + k) as i32)
+                        }
+                    }
+                    _ => {
+                        let (lo, hi) = (a.as_f32(), b.as_f32());
+                        Value::Num(lo + (hi - lo) * u)
+                    }
+                }
+            }
+        }
+    }
+}
+
+fn trace_ev(trace: &mut impl TraceSink, t: u32, ev: impl FnOnce() -> Event) {
+    if trace.enabled() {
+        trace.record(t, ev());
+    }
+}

@@ -7,4 +7,6 @@
 pub mod experiment;
 pub mod interp;
 pub mod port;
+pub mod scripted;
 pub mod sim;
+pub mod trace;

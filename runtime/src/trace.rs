@@ -1,0 +1,221 @@
+//! The event trace of a robot's program (rule D-21): what the interpreter reports, tick by tick,
+//! and what the emitted firmware must reproduce exactly. Sinks: an in-memory `Vec`, a no-op sink
+//! (for speed: the interpreter builds no event when the sink is disabled) and a JSON-lines
+//! writer.
+//!
+//! Owns the event vocabulary and its JSON form; must not know how events are produced.
+
+use mindart_lang::ir::{ActuatorId, BehaviorId, DeviceId, OpId, StateId, Value};
+use serde::Serialize;
+use std::io::Write;
+
+/// A behavior named by `(state, index in the state)`.
+pub type BehaviorRef = (StateId, BehaviorId);
+
+/// One thing that happened to the program, in the order rules D-2..D-19 produce them.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(tag = "event")]
+pub enum Event {
+    /// D-19: the state switched at the end of the tick.
+    StateChange {
+        from: StateId,
+        to: StateId,
+    },
+    /// D-3: the trigger of an idle behavior holds.
+    Ready {
+        b: BehaviorRef,
+    },
+    /// D-3: the trigger of a ready behavior stopped holding before it could start.
+    Unready {
+        b: BehaviorRef,
+    },
+    /// D-8: a ready behavior won and started at pc 0.
+    Start {
+        b: BehaviorRef,
+    },
+    /// D-7: a started behavior was paused so that `by` can run.
+    Preempt {
+        b: BehaviorRef,
+        by: BehaviorRef,
+    },
+    /// D-8: a paused behavior runs again.
+    Resume {
+        b: BehaviorRef,
+    },
+    /// D-17: the behavior reached `End` or `Goto`.
+    Finish {
+        b: BehaviorRef,
+    },
+    /// D-19: the behavior was stopped by a state change.
+    Stop {
+        b: BehaviorRef,
+    },
+    /// D-13: the behavior waits in a `Lock` for a resource another behavior holds.
+    Block {
+        b: BehaviorRef,
+        resource: DeviceId,
+    },
+    /// D-4: the resources it waited for are free.
+    Unblock {
+        b: BehaviorRef,
+        resource: DeviceId,
+    },
+    /// D-13: the behaviors blocked on each other's locks form a cycle through `b`.
+    Deadlock {
+        b: BehaviorRef,
+    },
+    LockTake {
+        b: BehaviorRef,
+        resources: Vec<DeviceId>,
+    },
+    LockRelease {
+        b: BehaviorRef,
+        resources: Vec<DeviceId>,
+    },
+    OpStart {
+        b: BehaviorRef,
+        op: OpId,
+    },
+    OpEnd {
+        b: BehaviorRef,
+        op: OpId,
+    },
+    OpAbort {
+        b: BehaviorRef,
+        op: OpId,
+    },
+    Command {
+        b: BehaviorRef,
+        actuator: ActuatorId,
+        args: Vec<Value>,
+    },
+    /// D-7: a `preserves` device's state was saved on preemption.
+    Save {
+        b: BehaviorRef,
+        device: DeviceId,
+    },
+    /// D-9: it was put back on resume.
+    Restore {
+        b: BehaviorRef,
+        device: DeviceId,
+    },
+}
+
+/// One line of the trace.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct TraceEvent {
+    pub t_ms: u32,
+    pub robot: u32,
+    #[serde(flatten)]
+    pub event: Event,
+}
+
+impl TraceEvent {
+    /// The event as one JSON line (without the newline).
+    pub fn to_json_line(&self) -> String {
+        // Serializing plain data with string keys cannot fail; an empty line would show it did.
+        serde_json::to_string(self).unwrap_or_default()
+    }
+}
+
+/// Where the interpreter reports events. `enabled() == false` lets the interpreter skip
+/// building events (and their allocations) altogether.
+pub trait TraceSink {
+    fn record(&mut self, t_ms: u32, event: Event);
+    fn enabled(&self) -> bool;
+}
+
+/// Discards everything; the interpreter builds no events for it.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct NoTrace;
+
+impl TraceSink for NoTrace {
+    fn record(&mut self, _t_ms: u32, _event: Event) {}
+    fn enabled(&self) -> bool {
+        false
+    }
+}
+
+/// Keeps the events in memory, stamped with one robot's id.
+#[derive(Clone, Debug, Default)]
+pub struct VecTrace {
+    pub robot: u32,
+    pub events: Vec<TraceEvent>,
+}
+
+impl VecTrace {
+    pub fn new(robot: u32) -> VecTrace {
+        VecTrace {
+            robot,
+            events: Vec::new(),
+        }
+    }
+    /// The whole trace as JSON lines, each ending in a newline.
+    pub fn to_jsonl(&self) -> String {
+        let mut s = String::new();
+        for e in &self.events {
+            s.push_str(&e.to_json_line());
+            s.push('\n');
+        }
+        s
+    }
+}
+
+impl TraceSink for VecTrace {
+    fn record(&mut self, t_ms: u32, event: Event) {
+        self.events.push(TraceEvent {
+            t_ms,
+            robot: self.robot,
+            event,
+        });
+    }
+    fn enabled(&self) -> bool {
+        true
+    }
+}
+
+/// Writes one JSON line per event. The first write error is kept (see [`JsonlTrace::finish`])
+/// and later events are dropped, so a full disk does not abort a run.
+pub struct JsonlTrace<W: Write> {
+    pub robot: u32,
+    out: W,
+    error: Option<std::io::Error>,
+}
+
+impl<W: Write> JsonlTrace<W> {
+    pub fn new(robot: u32, out: W) -> JsonlTrace<W> {
+        JsonlTrace {
+            robot,
+            out,
+            error: None,
+        }
+    }
+    /// Flushes and returns the writer, or the first error met.
+    pub fn finish(mut self) -> std::io::Result<W> {
+        if let Some(e) = self.error.take() {
+            return Err(e);
+        }
+        self.out.flush()?;
+        Ok(self.out)
+    }
+}
+
+impl<W: Write> TraceSink for JsonlTrace<W> {
+    fn record(&mut self, t_ms: u32, event: Event) {
+        if self.error.is_some() {
+            return;
+        }
+        let line = TraceEvent {
+            t_ms,
+            robot: self.robot,
+            event,
+        }
+        .to_json_line();
+        if let Err(e) = writeln!(self.out, "{line}") {
+            self.error = Some(e);
+        }
+    }
+    fn enabled(&self) -> bool {
+        self.error.is_none()
+    }
+}
