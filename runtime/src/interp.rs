@@ -540,8 +540,9 @@ impl<'m> Interp<'m> {
                 r.held_count > 0,
                 st.behaviors[bi - lo].priority,
             );
-            if best.map_or(true, |(_, k)| key > k) {
-                best = Some((bi, key));
+            match best {
+                Some((_, k)) if key <= k => {}
+                _ => best = Some((bi, key)),
             }
         }
         best.map(|(bi, _)| bi)
