@@ -327,6 +327,11 @@ impl<'m> Interp<'m> {
         &m.states[s].behaviors[b]
     }
 
+    fn actuator_params(&self, a: usize) -> &'m [(String, Type)] {
+        let m = self.m;
+        m.platform.actuators.get(a).map_or(&[][..], |x| &x.params)
+    }
+
     fn range(&self) -> (usize, usize) {
         let lo = self.state_base.get(self.state).copied().unwrap_or(0);
         let n = self
@@ -683,8 +688,9 @@ impl<'m> Interp<'m> {
                 Instr::Command { actuator, args } => {
                     let mut buf = std::mem::take(&mut self.scratch);
                     buf.clear();
-                    for a in args {
-                        buf.push(self.eval(a, bi, port));
+                    let params = self.actuator_params(*actuator);
+                    for (k, a) in args.iter().enumerate() {
+                        buf.push(coerce(self.eval(a, bi, port), params.get(k)));
                     }
                     port.command(*actuator, &buf);
                     trace_ev(trace, now, || Event::Command {
@@ -703,8 +709,9 @@ impl<'m> Interp<'m> {
                     if self.rt[bi].wake.is_none() {
                         let mut buf = std::mem::take(&mut self.rt[bi].cmd_args);
                         buf.clear();
-                        for a in args {
-                            buf.push(self.eval(a, bi, port));
+                        let params = self.actuator_params(*actuator);
+                        for (k, a) in args.iter().enumerate() {
+                            buf.push(coerce(self.eval(a, bi, port), params.get(k)));
                         }
                         let d = secs_to_ms(self.eval(duration, bi, port).as_f32());
                         port.command(*actuator, &buf);
@@ -725,8 +732,9 @@ impl<'m> Interp<'m> {
                         let takes = self.m.platform.ops.get(*op).map_or(0, |o| o.takes_ms);
                         let mut buf = std::mem::take(&mut self.scratch);
                         buf.clear();
-                        for a in args {
-                            buf.push(self.eval(a, bi, port));
+                        let params = self.m.platform.ops.get(*op).map_or(&[][..], |o| &o.params);
+                        for (k, a) in args.iter().enumerate() {
+                            buf.push(coerce(self.eval(a, bi, port), params.get(k)));
                         }
                         port.op_start(*op, &buf, now, takes);
                         self.scratch = buf;
@@ -1000,6 +1008,14 @@ impl<'m> Interp<'m> {
     }
 
     fn write_place(&mut self, place: Place, bi: usize, v: Value) {
+        let v = match v {
+            Value::Int(i) => match self.place_type(place, bi) {
+                Some(Type::Int) | None => v,
+                Some(t) if t.is_numeric() => Value::Num(i as f32),
+                Some(_) => v,
+            },
+            _ => v,
+        };
         let (var, s) = self.slot(place, bi);
         self.write_slot(var, s, v);
     }
@@ -1187,6 +1203,15 @@ impl<'m> Interp<'m> {
                 }
             }
         }
+    }
+}
+
+/// D-11: an `int` value passed where the platform declares a `real` or a quantity is widened,
+/// so the port (and the firmware's typed `Hal`) always sees the declared representation.
+fn coerce(v: Value, param: Option<&(String, Type)>) -> Value {
+    match (v, param) {
+        (Value::Int(i), Some((_, t))) if t.is_numeric() && *t != Type::Int => Value::Num(i as f32),
+        _ => v,
     }
 }
 

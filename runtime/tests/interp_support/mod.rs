@@ -289,6 +289,7 @@ pub fn module(mut states: Vec<StateIr>, protocols: &[Protocol], vars: Vec<VarIr>
         states,
         initial: 0,
         span: sp(),
+        folded_params: vec![],
     }
 }
 
@@ -306,4 +307,30 @@ pub fn run(m: &Module, script: &str, until_ms: u32) -> VecTrace {
     let script = Script::parse(script).expect("test script parses");
     let (_, _, trace) = run_scripted(m, &script, until_ms, 100, 0).expect("test script binds");
     trace
+}
+
+/// MBL source through the pipeline (parse, check, lower): the module, or the diagnostics'
+/// codes when it does not check.
+pub fn compile(name: &str, src: &str) -> Result<Module, Vec<String>> {
+    let mut comp = mindart_lang::check::check_str(name, src);
+    let codes = |ds: &[mindart_lang::diag::Diagnostic]| {
+        ds.iter()
+            .filter(|d| d.is_error())
+            .map(|d| d.code.to_string())
+            .collect::<Vec<_>>()
+    };
+    let Some(checked) = comp.checked.take() else {
+        return Err(codes(&comp.diagnostics));
+    };
+    mindart_lang::ir::lower::lower(&checked, &mut comp.sources, &[]).map_err(|ds| codes(&ds))
+}
+
+/// The forager example, lowered.
+pub fn forager() -> Module {
+    let src = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../examples/forager.mbl"
+    ))
+    .expect("examples/forager.mbl is readable");
+    compile("examples/forager.mbl", &src).expect("the forager checks")
 }

@@ -1,0 +1,354 @@
+//! The interpreter on programs from MBL source (parse, check, lower): the forager's golden
+//! trace, and the soundness of the checker against the runtime on generated programs.
+
+mod interp_support;
+
+use interp_support::*;
+use mindart_lang::analysis::{
+    analyze,
+    gen::{generate_program, generate_variant, Variant},
+};
+use mindart_lang::ir::{Bound, Module, Value};
+use mindart_runtime::interp::Interp;
+use mindart_runtime::scripted::{run_scripted, Script, ScriptedPort};
+use mindart_runtime::trace::{Event, NoTrace, VecTrace};
+use proptest::prelude::*;
+
+const FORAGER_SCRIPT: &str = r#"
+seed = 1
+[[op]]
+name = "find_beacon"
+results = ["none", "none", "0.3rad", "none"]
+[[op]]
+name = "localize"
+results = [[1.0, 2.0, 0.0]]
+[[sensor]]
+name = "bump_front"
+at = "2s"
+value = true
+[[sensor]]
+name = "bump_front"
+at = "2100ms"
+value = false
+[[sensor]]
+name = "ir_left"
+at = "9s"
+value = true
+[[sensor]]
+name = "ir_left"
+at = "9500ms"
+value = false
+"#;
+
+/// D-1..D-21 on the forager: search, avoid (preempting the search), detect, then the grab
+/// state's approach losing the target and going back (D-19).
+#[test]
+fn d19_forager_golden_trace() {
+    let m = forager();
+    let script = Script::parse(FORAGER_SCRIPT).unwrap();
+    let (interp, _, tr) = run_scripted(&m, &script, 12_000, 100, 0).unwrap();
+    let detect = (0, 0);
+    assert!(tr
+        .events
+        .iter()
+        .any(|e| e.t_ms == 9000 && e.event == Event::Start { b: detect }));
+    assert!(tr
+        .events
+        .iter()
+        .any(|e| e.t_ms == 9000 && e.event == Event::StateChange { from: 0, to: 1 }));
+    assert_eq!(interp.deadlocks(), 0);
+    insta::assert_snapshot!(tr.to_jsonl());
+}
+
+/// D-21: the same module and script give the same trace, twice.
+#[test]
+fn d21_forager_is_deterministic() {
+    let m = forager();
+    let script = Script::parse(FORAGER_SCRIPT).unwrap();
+    let a = run_scripted(&m, &script, 60_000, 100, 0)
+        .unwrap()
+        .2
+        .to_jsonl();
+    let b = run_scripted(&m, &script, 60_000, 100, 0)
+        .unwrap()
+        .2
+        .to_jsonl();
+    assert_eq!(a, b);
+}
+
+/// A random sensor history: each tick, each bool sensor flips with probability 1/`flip`.
+fn drive_random(
+    m: &Module,
+    seed: u64,
+    until_ms: u32,
+    flip: u64,
+) -> (Interp<'_>, VecTrace, Vec<String>) {
+    let mut port = ScriptedPort::new(
+        m,
+        &Script {
+            seed,
+            ..Script::default()
+        },
+    )
+    .unwrap();
+    let mut interp = Interp::new(m);
+    let mut tr = VecTrace::new(0);
+    let mut x = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
+    let mut next = move || {
+        // xorshift: a cheap, seeded history independent of the port's own stream
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        x
+    };
+    let mut vals: Vec<bool> = vec![false; m.platform.sensors.len()];
+    let mut clobbers = Vec::new();
+    let mut saved: Vec<Option<Vec<f32>>> = Vec::new();
+    for now in (0..until_ms).step_by(100) {
+        for (i, v) in vals.iter_mut().enumerate() {
+            if next() % flip == 0 {
+                *v = !*v;
+            }
+            if m.platform.sensors[i].ty == mindart_lang::types::Type::Bool {
+                port.set_sensor(i, Value::Bool(*v));
+            }
+        }
+        let n = tr.events.len();
+        interp.tick(&mut port, now, 100, &mut tr);
+        // no behavior resumes with a preserved device disturbed (D-9)
+        for e in &tr.events[n..] {
+            let st = &m.states[e.event_state()];
+            match &e.event {
+                Event::Save { b, device } => {
+                    let k = interp_flat(m, *b);
+                    saved.resize(saved.len().max(k + 1), None);
+                    let slot = saved[k].get_or_insert_with(|| vec![0.0; m.platform.devices.len()]);
+                    slot[*device] = port.device(*device).0;
+                }
+                Event::Restore { b, device } => {
+                    let k = interp_flat(m, *b);
+                    let want = saved.get(k).and_then(|s| s.as_ref()).map(|s| s[*device]);
+                    if want.is_some_and(|w| w != port.device(*device).0) {
+                        clobbers.push(format!("{} at {}", st.behaviors[b.1].name, e.t_ms));
+                    }
+                }
+                _ => {}
+            }
+        }
+    }
+    (interp, tr, clobbers)
+}
+
+fn interp_flat(m: &Module, b: (usize, usize)) -> usize {
+    m.states[..b.0]
+        .iter()
+        .map(|s| s.behaviors.len())
+        .sum::<usize>()
+        + b.1
+}
+
+trait EventState {
+    fn event_state(&self) -> usize;
+}
+impl EventState for mindart_runtime::trace::TraceEvent {
+    fn event_state(&self) -> usize {
+        match &self.event {
+            Event::Save { b, .. } | Event::Restore { b, .. } => b.0,
+            _ => 0,
+        }
+    }
+}
+
+/// A generated program; odd seeds get the generator's repairs (every resource under
+/// `ceiling`, `preserves` everywhere, loose deadlines) so that more programs with contended
+/// locks pass the checker.
+fn generated(seed: u64, size: usize) -> String {
+    if seed & 1 == 0 {
+        generate_program(seed, size)
+    } else {
+        let v = Variant {
+            all_ceiling: true,
+            add_preserves: true,
+            deadline_extra_ms: 100_000,
+            ..Variant::default()
+        };
+        generate_variant(seed, size, &v)
+    }
+}
+
+/// Soundness (DESIGN §8): for generated programs the checker accepts, under random sensor
+/// histories for 60 s, each behavior's longest blocking within one activation never exceeds
+/// the analysis' B(H) by more than one tick per blocking term (D-20: blocking is counted in
+/// whole ticks, so a lower behavior that finishes its section part-way through a tick still
+/// holds that tick), no deadlock is observed, and no preserved device comes back disturbed.
+fn check_sound(seed: u64, size: usize, history: u64) -> Result<bool, TestCaseError> {
+    let src = generated(seed, size);
+    let Ok(m) = compile("gen.mbl", &src) else {
+        return Ok(false);
+    };
+    let a = analyze(&m);
+    if a.has_errors() {
+        return Ok(false);
+    }
+    let (interp, _, clobbers) = drive_random(&m, history, 60_000, 7);
+    prop_assert_eq!(
+        interp.deadlocks(),
+        0,
+        "deadlock in an accepted program:\n{}",
+        src
+    );
+    prop_assert!(clobbers.is_empty(), "{:?}\n{}", clobbers, src);
+    for s in interp.stats() {
+        let Some(f) = a.behavior(s.state, s.behavior) else {
+            continue;
+        };
+        if let Bound::Ms(b) = f.blocking {
+            let slack = 100 * (1 + f.blocking_chain.len() as u64);
+            prop_assert!(
+                s.max_blocking_ms <= b + slack,
+                "{}: observed {} ms > bound {} ms (+{}):\n{}",
+                f.name,
+                s.max_blocking_ms,
+                b,
+                slack,
+                src
+            );
+        }
+    }
+    Ok(true)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 64, failure_persistence: None, ..ProptestConfig::default() })]
+
+    #[test]
+    fn h_block_observed_blocking_within_bound(seed in 0u64..1_000_000, size in 1usize..4, history in 1u64..1_000_000) {
+        check_sound(seed, size, history)?;
+    }
+}
+
+/// E0304 is not a false alarm: some generated program it rejects does deadlock under some
+/// random history.
+#[test]
+fn e0304_rejected_programs_can_deadlock() {
+    let mut rejected = 0;
+    for seed in 0..3000u64 {
+        let src = generate_program(seed, 3);
+        let Ok(m) = compile("gen.mbl", &src) else {
+            continue;
+        };
+        let a = analyze(&m);
+        if !a.errors().any(|d| d.code == "E0304") {
+            continue;
+        }
+        rejected += 1;
+        for h in 1..40u64 {
+            let (interp, _, _) = drive_random(&m, h, 60_000, 5);
+            if interp.deadlocks() > 0 {
+                return;
+            }
+        }
+        if rejected >= 30 {
+            break;
+        }
+    }
+    panic!("no E0304 program deadlocked ({rejected} tried)");
+}
+
+/// The forager runs without allocation-visible surprises for long: no deadlock, no blocking
+/// beyond the bounds (smoke, with the analysis of the real program).
+#[test]
+fn h_block_forager_within_bound() {
+    let m = forager();
+    let a = analyze(&m);
+    for h in 1..6 {
+        let (interp, _, clobbers) = drive_random(&m, h, 120_000, 9);
+        assert_eq!(interp.deadlocks(), 0);
+        assert!(clobbers.is_empty(), "{clobbers:?}");
+        for s in interp.stats() {
+            let f = a.behavior(s.state, s.behavior).unwrap();
+            if let Bound::Ms(b) = f.blocking {
+                assert!(
+                    s.max_blocking_ms <= b + 100,
+                    "{}: {} > {}",
+                    f.name,
+                    s.max_blocking_ms,
+                    b
+                );
+            }
+        }
+    }
+    let _ = NoTrace;
+}
+
+/// The soundness property is not vacuous: the generator yields programs the checker accepts
+/// and that block at run time. (Few do: most generated programs are rejected, chiefly for
+/// E0305 and E0306, which is why the hazard examples are also run below.)
+#[test]
+fn h_block_generator_gives_accepted_programs_that_block() {
+    let (mut accepted, mut blocking) = (0, 0);
+    for seed in 0..200u64 {
+        let Ok(m) = compile("gen.mbl", &generated(seed, 1 + (seed % 3) as usize)) else {
+            continue;
+        };
+        if analyze(&m).has_errors() {
+            continue;
+        }
+        accepted += 1;
+        let (interp, _, _) = drive_random(&m, seed + 1, 60_000, 7);
+        if interp.stats().iter().any(|s| s.max_blocking_ms > 0) {
+            blocking += 1;
+        }
+    }
+    eprintln!("accepted {accepted}, with blocking {blocking}");
+    assert!(
+        accepted >= 20 && blocking >= 2,
+        "accepted {accepted}, blocking {blocking}"
+    );
+}
+
+/// Soundness on the hand-written `examples/hazards/*_fixed.mbl` programs the checker accepts.
+#[test]
+fn h_block_fixed_hazard_examples_within_bound() {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../examples/hazards");
+    let mut ran = 0;
+    let mut entries: Vec<_> = std::fs::read_dir(dir)
+        .unwrap()
+        .flatten()
+        .map(|e| e.path())
+        .collect();
+    entries.sort();
+    for path in entries {
+        let name = path.display().to_string();
+        if !name.ends_with("_fixed.mbl") {
+            continue;
+        }
+        let src = std::fs::read_to_string(&path).unwrap();
+        let Ok(m) = compile(&name, &src) else {
+            continue;
+        };
+        let a = analyze(&m);
+        if a.has_errors() {
+            continue;
+        }
+        ran += 1;
+        for h in 1..8 {
+            let (interp, _, clobbers) = drive_random(&m, h, 60_000, 6);
+            assert_eq!(interp.deadlocks(), 0, "{name}");
+            assert!(clobbers.is_empty(), "{name}: {clobbers:?}");
+            for s in interp.stats() {
+                let f = a.behavior(s.state, s.behavior).unwrap();
+                if let Bound::Ms(b) = f.blocking {
+                    let slack = 100 * (1 + f.blocking_chain.len() as u64);
+                    assert!(
+                        s.max_blocking_ms <= b + slack,
+                        "{name} {}: {} > {b}",
+                        f.name,
+                        s.max_blocking_ms
+                    );
+                }
+            }
+        }
+    }
+    assert!(ran >= 3, "only {ran} fixed examples checked clean");
+}
