@@ -352,8 +352,8 @@ impl<'m> Interp<'m> {
     ) {
         self.now = now_ms;
         // D-2 sample
-        for i in 0..self.snapshot.len() {
-            self.snapshot[i] = port.read_sensor(i);
+        for (i, slot) in self.snapshot.iter_mut().enumerate() {
+            *slot = port.read_sensor(i);
         }
         let (lo, hi) = self.range();
         let base = lo;

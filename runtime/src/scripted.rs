@@ -132,7 +132,12 @@ fn parse_time(t: &Spanned<ScriptTime>) -> Result<u32, ScriptError> {
             };
             match num.trim().parse::<f64>() {
                 Ok(x) if x >= 0.0 && x.is_finite() => x * scale,
-                _ => return err(format!("`{s}` is not a non-negative time"), t.span()),
+                _ => {
+                    return err(
+                        format!("`{s}` is not a time: write e.g. \"3s\", \"250ms\" or 3000"),
+                        t.span(),
+                    )
+                }
             }
         }
     };
@@ -388,7 +393,11 @@ impl ScriptedPort {
 
 impl RobotPort for ScriptedPort {
     fn read_sensor(&mut self, sensor: SensorId) -> Value {
-        self.sensors.get(sensor).copied().unwrap_or(Value::Unit)
+        if sensor < self.sensors.len() {
+            self.sensors[sensor]
+        } else {
+            Value::Unit
+        }
     }
 
     fn command(&mut self, actuator: ActuatorId, args: &[Value]) {
