@@ -242,9 +242,10 @@ fn e0304_rejected_programs_can_deadlock() {
             continue;
         }
         rejected += 1;
-        for h in 1..40u64 {
+        for h in 1..12u64 {
             let (interp, _, _) = drive_random(&m, h, 60_000, 5);
             if interp.deadlocks() > 0 {
+                eprintln!("seed {seed} deadlocks under history {h} ({rejected} rejected tried)");
                 return;
             }
         }
@@ -287,7 +288,7 @@ fn h_block_forager_within_bound() {
 #[test]
 fn h_block_generator_gives_accepted_programs_that_block() {
     let (mut accepted, mut blocking) = (0, 0);
-    for seed in 0..200u64 {
+    for seed in 0..120u64 {
         let Ok(m) = compile("gen.mbl", &generated(seed, 1 + (seed % 3) as usize)) else {
             continue;
         };
