@@ -1,0 +1,386 @@
+//! Binding a platform's names to what the simulator implements, and [`SimPort`], the
+//! [`RobotPort`] of one simulated robot for one tick: sensor reads, latched actuator commands,
+//! timed ops and device save/restore.
+//!
+//! Knows the platform's member names and the world's sensor and op functions; must not know
+//! the interpreter's scheduling (it sees only `RobotPort` calls).
+
+use super::world::{ActiveOp, OpKind, World};
+use crate::port::{DeviceState, OpStatus, RobotPort};
+use mindart_lang::ir::{ActuatorId, DeviceId, OpId, PlatformIr, SensorId, Value};
+use mindart_lang::types::Type;
+use rand::Rng;
+use std::fmt;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SimSensor {
+    IrFront,
+    IrLeft,
+    IrRight,
+    BumpFront,
+    BumpRear,
+    InGripper,
+    Holding,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SimActuator {
+    Drive,
+    Gripper,
+    Beacon,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SimOp {
+    Localize,
+    FindBeacon,
+    SightLandmark,
+    LandmarkSize,
+    HomeDirection,
+    AimTurret,
+    Turn,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SimDevice {
+    Camera,
+    Turret,
+}
+
+pub const KNOWN_SENSORS: &[(&str, SimSensor)] = &[
+    ("ir_front", SimSensor::IrFront),
+    ("ir_left", SimSensor::IrLeft),
+    ("ir_right", SimSensor::IrRight),
+    ("bump_front", SimSensor::BumpFront),
+    ("bump_rear", SimSensor::BumpRear),
+    ("in_gripper", SimSensor::InGripper),
+    ("holding", SimSensor::Holding),
+];
+pub const KNOWN_ACTUATORS: &[(&str, SimActuator, usize)] = &[
+    ("drive", SimActuator::Drive, 2),
+    ("gripper", SimActuator::Gripper, 1),
+    ("beacon", SimActuator::Beacon, 1),
+];
+pub const KNOWN_OPS: &[(&str, SimOp, usize)] = &[
+    ("localize", SimOp::Localize, 0),
+    ("find_beacon", SimOp::FindBeacon, 0),
+    ("sight_landmark", SimOp::SightLandmark, 1),
+    ("landmark_size", SimOp::LandmarkSize, 1),
+    ("home_direction", SimOp::HomeDirection, 0),
+    ("aim_turret", SimOp::AimTurret, 1),
+    ("turn", SimOp::Turn, 1),
+];
+pub const KNOWN_DEVICES: &[(&str, SimDevice)] =
+    &[("camera", SimDevice::Camera), ("turret", SimDevice::Turret)];
+
+/// The platform's ids resolved to simulator members (indexed by the IR's ids).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Binding {
+    pub sensors: Vec<SimSensor>,
+    pub actuators: Vec<SimActuator>,
+    pub ops: Vec<SimOp>,
+    pub devices: Vec<SimDevice>,
+}
+
+/// Platform members the simulator does not implement (or implements with another shape).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct BindError {
+    pub problems: Vec<String>,
+}
+
+impl fmt::Display for BindError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        writeln!(f, "the simulator cannot run this platform:")?;
+        for p in &self.problems {
+            writeln!(f, "  - {p}")?;
+        }
+        let names = |v: Vec<&str>| v.join(", ");
+        writeln!(
+            f,
+            "known sensors: {}",
+            names(KNOWN_SENSORS.iter().map(|k| k.0).collect())
+        )?;
+        writeln!(
+            f,
+            "known actuators: {}",
+            names(KNOWN_ACTUATORS.iter().map(|k| k.0).collect())
+        )?;
+        writeln!(
+            f,
+            "known devices: {}",
+            names(KNOWN_DEVICES.iter().map(|k| k.0).collect())
+        )?;
+        write!(
+            f,
+            "known ops: {}",
+            names(KNOWN_OPS.iter().map(|k| k.0).collect())
+        )
+    }
+}
+
+impl std::error::Error for BindError {}
+
+pub(crate) fn bind(platform: &PlatformIr) -> Result<Binding, BindError> {
+    let mut problems = Vec::new();
+    let mut b = Binding {
+        sensors: Vec::new(),
+        actuators: Vec::new(),
+        ops: Vec::new(),
+        devices: Vec::new(),
+    };
+    for s in &platform.sensors {
+        match KNOWN_SENSORS.iter().find(|k| k.0 == s.name) {
+            Some(&(_, k)) if s.ty == Type::Bool => b.sensors.push(k),
+            Some(_) => problems.push(format!("sensor `{}` must be bool, not {}", s.name, s.ty)),
+            None => problems.push(format!("unknown sensor `{}`", s.name)),
+        }
+    }
+    for a in &platform.actuators {
+        match KNOWN_ACTUATORS.iter().find(|k| k.0 == a.name) {
+            Some(&(_, k, n)) if a.params.len() == n => b.actuators.push(k),
+            Some(&(_, _, n)) => problems.push(format!(
+                "actuator `{}` takes {n} argument(s) in the simulator, the platform gives {}",
+                a.name,
+                a.params.len()
+            )),
+            None => problems.push(format!("unknown actuator `{}`", a.name)),
+        }
+    }
+    for d in &platform.devices {
+        match KNOWN_DEVICES.iter().find(|k| k.0 == d.name) {
+            Some(&(_, k)) => b.devices.push(k),
+            None => problems.push(format!("unknown device `{}`", d.name)),
+        }
+    }
+    for o in &platform.ops {
+        match KNOWN_OPS.iter().find(|k| k.0 == o.name) {
+            Some(&(_, k, n)) if o.params.len() == n => b.ops.push(k),
+            Some(&(_, _, n)) => problems.push(format!(
+                "op `{}` takes {n} argument(s) in the simulator, the platform gives {}",
+                o.name,
+                o.params.len()
+            )),
+            None => problems.push(format!("unknown op `{}`", o.name)),
+        }
+    }
+    if problems.is_empty() {
+        Ok(b)
+    } else {
+        Err(BindError { problems })
+    }
+}
+
+/// One robot's body for one tick.
+pub struct SimPort<'a> {
+    pub(crate) world: &'a mut World,
+    pub(crate) binding: &'a Binding,
+    pub(crate) robot: usize,
+    pub(crate) now_ms: u32,
+}
+
+impl SimPort<'_> {
+    fn alive(&self) -> bool {
+        self.world.is_alive(self.robot, self.now_ms)
+    }
+
+    /// The result of an op whose time is up.
+    fn finish(&mut self, kind: OpKind) -> Value {
+        let (w, i, now) = (&mut *self.world, self.robot, self.now_ms);
+        let angle = |a: Option<f64>| a.map_or(Value::None, |a| Value::Num(a as f32));
+        match kind {
+            OpKind::Localize => match w.localize(i, now) {
+                Some(p) => Value::Pose(p.x as f32, p.y as f32, p.theta as f32),
+                None => Value::None,
+            },
+            OpKind::FindBeacon => angle(w.find_beacon(i, now)),
+            OpKind::SightLandmark(c) => angle(w.sight_landmark(i, c, now)),
+            OpKind::LandmarkSize(c) => Value::Num(w.landmark_size(i, c, now) as f32),
+            OpKind::HomeDirection => angle(w.home_direction(i, now)),
+            OpKind::AimTurret(_) | OpKind::Turn(_) => Value::Unit,
+        }
+    }
+}
+
+fn color_arg(args: &[Value]) -> u8 {
+    match args.first() {
+        Some(Value::Color(c)) => *c,
+        Some(v) => v.as_i32().clamp(0, 255) as u8,
+        None => u8::MAX,
+    }
+}
+
+impl RobotPort for SimPort<'_> {
+    fn read_sensor(&mut self, sensor: SensorId) -> Value {
+        let Some(&s) = self.binding.sensors.get(sensor) else {
+            return Value::Bool(false);
+        };
+        if !self.alive() || self.robot >= self.world.robots() {
+            return Value::Bool(false);
+        }
+        let (w, i) = (&mut *self.world, self.robot);
+        if w.targets_dirty {
+            w.rebuild_target_grid();
+        }
+        let ir = &w.sc.ir;
+        let (front, smin, smax) = (ir.front_half_angle, ir.side_min, ir.side_max);
+        let v = match s {
+            SimSensor::IrFront => w.ir_sees(i, -front, front),
+            SimSensor::IrLeft => w.ir_sees(i, smin, smax),
+            SimSensor::IrRight => w.ir_sees(i, -smax, -smin),
+            SimSensor::BumpFront => w.robots[i].bump_front,
+            SimSensor::BumpRear => w.robots[i].bump_rear,
+            SimSensor::InGripper => w.target_in_jaws(i).is_some(),
+            SimSensor::Holding => w.robots[i].holding.is_some(),
+        };
+        // A dropout loses the reading: the sensor reports false.
+        Value::Bool(v && !w.dropped(i))
+    }
+
+    fn command(&mut self, actuator: ActuatorId, args: &[Value]) {
+        let Some(&a) = self.binding.actuators.get(actuator) else {
+            return;
+        };
+        if !self.alive() {
+            return;
+        }
+        let Some(r) = self.world.robots.get_mut(self.robot) else {
+            return;
+        };
+        let num = |k: usize| {
+            let x = args.get(k).map_or(0.0, |v| v.as_f32() as f64);
+            if x.is_finite() {
+                x.clamp(-1.0, 1.0)
+            } else {
+                0.0
+            }
+        };
+        match a {
+            SimActuator::Drive => r.drive = (num(0), num(1)),
+            SimActuator::Gripper => r.gripper_cmd = Some(args.first().is_some_and(|v| v.as_bool())),
+            SimActuator::Beacon => r.beacon = args.first().is_some_and(|v| v.as_bool()),
+        }
+    }
+
+    fn op_start(&mut self, op: OpId, args: &[Value], now_ms: u32, bound_ms: u32) {
+        let Some(&o) = self.binding.ops.get(op) else {
+            return;
+        };
+        let (turn_rate, servo, limit) = {
+            let sc = self.world.scenario();
+            (
+                sc.robots.turn_rate,
+                sc.camera.servo_rate,
+                sc.camera.turret_limit,
+            )
+        };
+        let Some(r) = self.world.robots.get_mut(self.robot) else {
+            return;
+        };
+        let end = now_ms.saturating_add(bound_ms);
+        let arg = |k: usize| {
+            let x = args.get(k).map_or(0.0, |v| v.as_f32() as f64);
+            if x.is_finite() {
+                x
+            } else {
+                0.0
+            }
+        };
+        let (kind, end_ms) = match o {
+            SimOp::Localize => (OpKind::Localize, end),
+            SimOp::FindBeacon => (OpKind::FindBeacon, end),
+            SimOp::SightLandmark => (OpKind::SightLandmark(color_arg(args)), end),
+            SimOp::LandmarkSize => (OpKind::LandmarkSize(color_arg(args)), end),
+            SimOp::HomeDirection => (OpKind::HomeDirection, end),
+            SimOp::AimTurret => {
+                let goal = arg(0).clamp(-limit, limit);
+                let need = ((goal - r.turret).abs() / servo * 1000.0).ceil();
+                let ms = if need.is_finite() {
+                    need.min(bound_ms as f64) as u32
+                } else {
+                    bound_ms
+                };
+                (OpKind::AimTurret(goal), now_ms.saturating_add(ms))
+            }
+            SimOp::Turn => {
+                // At most what the turn rate achieves within the bound.
+                let max = turn_rate * bound_ms as f64 / 1000.0;
+                let by = arg(0).clamp(-max, max);
+                let need = (by.abs() / turn_rate * 1000.0).ceil();
+                let ms = if need.is_finite() {
+                    need.min(bound_ms as f64) as u32
+                } else {
+                    bound_ms
+                };
+                // The op drives the tracks itself and leaves them stopped.
+                r.drive = (0.0, 0.0);
+                (OpKind::Turn(by), now_ms.saturating_add(ms))
+            }
+        };
+        r.op = Some(ActiveOp {
+            id: op,
+            kind,
+            end_ms,
+        });
+    }
+
+    fn op_poll(&mut self, op: OpId, now_ms: u32) -> OpStatus {
+        self.now_ms = now_ms;
+        let Some(r) = self.world.robots.get(self.robot) else {
+            return OpStatus::Done(Value::None);
+        };
+        let Some(active) = r.op else {
+            return OpStatus::Done(Value::None);
+        };
+        if active.id != op {
+            return OpStatus::Done(Value::None);
+        }
+        if now_ms < active.end_ms {
+            return OpStatus::Running;
+        }
+        if let Some(r) = self.world.robots.get_mut(self.robot) {
+            r.op = None;
+        }
+        OpStatus::Done(self.finish(active.kind))
+    }
+
+    fn op_abort(&mut self, op: OpId) {
+        if let Some(r) = self.world.robots.get_mut(self.robot) {
+            if let Some(a) = r.op {
+                if a.id == op {
+                    if matches!(a.kind, OpKind::Turn(_)) {
+                        r.drive = (0.0, 0.0);
+                    }
+                    r.op = None;
+                }
+            }
+        }
+    }
+
+    fn save_device(&mut self, device: DeviceId) -> DeviceState {
+        match self.binding.devices.get(device) {
+            Some(SimDevice::Turret) => DeviceState(self.world.turret_angle(self.robot) as f32),
+            _ => DeviceState(0.0),
+        }
+    }
+
+    fn restore_device(&mut self, device: DeviceId, state: DeviceState) {
+        if let Some(SimDevice::Turret) = self.binding.devices.get(device) {
+            let limit = self.world.scenario().camera.turret_limit;
+            if let Some(r) = self.world.robots.get_mut(self.robot) {
+                let a = state.0 as f64;
+                r.turret = if a.is_finite() {
+                    a.clamp(-limit, limit)
+                } else {
+                    0.0
+                };
+            }
+        }
+    }
+
+    fn random_unit(&mut self) -> f32 {
+        match self.world.robots.get_mut(self.robot) {
+            Some(r) => r.rng_program.random::<f32>(),
+            None => 0.0,
+        }
+    }
+}

@@ -1,0 +1,194 @@
+//! A uniform spatial grid over the arena (cells of about 1 m): items are bucketed by a
+//! counting sort, so rebuilding is O(items + cells) and a neighborhood query touches only the
+//! cells it overlaps. Used for robot-robot contacts, IR detection of targets, beacons and
+//! occlusion of the camera by robots, so no per-tick loop is all-pairs.
+//!
+//! Knows points and cells only; must not know what the items are.
+
+/// A bucket grid of item indices.
+#[derive(Clone, Debug)]
+pub struct Grid {
+    origin: (f64, f64),
+    cell: f64,
+    nx: usize,
+    ny: usize,
+    /// `start[c]..start[c + 1]` indexes `items` for cell `c`.
+    start: Vec<u32>,
+    items: Vec<u32>,
+    cell_of_item: Vec<u32>,
+}
+
+impl Grid {
+    /// A grid over `[origin, origin + size]` with cells of at least `min_cell`, and at most
+    /// about `max_cells` cells (cells grow to respect it).
+    pub fn new(origin: (f64, f64), size: (f64, f64), min_cell: f64, max_cells: usize) -> Grid {
+        let area = (size.0 * size.1).max(1e-9);
+        let mut cell = min_cell.max(1e-3);
+        let max_cells = max_cells.max(1) as f64;
+        if area / (cell * cell) > max_cells {
+            cell = (area / max_cells).sqrt();
+        }
+        let nx = ((size.0 / cell).ceil() as usize).max(1);
+        let ny = ((size.1 / cell).ceil() as usize).max(1);
+        Grid {
+            origin,
+            cell,
+            nx,
+            ny,
+            start: vec![0; nx * ny + 1],
+            items: Vec::new(),
+            cell_of_item: Vec::new(),
+        }
+    }
+
+    pub fn cell_size(&self) -> f64 {
+        self.cell
+    }
+
+    fn coords(&self, p: (f64, f64)) -> (usize, usize) {
+        let fx = ((p.0 - self.origin.0) / self.cell).floor();
+        let fy = ((p.1 - self.origin.1) / self.cell).floor();
+        let cx = if fx.is_finite() {
+            fx.clamp(0.0, (self.nx - 1) as f64) as usize
+        } else {
+            0
+        };
+        let cy = if fy.is_finite() {
+            fy.clamp(0.0, (self.ny - 1) as f64) as usize
+        } else {
+            0
+        };
+        (cx, cy)
+    }
+
+    /// Re-bucket all items (`positions[i]` is item i; `None` items are left out).
+    pub fn rebuild<I>(&mut self, positions: I)
+    where
+        I: Iterator<Item = Option<(f64, f64)>> + Clone,
+    {
+        self.start.iter_mut().for_each(|s| *s = 0);
+        self.cell_of_item.clear();
+        let n_cells = self.nx * self.ny;
+        for p in positions.clone() {
+            let c = match p {
+                Some(p) => {
+                    let (x, y) = self.coords(p);
+                    y * self.nx + x
+                }
+                None => n_cells,
+            };
+            self.cell_of_item.push(c as u32);
+            if c < n_cells {
+                self.start[c + 1] += 1;
+            }
+        }
+        for c in 0..n_cells {
+            self.start[c + 1] += self.start[c];
+        }
+        let total = self.start[n_cells] as usize;
+        self.items.clear();
+        self.items.resize(total, 0);
+        // Fill in item order so each cell lists its items ascending (deterministic order).
+        let mut next: Vec<u32> = self.start[..n_cells].to_vec();
+        for (i, &c) in self.cell_of_item.iter().enumerate() {
+            let c = c as usize;
+            if c < n_cells {
+                self.items[next[c] as usize] = i as u32;
+                next[c] += 1;
+            }
+        }
+    }
+
+    /// Call `f` with every item in the cells that the disc (`p`, `radius`) overlaps. Items may
+    /// lie outside the disc: the caller tests exact distances.
+    pub fn for_each_near(&self, p: (f64, f64), radius: f64, mut f: impl FnMut(usize)) {
+        let (x0, y0) = self.coords((p.0 - radius, p.1 - radius));
+        let (x1, y1) = self.coords((p.0 + radius, p.1 + radius));
+        for cy in y0..=y1 {
+            for cx in x0..=x1 {
+                let c = cy * self.nx + cx;
+                let (s, e) = (self.start[c] as usize, self.start[c + 1] as usize);
+                for &i in &self.items[s..e] {
+                    f(i as usize);
+                }
+            }
+        }
+    }
+
+    /// Whether `pred` holds for some item in a cell within `pad` of the segment `a`-`b`. The
+    /// segment is walked in half-cell steps; each step looks at the cells its padded box
+    /// overlaps.
+    pub fn any_along(
+        &self,
+        a: (f64, f64),
+        b: (f64, f64),
+        pad: f64,
+        mut pred: impl FnMut(usize) -> bool,
+    ) -> bool {
+        let len = super::geometry::dist(a, b);
+        let steps = ((len / (self.cell * 0.5)).ceil() as usize).clamp(1, 1_000_000);
+        let mut last: Option<(usize, usize, usize, usize)> = None;
+        for k in 0..=steps {
+            let t = k as f64 / steps as f64;
+            let p = (a.0 + (b.0 - a.0) * t, a.1 + (b.1 - a.1) * t);
+            let r = pad + self.cell * 0.5;
+            let (x0, y0) = self.coords((p.0 - r, p.1 - r));
+            let (x1, y1) = self.coords((p.0 + r, p.1 + r));
+            if last == Some((x0, y0, x1, y1)) {
+                continue;
+            }
+            last = Some((x0, y0, x1, y1));
+            for cy in y0..=y1 {
+                for cx in x0..=x1 {
+                    let c = cy * self.nx + cx;
+                    let (s, e) = (self.start[c] as usize, self.start[c + 1] as usize);
+                    if self.items[s..e].iter().any(|&i| pred(i as usize)) {
+                        return true;
+                    }
+                }
+            }
+        }
+        false
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn near_query_finds_exactly_the_bucketed_neighbors() {
+        let mut g = Grid::new((0.0, 0.0), (10.0, 10.0), 1.0, 1000);
+        let pts = [
+            Some((0.5, 0.5)),
+            Some((5.2, 5.1)),
+            None,
+            Some((5.9, 4.2)),
+            Some((9.9, 9.9)),
+        ];
+        g.rebuild(pts.iter().copied());
+        let mut seen = Vec::new();
+        g.for_each_near((5.5, 5.0), 0.6, |i| seen.push(i));
+        seen.sort_unstable();
+        assert_eq!(seen, vec![1, 3]);
+        let mut all = Vec::new();
+        g.for_each_near((5.0, 5.0), 20.0, |i| all.push(i));
+        all.sort_unstable();
+        assert_eq!(all, vec![0, 1, 3, 4]);
+    }
+
+    #[test]
+    fn cells_grow_to_respect_the_cap() {
+        let g = Grid::new((0.0, 0.0), (1000.0, 1000.0), 1.0, 10_000);
+        assert!((g.cell_size() - 10.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn along_a_segment() {
+        let mut g = Grid::new((0.0, 0.0), (10.0, 10.0), 1.0, 1000);
+        let pts = [Some((5.0, 5.05)), Some((1.0, 9.0))];
+        g.rebuild(pts.iter().copied());
+        assert!(g.any_along((0.0, 5.0), (10.0, 5.0), 0.2, |i| i == 0));
+        assert!(!g.any_along((0.0, 0.0), (10.0, 0.0), 0.2, |i| i == 0));
+    }
+}
