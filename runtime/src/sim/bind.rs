@@ -293,7 +293,8 @@ impl RobotPort for SimPort<'_> {
             SimOp::HomeDirection => (OpKind::HomeDirection, end),
             SimOp::AimTurret => {
                 let goal = arg(0).clamp(-limit, limit);
-                let need = ((goal - r.turret).abs() / servo * 1000.0).ceil();
+                // Whole milliseconds, with 1 us of slack for the f32 argument's rounding.
+                let need = ((goal - r.turret).abs() / servo * 1000.0 - 1e-3).ceil().max(0.0);
                 let ms = if need.is_finite() {
                     need.min(bound_ms as f64) as u32
                 } else {
@@ -305,7 +306,7 @@ impl RobotPort for SimPort<'_> {
                 // At most what the turn rate achieves within the bound.
                 let max = turn_rate * bound_ms as f64 / 1000.0;
                 let by = arg(0).clamp(-max, max);
-                let need = (by.abs() / turn_rate * 1000.0).ceil();
+                let need = (by.abs() / turn_rate * 1000.0 - 1e-3).ceil().max(0.0);
                 let ms = if need.is_finite() {
                     need.min(bound_ms as f64) as u32
                 } else {

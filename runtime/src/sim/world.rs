@@ -478,16 +478,25 @@ impl World {
                     match &mut op.kind {
                         OpKind::Turn(rem) => {
                             v = 0.0;
-                            let step = (turn_rate * dt).min(rem.abs());
+                            let mut step = (turn_rate * dt).min(rem.abs());
+                            // The op's last step completes the rotation: durations are whole
+                            // milliseconds, so up to 1 ms of motion may be left over.
+                            if last_step(now_ms, dt_ms, op.end_ms)
+                                && rem.abs() - step <= turn_rate * 0.001
+                            {
+                                step = rem.abs();
+                            }
                             rot = step * rem.signum();
                             *rem -= rot;
-                            if rem.abs() < 1e-12 {
-                                *rem = 0.0;
-                            }
                         }
                         OpKind::AimTurret(goal) => {
                             let delta = *goal - r.turret;
-                            let step = (servo * left).min(delta.abs());
+                            let mut step = (servo * left).min(delta.abs());
+                            if last_step(now_ms, dt_ms, op.end_ms)
+                                && delta.abs() - step <= servo * 0.001
+                            {
+                                step = delta.abs();
+                            }
                             r.turret += step * delta.signum();
                         }
                         _ => {}
@@ -996,6 +1005,11 @@ impl World {
         let angular = 2.0 * (self.sc.landmarks.height / 2.0 / d).atan();
         (angular / cam.vertical_fov).min(1.0)
     }
+}
+
+/// Whether the step `[now, now + dt)` reaches an op's end.
+fn last_step(now_ms: u32, dt_ms: u32, end_ms: u32) -> bool {
+    now_ms.saturating_add(dt_ms) >= end_ms
 }
 
 /// Whether a point is free for a target: inside the arena by `clear`, away from obstacles by
