@@ -36,7 +36,10 @@ fn a_user_file_overrides_only_what_it_gives() {
         Err(e) => panic!("{e}"),
     };
     assert!((s.arena.width - 12.0).abs() < 1e-12);
-    assert!((s.arena.height - 8.0).abs() < 1e-12, "height keeps its default");
+    assert!(
+        (s.arena.height - 8.0).abs() < 1e-12,
+        "height keeps its default"
+    );
     assert!((s.robots.speed - 0.3).abs() < 1e-12);
     assert!((s.faults.sensor_dropout - 0.1).abs() < 1e-12);
     assert_eq!(s.targets.count, 9);
@@ -49,7 +52,9 @@ fn unknown_key_points_at_it() {
 
 #[test]
 fn bad_unit_points_at_the_value() {
-    insta::assert_snapshot!(err("[arena]\nwidth = \"8m\"\n\n[robots]\nspeed =   \"3kph\"\n"));
+    insta::assert_snapshot!(err(
+        "[arena]\nwidth = \"8m\"\n\n[robots]\nspeed =   \"3kph\"\n"
+    ));
 }
 
 #[test]
@@ -114,7 +119,10 @@ fn set_errors_name_the_key_and_leave_the_scenario_unchanged() {
     let e1 = s.set("robots.speed", "3kph").err().map(|e| e.to_string());
     let e2 = s.set("arena.widht", "3m").err().map(|e| e.to_string());
     let e3 = s.set("width", "3m").err().map(|e| e.to_string());
-    let e4 = s.set("faults.sensor_dropout", "2").err().map(|e| e.to_string());
+    let e4 = s
+        .set("faults.sensor_dropout", "2")
+        .err()
+        .map(|e| e.to_string());
     assert_eq!(s, before);
     insta::assert_snapshot!(format!("{e1:?}\n{e2:?}\n{e3:?}\n{e4:?}"));
 }

@@ -37,7 +37,12 @@ fn ir_sectors_and_range() {
     w.place_target(0, 4.0 + 0.15 + 0.75, 0.0);
     assert!(!read(&mut w, &b, 0, IR_FRONT));
     // 20 deg left is still front (±30 deg); 40 deg left is the left sector.
-    let at = |deg: f64| (4.0 + 0.6 * deg.to_radians().cos(), 0.6 * deg.to_radians().sin());
+    let at = |deg: f64| {
+        (
+            4.0 + 0.6 * deg.to_radians().cos(),
+            0.6 * deg.to_radians().sin(),
+        )
+    };
     let (x, y) = at(20.0);
     w.place_target(0, x, y);
     assert!(read(&mut w, &b, 0, IR_FRONT) && !read(&mut w, &b, 0, IR_LEFT));
@@ -50,7 +55,11 @@ fn ir_sectors_and_range() {
     // Behind (outside every sector).
     let (x, y) = at(175.0);
     w.place_target(0, x, y);
-    assert!(!read(&mut w, &b, 0, IR_FRONT) && !read(&mut w, &b, 0, IR_LEFT) && !read(&mut w, &b, 0, IR_RIGHT));
+    assert!(
+        !read(&mut w, &b, 0, IR_FRONT)
+            && !read(&mut w, &b, 0, IR_LEFT)
+            && !read(&mut w, &b, 0, IR_RIGHT)
+    );
 }
 
 #[test]
@@ -61,7 +70,10 @@ fn driving_into_a_wall_stops_and_presses_the_front_bumper() {
     cmd(&mut w, 0, DRIVE, &[Value::Num(1.0), Value::Num(1.0)]);
     steps(&mut w, 0, 30);
     let (x, _, _) = w.robot_pose(0);
-    assert!((x - (8.0 - 0.15)).abs() < 0.01, "stopped at the wall, x = {x}");
+    assert!(
+        (x - (8.0 - 0.15)).abs() < 0.01,
+        "stopped at the wall, x = {x}"
+    );
     assert!(read(&mut w, &b, 0, BUMP_FRONT));
     assert!(!read(&mut w, &b, 0, BUMP_REAR));
     assert_eq!(w.metrics().wall_contacts, 1, "one contact episode");
@@ -111,7 +123,12 @@ fn robot_contacts_push_apart_and_count_once_per_episode() {
     assert!(read(&mut w, &b, 0, BUMP_FRONT) && read(&mut w, &b, 1, BUMP_FRONT));
     assert_eq!(w.metrics().collisions, 1);
     let ev = w.drain_events();
-    assert_eq!(ev.iter().filter(|e| matches!(e, WorldEvent::Collision { a: 0, b: 1, .. })).count(), 1);
+    assert_eq!(
+        ev.iter()
+            .filter(|e| matches!(e, WorldEvent::Collision { a: 0, b: 1, .. }))
+            .count(),
+        1
+    );
     // Part, then meet again: a second episode.
     cmd(&mut w, 0, DRIVE, &[Value::Num(-1.0), Value::Num(-1.0)]);
     cmd(&mut w, 1, DRIVE, &[Value::Num(-1.0), Value::Num(-1.0)]);
@@ -141,7 +158,10 @@ fn gripper_captures_a_target_in_the_jaws_and_carries_it() {
     let (x, _, _) = w.robot_pose(0);
     let (tp, returned) = w.targets()[0];
     assert!(!returned);
-    assert!((tp.0 - (x + 0.15)).abs() < 1e-9, "the target moves with the robot");
+    assert!(
+        (tp.0 - (x + 0.15)).abs() < 1e-9,
+        "the target moves with the robot"
+    );
 }
 
 #[test]
@@ -180,7 +200,11 @@ fn a_drop_within_the_home_radius_is_a_return() {
     assert!(w.targets()[0].1);
     assert!(!w.all_returned());
     let ev = w.drain_events();
-    assert!(ev.contains(&WorldEvent::Returned { target: 0, robot: 0, t_ms: 5000 }));
+    assert!(ev.contains(&WorldEvent::Returned {
+        target: 0,
+        robot: 0,
+        t_ms: 5000
+    }));
     // The next grab measures the time from that return (Table 2).
     w.place_robot(0, 5.5, 3.0, 0.0);
     w.place_target(1, 5.5 + 0.2, 3.0);
@@ -211,7 +235,10 @@ fn a_drop_away_from_home_leaves_a_free_target() {
     w.step(100, 100);
     assert_eq!(w.metrics().return_times_ms[0], None);
     assert!(!read(&mut w, &b, 0, HOLDING));
-    assert!(read(&mut w, &b, 0, IR_FRONT), "the dropped target is free again");
+    assert!(
+        read(&mut w, &b, 0, IR_FRONT),
+        "the dropped target is free again"
+    );
 }
 
 #[test]
@@ -236,7 +263,16 @@ fn beacon_is_seen_within_range_and_field_of_view() {
     let (v, _) = run_op(&mut w, &b, 0, FIND_BEACON, &[], 3000, 400, 100);
     assert_eq!(v, Value::None);
     // ... until the turret points there.
-    let (_, t) = run_op(&mut w, &b, 0, AIM_TURRET, &[Value::Num(FRAC_PI_2 as f32)], 4000, 300, 100);
+    let (_, t) = run_op(
+        &mut w,
+        &b,
+        0,
+        AIM_TURRET,
+        &[Value::Num(FRAC_PI_2 as f32)],
+        4000,
+        300,
+        100,
+    );
     let (v, _) = run_op(&mut w, &b, 0, FIND_BEACON, &[], t, 400, 100);
     assert!((v.as_f32() as f64 - FRAC_PI_2).abs() < 1e-5, "{v:?}");
 }
@@ -247,21 +283,81 @@ fn camera_sees_a_landmark_only_inside_the_field_of_view() {
     let mut w = bare_world(1, 0);
     // Facing landmark 2 (green, at the origin) from 4 m.
     w.place_robot(0, 4.0, 0.0, PI);
-    let (v, _) = run_op(&mut w, &b, 0, SIGHT_LANDMARK, &[Value::Color(GREEN)], 0, 400, 100);
+    let (v, _) = run_op(
+        &mut w,
+        &b,
+        0,
+        SIGHT_LANDMARK,
+        &[Value::Color(GREEN)],
+        0,
+        400,
+        100,
+    );
     assert!((v.as_f32()).abs() < 1e-6, "{v:?}");
     // Red at (0, -2) is 26.6 deg to the left: inside ±30 deg.
-    let (v, _) = run_op(&mut w, &b, 0, SIGHT_LANDMARK, &[Value::Color(RED)], 0, 400, 100);
+    let (v, _) = run_op(
+        &mut w,
+        &b,
+        0,
+        SIGHT_LANDMARK,
+        &[Value::Color(RED)],
+        0,
+        400,
+        100,
+    );
     let expect = (-2.0f64).atan2(-4.0) - PI + 2.0 * PI;
-    assert!((v.as_f32() as f64 - expect).abs() < 1e-5, "{v:?} vs {expect}");
+    assert!(
+        (v.as_f32() as f64 - expect).abs() < 1e-5,
+        "{v:?} vs {expect}"
+    );
     // Facing away: unseen; then the turret turned around sees it again.
     w.place_robot(0, 4.0, 0.0, 0.0);
-    let (v, _) = run_op(&mut w, &b, 0, SIGHT_LANDMARK, &[Value::Color(GREEN)], 0, 400, 100);
+    let (v, _) = run_op(
+        &mut w,
+        &b,
+        0,
+        SIGHT_LANDMARK,
+        &[Value::Color(GREEN)],
+        0,
+        400,
+        100,
+    );
     assert_eq!(v, Value::None);
-    run_op(&mut w, &b, 0, AIM_TURRET, &[Value::Num(PI as f32)], 0, 1000, 100);
-    let (v, _) = run_op(&mut w, &b, 0, SIGHT_LANDMARK, &[Value::Color(GREEN)], 0, 400, 100);
-    assert!(matches!(v, Value::Num(a) if (a.abs() as f64 - PI).abs() < 1e-5), "{v:?}");
+    run_op(
+        &mut w,
+        &b,
+        0,
+        AIM_TURRET,
+        &[Value::Num(PI as f32)],
+        0,
+        1000,
+        100,
+    );
+    let (v, _) = run_op(
+        &mut w,
+        &b,
+        0,
+        SIGHT_LANDMARK,
+        &[Value::Color(GREEN)],
+        0,
+        400,
+        100,
+    );
+    assert!(
+        matches!(v, Value::Num(a) if (a.abs() as f64 - PI).abs() < 1e-5),
+        "{v:?}"
+    );
     // A color that is no landmark.
-    let (v, _) = run_op(&mut w, &b, 0, SIGHT_LANDMARK, &[Value::Color(5)], 0, 400, 100);
+    let (v, _) = run_op(
+        &mut w,
+        &b,
+        0,
+        SIGHT_LANDMARK,
+        &[Value::Color(5)],
+        0,
+        400,
+        100,
+    );
     assert_eq!(v, Value::None);
 }
 
@@ -271,9 +367,27 @@ fn another_robot_occludes_a_landmark() {
     let mut w = bare_world(2, 0);
     w.place_robot(0, 4.0, 0.0, PI);
     w.place_robot(1, 2.0, 0.05, 0.0);
-    let (v, _) = run_op(&mut w, &b, 0, SIGHT_LANDMARK, &[Value::Color(GREEN)], 0, 400, 100);
+    let (v, _) = run_op(
+        &mut w,
+        &b,
+        0,
+        SIGHT_LANDMARK,
+        &[Value::Color(GREEN)],
+        0,
+        400,
+        100,
+    );
     assert_eq!(v, Value::None);
-    let (v, _) = run_op(&mut w, &b, 0, SIGHT_LANDMARK, &[Value::Color(RED)], 0, 400, 100);
+    let (v, _) = run_op(
+        &mut w,
+        &b,
+        0,
+        SIGHT_LANDMARK,
+        &[Value::Color(RED)],
+        0,
+        400,
+        100,
+    );
     assert!(matches!(v, Value::Num(_)), "red is not behind the robot");
     let (v, _) = run_op(&mut w, &b, 0, LOCALIZE, &[], 0, 5000, 100);
     assert_eq!(v, Value::None, "localization needs all three landmarks");
@@ -284,13 +398,34 @@ fn a_spectator_occludes_only_while_present() {
     let b = binding();
     let mut s = bare_scenario(0);
     assert!(s
-        .set("faults.occluders", "[{ center = [\"1m\", \"0m\"], radius = \"0.3m\", from = \"0s\", until = \"10s\" }]")
+        .set(
+            "faults.occluders",
+            "[{ center = [\"1m\", \"0m\"], radius = \"0.3m\", from = \"0s\", until = \"10s\" }]"
+        )
         .is_ok());
     let mut w = World::new(&s, 1, Layout::Uniform, 1);
     w.place_robot(0, 4.0, 0.0, PI);
-    let (v, _) = run_op(&mut w, &b, 0, SIGHT_LANDMARK, &[Value::Color(GREEN)], 0, 400, 100);
+    let (v, _) = run_op(
+        &mut w,
+        &b,
+        0,
+        SIGHT_LANDMARK,
+        &[Value::Color(GREEN)],
+        0,
+        400,
+        100,
+    );
     assert_eq!(v, Value::None);
-    let (v, _) = run_op(&mut w, &b, 0, SIGHT_LANDMARK, &[Value::Color(GREEN)], 10_000, 400, 100);
+    let (v, _) = run_op(
+        &mut w,
+        &b,
+        0,
+        SIGHT_LANDMARK,
+        &[Value::Color(GREEN)],
+        10_000,
+        400,
+        100,
+    );
     assert!(matches!(v, Value::Num(_)));
 }
 
@@ -302,25 +437,82 @@ fn oblique_views_and_close_views_do_not_resolve() {
     let a: f64 = 70f64.to_radians();
     let (x, y) = (3.0 * a.cos(), 3.0 * a.sin());
     w.place_robot(0, x, y, (-y).atan2(-x));
-    let (v, _) = run_op(&mut w, &b, 0, SIGHT_LANDMARK, &[Value::Color(GREEN)], 0, 400, 100);
+    let (v, _) = run_op(
+        &mut w,
+        &b,
+        0,
+        SIGHT_LANDMARK,
+        &[Value::Color(GREEN)],
+        0,
+        400,
+        100,
+    );
     assert_eq!(v, Value::None);
     // 50 deg: fine.
     let a: f64 = 50f64.to_radians();
     let (x, y) = (3.0 * a.cos(), 3.0 * a.sin());
     w.place_robot(0, x, y, (-y).atan2(-x));
-    let (v, _) = run_op(&mut w, &b, 0, SIGHT_LANDMARK, &[Value::Color(GREEN)], 0, 400, 100);
+    let (v, _) = run_op(
+        &mut w,
+        &b,
+        0,
+        SIGHT_LANDMARK,
+        &[Value::Color(GREEN)],
+        0,
+        400,
+        100,
+    );
     assert!(matches!(v, Value::Num(_)));
     // Closer than min_view_distance (0.5 m): not resolved for a bearing...
     w.place_robot(0, 0.4, 0.0, PI);
-    let (v, _) = run_op(&mut w, &b, 0, SIGHT_LANDMARK, &[Value::Color(GREEN)], 0, 400, 100);
+    let (v, _) = run_op(
+        &mut w,
+        &b,
+        0,
+        SIGHT_LANDMARK,
+        &[Value::Color(GREEN)],
+        0,
+        400,
+        100,
+    );
     assert_eq!(v, Value::None);
     // ... but it fills the image: the lab's home test by landmark size.
-    let (near, _) = run_op(&mut w, &b, 0, LANDMARK_SIZE, &[Value::Color(GREEN)], 0, 400, 100);
+    let (near, _) = run_op(
+        &mut w,
+        &b,
+        0,
+        LANDMARK_SIZE,
+        &[Value::Color(GREEN)],
+        0,
+        400,
+        100,
+    );
     w.place_robot(0, 3.0, 0.0, PI);
-    let (far, _) = run_op(&mut w, &b, 0, LANDMARK_SIZE, &[Value::Color(GREEN)], 0, 400, 100);
-    assert!(near.as_f32() > 0.9 && far.as_f32() > 0.0 && far.as_f32() < 0.2, "{near:?} {far:?}");
+    let (far, _) = run_op(
+        &mut w,
+        &b,
+        0,
+        LANDMARK_SIZE,
+        &[Value::Color(GREEN)],
+        0,
+        400,
+        100,
+    );
+    assert!(
+        near.as_f32() > 0.9 && far.as_f32() > 0.0 && far.as_f32() < 0.2,
+        "{near:?} {far:?}"
+    );
     w.place_robot(0, 3.0, 0.0, 0.0);
-    let (unseen, _) = run_op(&mut w, &b, 0, LANDMARK_SIZE, &[Value::Color(GREEN)], 0, 400, 100);
+    let (unseen, _) = run_op(
+        &mut w,
+        &b,
+        0,
+        LANDMARK_SIZE,
+        &[Value::Color(GREEN)],
+        0,
+        400,
+        100,
+    );
     assert_eq!(unseen, Value::Num(0.0));
 }
 
@@ -330,7 +522,16 @@ fn turn_rotates_exactly_at_the_turn_rate() {
     let mut w = bare_world(1, 0);
     w.place_robot(0, 4.0, 0.0, 0.0);
     cmd(&mut w, 0, DRIVE, &[Value::Num(1.0), Value::Num(1.0)]);
-    let (v, t) = run_op(&mut w, &b, 0, TURN, &[Value::Num(FRAC_PI_2 as f32)], 0, 3000, 100);
+    let (v, t) = run_op(
+        &mut w,
+        &b,
+        0,
+        TURN,
+        &[Value::Num(FRAC_PI_2 as f32)],
+        0,
+        3000,
+        100,
+    );
     assert_eq!(v, Value::Unit);
     assert_eq!(t, 1000, "90 deg at 90 deg/s");
     let (x, y, th) = w.robot_pose(0);
@@ -340,7 +541,16 @@ fn turn_rotates_exactly_at_the_turn_rate() {
     w.step(t, 100);
     assert!((w.robot_pose(0).0 - 4.0).abs() < 1e-12);
     // A turn larger than the bound allows is capped at rate x bound (270 deg in 3 s).
-    let (_, t2) = run_op(&mut w, &b, 0, TURN, &[Value::Num(-4.0 * PI as f32)], t, 3000, 100);
+    let (_, t2) = run_op(
+        &mut w,
+        &b,
+        0,
+        TURN,
+        &[Value::Num(-4.0 * PI as f32)],
+        t,
+        3000,
+        100,
+    );
     assert_eq!(t2 - t, 3000);
     let th2 = w.robot_pose(0).2;
     let expect = mindart_runtime::sim::geometry::wrap(FRAC_PI_2 as f32 as f64 - 1.5 * PI);
@@ -351,12 +561,30 @@ fn turn_rotates_exactly_at_the_turn_rate() {
 fn aim_turret_takes_delta_over_servo_rate_and_devices_save_and_restore() {
     let b = binding();
     let mut w = bare_world(1, 0);
-    let (_, t) = run_op(&mut w, &b, 0, AIM_TURRET, &[Value::Num(FRAC_PI_2 as f32)], 0, 300, 100);
+    let (_, t) = run_op(
+        &mut w,
+        &b,
+        0,
+        AIM_TURRET,
+        &[Value::Num(FRAC_PI_2 as f32)],
+        0,
+        300,
+        100,
+    );
     assert_eq!(t, 300, "90 deg at 300 deg/s");
     assert!((w.turret_angle(0) - FRAC_PI_2 as f32 as f64).abs() < 1e-9);
     let saved = w.port(&b, 0, t).save_device(TURRET);
     // A 180 deg move is capped at the 300 ms bound: the servo gets 90 deg of the way.
-    let (_, t2) = run_op(&mut w, &b, 0, AIM_TURRET, &[Value::Num(-FRAC_PI_2 as f32)], t, 300, 100);
+    let (_, t2) = run_op(
+        &mut w,
+        &b,
+        0,
+        AIM_TURRET,
+        &[Value::Num(-FRAC_PI_2 as f32)],
+        t,
+        300,
+        100,
+    );
     assert_eq!(t2 - t, 300);
     assert!(w.turret_angle(0).abs() < 1e-6, "{}", w.turret_angle(0));
     w.port(&b, 0, t2).restore_device(TURRET, saved);
@@ -409,14 +637,19 @@ fn sensor_dropout_loses_reads_and_op_results() {
 fn a_dead_robot_stops_and_ignores_commands() {
     let b = binding();
     let mut s = bare_scenario(0);
-    assert!(s.set("faults.deaths", "[{ robot = 0, at = \"1s\" }]").is_ok());
+    assert!(s
+        .set("faults.deaths", "[{ robot = 0, at = \"1s\" }]")
+        .is_ok());
     let mut w = World::new(&s, 2, Layout::Uniform, 1);
     w.place_robot(0, 3.0, 0.0, 0.0);
     assert!(w.is_alive(0, 999) && !w.is_alive(0, 1000) && w.is_alive(1, 1_000_000));
     cmd(&mut w, 0, DRIVE, &[Value::Num(1.0), Value::Num(1.0)]);
     let t = steps(&mut w, 0, 20);
     let (x, _, _) = w.robot_pose(0);
-    assert!((x - 3.25).abs() < 1e-9, "moved for 1 s at 0.25 m/s, x = {x}");
+    assert!(
+        (x - 3.25).abs() < 1e-9,
+        "moved for 1 s at 0.25 m/s, x = {x}"
+    );
     w.port(&b, 0, t).command(BEACON, &[Value::Bool(true)]);
     assert!(!w.port(&b, 0, t).read_sensor(BUMP_FRONT).as_bool());
     w.place_robot(1, 5.0, 0.0, PI);
@@ -440,7 +673,9 @@ fn home_direction_leads_home() {
         }
         let (v, t2) = run_op(&mut w, &b, 0, HOME_DIRECTION, &[], t, 1200, 100);
         t = t2;
-        let Value::Num(rel) = v else { panic!("homing needs all three landmarks: {v:?}") };
+        let Value::Num(rel) = v else {
+            panic!("homing needs all three landmarks: {v:?}")
+        };
         let d = th + rel as f64;
         w.place_robot(0, x + 0.1 * d.cos(), y + 0.1 * d.sin(), d);
     }

@@ -294,7 +294,9 @@ impl RobotPort for SimPort<'_> {
             SimOp::AimTurret => {
                 let goal = arg(0).clamp(-limit, limit);
                 // Whole milliseconds, with 1 us of slack for the f32 argument's rounding.
-                let need = ((goal - r.turret).abs() / servo * 1000.0 - 1e-3).ceil().max(0.0);
+                let need = ((goal - r.turret).abs() / servo * 1000.0 - 1e-3)
+                    .ceil()
+                    .max(0.0);
                 let ms = if need.is_finite() {
                     need.min(bound_ms as f64) as u32
                 } else {

@@ -961,27 +961,44 @@ impl Scenario {
 
     /// A copy for `robots` robots with the arena (origin, size, obstacle layout, landmark
     /// position, home and start) scaled by `sqrt(robots / per_arena)`, so the density of robots
-    /// per area stays that of `per_arena` robots in this arena.
+    /// per area stays that of `per_arena` robots in this arena. The scaled figures are written
+    /// as overrides, so later [`Scenario::set`] calls keep them.
     pub fn scaled_for(&self, robots: usize, per_arena: usize) -> Scenario {
         let k = ((robots.max(1) as f64) / (per_arena.max(1) as f64))
             .sqrt()
             .max(1.0);
+        let m = |v: f64| format!("\"{v}m\"");
+        let pair = |p: (f64, f64)| format!("[{}, {}]", m(p.0 * k), m(p.1 * k));
+        let obstacles: Vec<String> = self
+            .arena
+            .obstacles
+            .iter()
+            .map(|o| {
+                let c = ((o.min.0 + o.max.0) / 2.0, (o.min.1 + o.max.1) / 2.0);
+                let size = (o.max.0 - o.min.0, o.max.1 - o.min.1);
+                format!(
+                    "{{ center = {}, size = [{}, {}] }}",
+                    pair(c),
+                    m(size.0),
+                    m(size.1)
+                )
+            })
+            .collect();
         let mut s = self.clone();
-        let sc = |p: (f64, f64)| (p.0 * k, p.1 * k);
-        s.arena.origin = sc(s.arena.origin);
-        s.arena.width *= k;
-        s.arena.height *= k;
-        for o in &mut s.arena.obstacles {
-            let c = ((o.min.0 + o.max.0) / 2.0, (o.min.1 + o.max.1) / 2.0);
-            let h = ((o.max.0 - o.min.0) / 2.0, (o.max.1 - o.min.1) / 2.0);
-            let c = sc(c);
-            o.min = (c.0 - h.0, c.1 - h.1);
-            o.max = (c.0 + h.0, c.1 + h.1);
+        let sets = [
+            ("arena.origin", pair(self.arena.origin)),
+            ("arena.width", m(self.arena.width * k)),
+            ("arena.height", m(self.arena.height * k)),
+            ("arena.obstacles", format!("[{}]", obstacles.join(", "))),
+            ("landmarks.position", pair(self.landmarks.position)),
+            ("home.position", pair(self.home.position)),
+            ("robots.start_position", pair(self.robots.start_position)),
+            ("robots.count", robots.max(1).to_string()),
+        ];
+        for (key, value) in sets {
+            // Scaling a valid scenario up keeps every rule; should one fail, keep the rest.
+            let _ = s.set(key, &value);
         }
-        s.landmarks.position = sc(s.landmarks.position);
-        s.home.position = sc(s.home.position);
-        s.robots.start_position = sc(s.robots.start_position);
-        s.robots.count = robots.max(1);
         s
     }
 

@@ -36,10 +36,20 @@ pub const RED: u8 = 0;
 pub const GREEN: u8 = 1;
 pub const BLUE: u8 = 2;
 
-fn op(name: &str, params: &[(&str, Type)], ret: Option<Type>, devices: &[usize], takes_ms: u32, atomic: bool) -> OpIr {
+fn op(
+    name: &str,
+    params: &[(&str, Type)],
+    ret: Option<Type>,
+    devices: &[usize],
+    takes_ms: u32,
+    atomic: bool,
+) -> OpIr {
     OpIr {
         name: name.into(),
-        params: params.iter().map(|(n, t)| (n.to_string(), t.clone())).collect(),
+        params: params
+            .iter()
+            .map(|(n, t)| (n.to_string(), t.clone()))
+            .collect(),
         ret,
         devices: devices.to_vec(),
         actuators: vec![],
@@ -58,32 +68,95 @@ pub fn mindart_platform() -> PlatformIr {
     };
     let actuator = |n: &str, params: &[(&str, Type)]| ActuatorIr {
         name: n.into(),
-        params: params.iter().map(|(n, t)| (n.to_string(), t.clone())).collect(),
+        params: params
+            .iter()
+            .map(|(n, t)| (n.to_string(), t.clone()))
+            .collect(),
         span: Span::default(),
     };
     let opt = |t: Type| Some(Type::Option(Box::new(t)));
     PlatformIr {
         name: "MinDART".into(),
-        sensors: ["ir_front", "ir_left", "ir_right", "bump_front", "bump_rear", "in_gripper", "holding"]
-            .iter()
-            .map(|n| sensor(n))
-            .collect(),
+        sensors: [
+            "ir_front",
+            "ir_left",
+            "ir_right",
+            "bump_front",
+            "bump_rear",
+            "in_gripper",
+            "holding",
+        ]
+        .iter()
+        .map(|n| sensor(n))
+        .collect(),
         actuators: vec![
             actuator("drive", &[("left", Type::Real), ("right", Type::Real)]),
             actuator("gripper", &[("closed", Type::Bool)]),
             actuator("beacon", &[("on", Type::Bool)]),
         ],
         devices: vec![
-            DeviceIr { name: "camera".into(), stateful: false, restore_ms: 0, span: Span::default() },
-            DeviceIr { name: "turret".into(), stateful: true, restore_ms: 300, span: Span::default() },
+            DeviceIr {
+                name: "camera".into(),
+                stateful: false,
+                restore_ms: 0,
+                span: Span::default(),
+            },
+            DeviceIr {
+                name: "turret".into(),
+                stateful: true,
+                restore_ms: 300,
+                span: Span::default(),
+            },
         ],
         ops: vec![
-            op("localize", &[], opt(Type::Pose), &[CAMERA, TURRET], 5000, true),
-            op("find_beacon", &[], opt(Type::Angle), &[CAMERA, TURRET], 400, false),
-            op("sight_landmark", &[("c", Type::Color)], opt(Type::Angle), &[CAMERA, TURRET], 400, false),
-            op("landmark_size", &[("c", Type::Color)], Some(Type::Real), &[CAMERA, TURRET], 400, false),
-            op("home_direction", &[], opt(Type::Angle), &[CAMERA, TURRET], 1200, false),
-            op("aim_turret", &[("a", Type::Angle)], None, &[TURRET], 300, false),
+            op(
+                "localize",
+                &[],
+                opt(Type::Pose),
+                &[CAMERA, TURRET],
+                5000,
+                true,
+            ),
+            op(
+                "find_beacon",
+                &[],
+                opt(Type::Angle),
+                &[CAMERA, TURRET],
+                400,
+                false,
+            ),
+            op(
+                "sight_landmark",
+                &[("c", Type::Color)],
+                opt(Type::Angle),
+                &[CAMERA, TURRET],
+                400,
+                false,
+            ),
+            op(
+                "landmark_size",
+                &[("c", Type::Color)],
+                Some(Type::Real),
+                &[CAMERA, TURRET],
+                400,
+                false,
+            ),
+            op(
+                "home_direction",
+                &[],
+                opt(Type::Angle),
+                &[CAMERA, TURRET],
+                1200,
+                false,
+            ),
+            op(
+                "aim_turret",
+                &[("a", Type::Angle)],
+                None,
+                &[TURRET],
+                300,
+                false,
+            ),
             op("turn", &[("by", Type::Angle)], None, &[], 3000, false),
         ],
     }
@@ -116,7 +189,16 @@ pub fn bare_world(robots: usize, targets: usize) -> World {
 }
 
 /// Start an op at `now`, step the world by `dt` until it is done; the result and the time.
-pub fn run_op(w: &mut World, b: &Binding, robot: usize, op: usize, args: &[Value], now: u32, bound: u32, dt: u32) -> (Value, u32) {
+pub fn run_op(
+    w: &mut World,
+    b: &Binding,
+    robot: usize,
+    op: usize,
+    args: &[Value],
+    now: u32,
+    bound: u32,
+    dt: u32,
+) -> (Value, u32) {
     w.port(b, robot, now).op_start(op, args, now, bound);
     let mut t = now;
     loop {
