@@ -40,7 +40,7 @@ fn errors(w: &mut World, poses: &[(f64, f64, f64)]) -> (Vec<f64>, Vec<f64>, usiz
     let (mut pos, mut head, mut none) = (Vec::new(), Vec::new(), 0);
     for &(x, y, th) in poses {
         w.place_robot(0, x, y, th);
-        match run_op(w, &b, 0, LOCALIZE, &[], 0, 0, 100).0 {
+        match run_op(w, &b, 0, LOCALIZE, &[], 0, 0).0 {
             Value::Pose(ex, ey, et) => {
                 pos.push(((ex as f64 - x).powi(2) + (ey as f64 - y).powi(2)).sqrt());
                 head.push(wrap(et as f64 - th).abs());
@@ -94,16 +94,15 @@ fn default_noise_gives_about_25cm_and_5deg() {
 #[test]
 fn localize_returns_world_frame_poses_for_any_landmark_placement() {
     let mut s = bare_scenario(0);
-    for (k, v) in [
+    let r = s.set_all(&[
         ("arena.origin", "[\"0m\", \"0m\"]"),
         ("landmarks.position", "[\"4m\", \"8m\"]"),
         ("landmarks.facing", "-90deg"),
         ("home.position", "[\"4m\", \"6.5m\"]"),
         ("robots.start_position", "[\"4m\", \"6.5m\"]"),
-    ] {
-        if let Err(e) = s.set(k, v) {
-            panic!("{e}");
-        }
+    ]);
+    if let Err(e) = r {
+        panic!("{e}");
     }
     let mut w = World::new(&s, 1, Layout::Uniform, 1);
     let lm = w.landmark_positions();
@@ -123,10 +122,10 @@ fn localize_counts_attempts_and_successes() {
     let b = binding();
     let mut w = bare_world(1, 0);
     w.place_robot(0, 4.0, 0.0, 0.0);
-    run_op(&mut w, &b, 0, LOCALIZE, &[], 0, 5000, 100);
+    run_op(&mut w, &b, 0, LOCALIZE, &[], 0, 5000);
     // Too oblique for landmark 1 at (0, -2): standing on the landmark line's extension.
     w.place_robot(0, 0.3, 3.5, 0.0);
-    let (v, _) = run_op(&mut w, &b, 0, LOCALIZE, &[], 6000, 5000, 100);
+    let (v, _) = run_op(&mut w, &b, 0, LOCALIZE, &[], 6000, 5000);
     assert_eq!(v, Value::None);
     let m = w.metrics();
     assert_eq!(

@@ -247,20 +247,20 @@ fn beacon_is_seen_within_range_and_field_of_view() {
     let mut w = bare_world(2, 0);
     w.place_robot(0, 2.0, 0.0, 0.0);
     w.place_robot(1, 6.0, 0.5, PI);
-    let (none, _) = run_op(&mut w, &b, 0, FIND_BEACON, &[], 0, 400, 100);
+    let (none, _) = run_op(&mut w, &b, 0, FIND_BEACON, &[], 0, 400);
     assert_eq!(none, Value::None, "beacon off");
     cmd(&mut w, 1, BEACON, &[Value::Bool(true)]);
-    let (v, t) = run_op(&mut w, &b, 0, FIND_BEACON, &[], 1000, 400, 100);
+    let (v, t) = run_op(&mut w, &b, 0, FIND_BEACON, &[], 1000, 400);
     assert_eq!(t, 1400, "one frame: the op's bound");
     let expect = (0.5f64).atan2(4.0);
     assert!((v.as_f32() as f64 - expect).abs() < 1e-5, "{v:?}");
     // Beyond 4.5 m: unseen.
     w.place_robot(1, 6.8, 0.0, PI);
-    let (v, _) = run_op(&mut w, &b, 0, FIND_BEACON, &[], 2000, 400, 100);
+    let (v, _) = run_op(&mut w, &b, 0, FIND_BEACON, &[], 2000, 400);
     assert_eq!(v, Value::None);
     // Within range but 90 deg to the side: outside the 60 deg field of view...
     w.place_robot(1, 2.0, 3.0, 0.0);
-    let (v, _) = run_op(&mut w, &b, 0, FIND_BEACON, &[], 3000, 400, 100);
+    let (v, _) = run_op(&mut w, &b, 0, FIND_BEACON, &[], 3000, 400);
     assert_eq!(v, Value::None);
     // ... until the turret points there.
     let (_, t) = run_op(
@@ -271,9 +271,8 @@ fn beacon_is_seen_within_range_and_field_of_view() {
         &[Value::Num(FRAC_PI_2 as f32)],
         4000,
         300,
-        100,
     );
-    let (v, _) = run_op(&mut w, &b, 0, FIND_BEACON, &[], t, 400, 100);
+    let (v, _) = run_op(&mut w, &b, 0, FIND_BEACON, &[], t, 400);
     assert!((v.as_f32() as f64 - FRAC_PI_2).abs() < 1e-5, "{v:?}");
 }
 
@@ -291,20 +290,10 @@ fn camera_sees_a_landmark_only_inside_the_field_of_view() {
         &[Value::Color(GREEN)],
         0,
         400,
-        100,
     );
     assert!((v.as_f32()).abs() < 1e-6, "{v:?}");
     // Red at (0, -2) is 26.6 deg to the left: inside ±30 deg.
-    let (v, _) = run_op(
-        &mut w,
-        &b,
-        0,
-        SIGHT_LANDMARK,
-        &[Value::Color(RED)],
-        0,
-        400,
-        100,
-    );
+    let (v, _) = run_op(&mut w, &b, 0, SIGHT_LANDMARK, &[Value::Color(RED)], 0, 400);
     let expect = (-2.0f64).atan2(-4.0) - PI + 2.0 * PI;
     assert!(
         (v.as_f32() as f64 - expect).abs() < 1e-5,
@@ -320,19 +309,9 @@ fn camera_sees_a_landmark_only_inside_the_field_of_view() {
         &[Value::Color(GREEN)],
         0,
         400,
-        100,
     );
     assert_eq!(v, Value::None);
-    run_op(
-        &mut w,
-        &b,
-        0,
-        AIM_TURRET,
-        &[Value::Num(PI as f32)],
-        0,
-        1000,
-        100,
-    );
+    run_op(&mut w, &b, 0, AIM_TURRET, &[Value::Num(PI as f32)], 0, 1000);
     let (v, _) = run_op(
         &mut w,
         &b,
@@ -341,23 +320,13 @@ fn camera_sees_a_landmark_only_inside_the_field_of_view() {
         &[Value::Color(GREEN)],
         0,
         400,
-        100,
     );
     assert!(
         matches!(v, Value::Num(a) if (a.abs() as f64 - PI).abs() < 1e-5),
         "{v:?}"
     );
     // A color that is no landmark.
-    let (v, _) = run_op(
-        &mut w,
-        &b,
-        0,
-        SIGHT_LANDMARK,
-        &[Value::Color(5)],
-        0,
-        400,
-        100,
-    );
+    let (v, _) = run_op(&mut w, &b, 0, SIGHT_LANDMARK, &[Value::Color(5)], 0, 400);
     assert_eq!(v, Value::None);
 }
 
@@ -375,21 +344,11 @@ fn another_robot_occludes_a_landmark() {
         &[Value::Color(GREEN)],
         0,
         400,
-        100,
     );
     assert_eq!(v, Value::None);
-    let (v, _) = run_op(
-        &mut w,
-        &b,
-        0,
-        SIGHT_LANDMARK,
-        &[Value::Color(RED)],
-        0,
-        400,
-        100,
-    );
+    let (v, _) = run_op(&mut w, &b, 0, SIGHT_LANDMARK, &[Value::Color(RED)], 0, 400);
     assert!(matches!(v, Value::Num(_)), "red is not behind the robot");
-    let (v, _) = run_op(&mut w, &b, 0, LOCALIZE, &[], 0, 5000, 100);
+    let (v, _) = run_op(&mut w, &b, 0, LOCALIZE, &[], 0, 5000);
     assert_eq!(v, Value::None, "localization needs all three landmarks");
 }
 
@@ -413,7 +372,6 @@ fn a_spectator_occludes_only_while_present() {
         &[Value::Color(GREEN)],
         0,
         400,
-        100,
     );
     assert_eq!(v, Value::None);
     let (v, _) = run_op(
@@ -424,7 +382,6 @@ fn a_spectator_occludes_only_while_present() {
         &[Value::Color(GREEN)],
         10_000,
         400,
-        100,
     );
     assert!(matches!(v, Value::Num(_)));
 }
@@ -445,7 +402,6 @@ fn oblique_views_and_close_views_do_not_resolve() {
         &[Value::Color(GREEN)],
         0,
         400,
-        100,
     );
     assert_eq!(v, Value::None);
     // 50 deg: fine.
@@ -460,7 +416,6 @@ fn oblique_views_and_close_views_do_not_resolve() {
         &[Value::Color(GREEN)],
         0,
         400,
-        100,
     );
     assert!(matches!(v, Value::Num(_)));
     // Closer than min_view_distance (0.5 m): not resolved for a bearing...
@@ -473,46 +428,18 @@ fn oblique_views_and_close_views_do_not_resolve() {
         &[Value::Color(GREEN)],
         0,
         400,
-        100,
     );
     assert_eq!(v, Value::None);
     // ... but it fills the image: the lab's home test by landmark size.
-    let (near, _) = run_op(
-        &mut w,
-        &b,
-        0,
-        LANDMARK_SIZE,
-        &[Value::Color(GREEN)],
-        0,
-        400,
-        100,
-    );
+    let (near, _) = run_op(&mut w, &b, 0, LANDMARK_SIZE, &[Value::Color(GREEN)], 0, 400);
     w.place_robot(0, 3.0, 0.0, PI);
-    let (far, _) = run_op(
-        &mut w,
-        &b,
-        0,
-        LANDMARK_SIZE,
-        &[Value::Color(GREEN)],
-        0,
-        400,
-        100,
-    );
+    let (far, _) = run_op(&mut w, &b, 0, LANDMARK_SIZE, &[Value::Color(GREEN)], 0, 400);
     assert!(
         near.as_f32() > 0.9 && far.as_f32() > 0.0 && far.as_f32() < 0.2,
         "{near:?} {far:?}"
     );
     w.place_robot(0, 3.0, 0.0, 0.0);
-    let (unseen, _) = run_op(
-        &mut w,
-        &b,
-        0,
-        LANDMARK_SIZE,
-        &[Value::Color(GREEN)],
-        0,
-        400,
-        100,
-    );
+    let (unseen, _) = run_op(&mut w, &b, 0, LANDMARK_SIZE, &[Value::Color(GREEN)], 0, 400);
     assert_eq!(unseen, Value::Num(0.0));
 }
 
@@ -530,7 +457,6 @@ fn turn_rotates_exactly_at_the_turn_rate() {
         &[Value::Num(FRAC_PI_2 as f32)],
         0,
         3000,
-        100,
     );
     assert_eq!(v, Value::Unit);
     assert_eq!(t, 1000, "90 deg at 90 deg/s");
@@ -549,7 +475,6 @@ fn turn_rotates_exactly_at_the_turn_rate() {
         &[Value::Num(-4.0 * PI as f32)],
         t,
         3000,
-        100,
     );
     assert_eq!(t2 - t, 3000);
     let th2 = w.robot_pose(0).2;
@@ -569,7 +494,6 @@ fn aim_turret_takes_delta_over_servo_rate_and_devices_save_and_restore() {
         &[Value::Num(FRAC_PI_2 as f32)],
         0,
         300,
-        100,
     );
     assert_eq!(t, 300, "90 deg at 300 deg/s");
     assert!((w.turret_angle(0) - FRAC_PI_2 as f32 as f64).abs() < 1e-9);
@@ -583,7 +507,6 @@ fn aim_turret_takes_delta_over_servo_rate_and_devices_save_and_restore() {
         &[Value::Num(-FRAC_PI_2 as f32)],
         t,
         300,
-        100,
     );
     assert_eq!(t2 - t, 300);
     assert!(w.turret_angle(0).abs() < 1e-6, "{}", w.turret_angle(0));
@@ -597,7 +520,7 @@ fn localize_moves_the_turret_and_ends_at_its_bound() {
     let b = binding();
     let mut w = bare_world(1, 0);
     w.place_robot(0, 4.0, 1.0, 2.5);
-    let (v, t) = run_op(&mut w, &b, 0, LOCALIZE, &[], 200, 5000, 100);
+    let (v, t) = run_op(&mut w, &b, 0, LOCALIZE, &[], 200, 5000);
     assert_eq!(t, 5200);
     assert!(matches!(v, Value::Pose(..)));
     // The scan ends on landmark 3: the state a preempted turret user would lose.
@@ -606,7 +529,7 @@ fn localize_moves_the_turret_and_ends_at_its_bound() {
     assert_eq!(w.metrics().localizations_attempted, 1);
     assert_eq!(w.metrics().localizations_succeeded, 1);
     // Instant localization (bound 0) completes in the same tick.
-    let (v, t) = run_op(&mut w, &b, 0, LOCALIZE, &[], 6000, 0, 100);
+    let (v, t) = run_op(&mut w, &b, 0, LOCALIZE, &[], 6000, 0);
     assert_eq!(t, 6000);
     assert!(matches!(v, Value::Pose(..)));
 }
@@ -621,7 +544,7 @@ fn sensor_dropout_loses_reads_and_op_results() {
     w.place_target(0, 4.0 - 0.3, 0.0);
     assert!(!read(&mut w, &b, 0, IR_FRONT));
     assert!(!read(&mut w, &b, 0, IN_GRIPPER));
-    let (v, _) = run_op(&mut w, &b, 0, LOCALIZE, &[], 0, 5000, 100);
+    let (v, _) = run_op(&mut w, &b, 0, LOCALIZE, &[], 0, 5000);
     assert_eq!(v, Value::None);
     // Half the reads with p = 0.5 (a seeded stream, so the count is exact for the seed).
     let mut s = bare_scenario(1);
@@ -653,7 +576,7 @@ fn a_dead_robot_stops_and_ignores_commands() {
     w.port(&b, 0, t).command(BEACON, &[Value::Bool(true)]);
     assert!(!w.port(&b, 0, t).read_sensor(BUMP_FRONT).as_bool());
     w.place_robot(1, 5.0, 0.0, PI);
-    let (v, _) = run_op(&mut w, &b, 1, FIND_BEACON, &[], t, 400, 100);
+    let (v, _) = run_op(&mut w, &b, 1, FIND_BEACON, &[], t, 400);
     assert_eq!(v, Value::None, "a dead robot lights no beacon");
 }
 
@@ -671,7 +594,7 @@ fn home_direction_leads_home() {
             reached = true;
             break;
         }
-        let (v, t2) = run_op(&mut w, &b, 0, HOME_DIRECTION, &[], t, 1200, 100);
+        let (v, t2) = run_op(&mut w, &b, 0, HOME_DIRECTION, &[], t, 1200);
         t = t2;
         let Value::Num(rel) = v else {
             panic!("homing needs all three landmarks: {v:?}")

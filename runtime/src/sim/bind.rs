@@ -381,8 +381,8 @@ impl RobotPort for SimPort<'_> {
     }
 
     fn random_unit(&mut self) -> f32 {
-        match self.world.robots.get_mut(self.robot) {
-            Some(r) => r.rng_program.random::<f32>(),
+        match self.world.rngs.get_mut(self.robot) {
+            Some(r) => r.program.random::<f32>(),
             None => 0.0,
         }
     }

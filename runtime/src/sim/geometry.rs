@@ -28,7 +28,13 @@ pub fn wrap(a: f64) -> f64 {
 }
 
 pub fn dist(a: (f64, f64), b: (f64, f64)) -> f64 {
-    (a.0 - b.0).hypot(a.1 - b.1)
+    // Not `hypot`: its overflow guard costs a third of a step, and world coordinates are small.
+    dist2(a, b).sqrt()
+}
+
+pub fn dist2(a: (f64, f64), b: (f64, f64)) -> f64 {
+    let (dx, dy) = (a.0 - b.0, a.1 - b.1);
+    dx * dx + dy * dy
 }
 
 /// Closest point of a rectangle to `p`.

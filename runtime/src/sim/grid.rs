@@ -16,6 +16,10 @@ pub struct Grid {
     start: Vec<u32>,
     items: Vec<u32>,
     cell_of_item: Vec<u32>,
+    /// How far items may have moved since the last rebuild; queries widen by it, so a grid
+    /// need not be rebuilt after small displacements (contact pushes).
+    slack: f64,
+    next: Vec<u32>,
 }
 
 impl Grid {
@@ -38,6 +42,8 @@ impl Grid {
             start: vec![0; nx * ny + 1],
             items: Vec::new(),
             cell_of_item: Vec::new(),
+            slack: 0.0,
+            next: Vec::new(),
         }
     }
 
@@ -46,19 +52,11 @@ impl Grid {
     }
 
     fn coords(&self, p: (f64, f64)) -> (usize, usize) {
-        let fx = ((p.0 - self.origin.0) / self.cell).floor();
-        let fy = ((p.1 - self.origin.1) / self.cell).floor();
-        let cx = if fx.is_finite() {
-            fx.clamp(0.0, (self.nx - 1) as f64) as usize
-        } else {
-            0
-        };
-        let cy = if fy.is_finite() {
-            fy.clamp(0.0, (self.ny - 1) as f64) as usize
-        } else {
-            0
-        };
-        (cx, cy)
+        // A saturating cast instead of `floor`: below the origin it truncates toward 0, which
+        // is cell 0 anyway, and NaN becomes 0.
+        let fx = ((p.0 - self.origin.0) / self.cell).max(0.0) as usize;
+        let fy = ((p.1 - self.origin.1) / self.cell).max(0.0) as usize;
+        (fx.min(self.nx - 1), fy.min(self.ny - 1))
     }
 
     /// Re-bucket all items (`positions[i]` is item i; `None` items are left out).
@@ -67,6 +65,7 @@ impl Grid {
         I: Iterator<Item = Option<(f64, f64)>> + Clone,
     {
         self.start.iter_mut().for_each(|s| *s = 0);
+        self.slack = 0.0;
         self.cell_of_item.clear();
         let n_cells = self.nx * self.ny;
         for p in positions.clone() {
@@ -89,19 +88,28 @@ impl Grid {
         self.items.clear();
         self.items.resize(total, 0);
         // Fill in item order so each cell lists its items ascending (deterministic order).
-        let mut next: Vec<u32> = self.start[..n_cells].to_vec();
+        self.next.clear();
+        self.next.extend_from_slice(&self.start[..n_cells]);
         for (i, &c) in self.cell_of_item.iter().enumerate() {
             let c = c as usize;
             if c < n_cells {
-                self.items[next[c] as usize] = i as u32;
-                next[c] += 1;
+                self.items[self.next[c] as usize] = i as u32;
+                self.next[c] += 1;
             }
+        }
+    }
+
+    /// Record that items moved by up to `d` since the last rebuild.
+    pub fn add_slack(&mut self, d: f64) {
+        if d.is_finite() && d > 0.0 {
+            self.slack += d;
         }
     }
 
     /// Call `f` with every item in the cells that the disc (`p`, `radius`) overlaps. Items may
     /// lie outside the disc: the caller tests exact distances.
     pub fn for_each_near(&self, p: (f64, f64), radius: f64, mut f: impl FnMut(usize)) {
+        let radius = radius + self.slack;
         let (x0, y0) = self.coords((p.0 - radius, p.1 - radius));
         let (x1, y1) = self.coords((p.0 + radius, p.1 + radius));
         for cy in y0..=y1 {
@@ -131,7 +139,7 @@ impl Grid {
         for k in 0..=steps {
             let t = k as f64 / steps as f64;
             let p = (a.0 + (b.0 - a.0) * t, a.1 + (b.1 - a.1) * t);
-            let r = pad + self.cell * 0.5;
+            let r = pad + self.slack + self.cell * 0.5;
             let (x0, y0) = self.coords((p.0 - r, p.1 - r));
             let (x1, y1) = self.coords((p.0 + r, p.1 + r));
             if last == Some((x0, y0, x1, y1)) {

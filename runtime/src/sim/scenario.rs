@@ -906,16 +906,16 @@ impl Scenario {
 
     /// Override one figure, `key=value` style (`--set`): `arena.width`, `robots.speed` ... and
     /// the aliases `robots` (`robots.count`) and `layout` (`targets.layout`). The value is TOML
-    /// (`4`, `0.05`, `"0.3m"`) or, when it is not, a bare string (`0.3m`, `clumped`). The whole
-    /// scenario is checked again; on error `self` is unchanged.
+    /// (`4`, `0.05`, `"0.3m"`, `[]`) or, when it is not, a bare string (`0.3m`, `clumped`). The
+    /// whole scenario is checked again; on error `self` is unchanged.
     pub fn set(&mut self, key: &str, value: &str) -> Result<(), ScenarioError> {
-        let key = key.trim();
-        let path: Vec<&str> = match key {
-            "robots" => vec!["robots", "count"],
-            "layout" => vec!["targets", "layout"],
-            k => k.split('.').collect(),
-        };
-        let set_error = |message: String, hint: Option<String>| ScenarioError {
+        self.set_all(&[(key, value)])
+    }
+
+    /// Several overrides at once, checked together (so keys that must agree, like a moved
+    /// arena and its landmarks, can change in one go). On error `self` is unchanged.
+    pub fn set_all(&mut self, pairs: &[(&str, &str)]) -> Result<(), ScenarioError> {
+        let set_error = |key: &str, message: String, hint: Option<String>| ScenarioError {
             file: "--set".into(),
             message,
             line: None,
@@ -923,37 +923,61 @@ impl Scenario {
             key: key.to_string(),
             hint,
         };
-        if path.len() != 2 || path.iter().any(|p| p.is_empty()) {
-            return Err(set_error(
-                "expected a key of the form section.key".into(),
-                Some("e.g. --set arena.width=10m, --set robots=4, --set layout=clumped".into()),
-            ));
-        }
-        let parsed: toml::Value = match toml::from_str::<toml::Table>(&format!("v = {value}")) {
-            Ok(mut t) => t
-                .remove("v")
-                .unwrap_or_else(|| toml::Value::String(value.into())),
-            Err(_) => toml::Value::String(value.trim().to_string()),
-        };
         let mut table = self.user.clone();
-        let section = table
-            .entry(path[0].to_string())
-            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
-        match section {
-            toml::Value::Table(t) => {
-                t.insert(path[1].to_string(), parsed);
+        for &(key, value) in pairs {
+            let key = key.trim();
+            let path: Vec<&str> = match key {
+                "robots" => vec!["robots", "count"],
+                "layout" => vec!["targets", "layout"],
+                k => k.split('.').collect(),
+            };
+            if path.len() != 2 || path.iter().any(|p| p.is_empty()) {
+                return Err(set_error(
+                    key,
+                    "expected a key of the form section.key".into(),
+                    Some("e.g. --set arena.width=10m, --set robots=4, --set layout=clumped".into()),
+                ));
             }
-            _ => return Err(set_error(format!("`{}` is not a table", path[0]), None)),
+            let parsed: toml::Value = match toml::from_str::<toml::Table>(&format!("v = {value}")) {
+                Ok(mut t) => t
+                    .remove("v")
+                    .unwrap_or_else(|| toml::Value::String(value.into())),
+                Err(_) => toml::Value::String(value.trim().to_string()),
+            };
+            let section = table
+                .entry(path[0].to_string())
+                .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+            match section {
+                toml::Value::Table(t) => {
+                    t.insert(path[1].to_string(), parsed);
+                }
+                _ => {
+                    return Err(set_error(
+                        key,
+                        format!("`{}` is not a table", path[0]),
+                        None,
+                    ))
+                }
+            }
         }
+        let first = pairs.first().map_or("", |p| p.0.trim());
         let text = toml::to_string(&table)
-            .map_err(|e| set_error(format!("cannot write the override: {e}"), None))?;
+            .map_err(|e| set_error(first, format!("cannot write the override: {e}"), None))?;
         let name = self.name.clone();
-        let s = Self::from_toml_str(&name, &text).map_err(|e| ScenarioError {
-            file: "--set".into(),
-            line: None,
-            column: None,
-            key: key.to_string(),
-            ..e
+        let s = Self::from_toml_str(&name, &text).map_err(|e| {
+            // With one override, name it as written (an alias stays an alias).
+            let key = if pairs.len() == 1 || e.key.is_empty() {
+                first.to_string()
+            } else {
+                e.key.clone()
+            };
+            ScenarioError {
+                file: "--set".into(),
+                line: None,
+                column: None,
+                key,
+                ..e
+            }
         })?;
         *self = s;
         Ok(())
@@ -985,7 +1009,7 @@ impl Scenario {
             })
             .collect();
         let mut s = self.clone();
-        let sets = [
+        let sets: [(&str, String); 8] = [
             ("arena.origin", pair(self.arena.origin)),
             ("arena.width", m(self.arena.width * k)),
             ("arena.height", m(self.arena.height * k)),
@@ -995,10 +1019,9 @@ impl Scenario {
             ("robots.start_position", pair(self.robots.start_position)),
             ("robots.count", robots.max(1).to_string()),
         ];
-        for (key, value) in sets {
-            // Scaling a valid scenario up keeps every rule; should one fail, keep the rest.
-            let _ = s.set(key, &value);
-        }
+        let pairs: Vec<(&str, &str)> = sets.iter().map(|(k, v)| (*k, v.as_str())).collect();
+        // Scaling a valid scenario up keeps every rule; should it fail, the copy is unscaled.
+        let _ = s.set_all(&pairs);
         s
     }
 

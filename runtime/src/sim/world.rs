@@ -180,11 +180,17 @@ pub(crate) struct Robot {
     pub touching_wall: bool,
     pub op: Option<ActiveOp>,
     pub death_ms: u32,
-    pub rng_camera: ChaCha8Rng,
-    pub rng_dropout: ChaCha8Rng,
-    pub rng_program: ChaCha8Rng,
     pub last_return_ms: Option<u32>,
     pub last_path_point: (f64, f64),
+}
+
+/// A robot's random streams, kept apart from [`Robot`] so the physics loop does not stride
+/// over their buffers.
+#[derive(Clone, Debug)]
+pub(crate) struct RobotRng {
+    pub camera: ChaCha8Rng,
+    pub dropout: ChaCha8Rng,
+    pub program: ChaCha8Rng,
 }
 
 /// The simulated MinDART world.
@@ -196,6 +202,7 @@ pub struct World {
     /// Compass bearings from home to the landmarks: the homing snapshot.
     pub(crate) home_snapshot: [f64; 3],
     pub(crate) robots: Vec<Robot>,
+    pub(crate) rngs: Vec<RobotRng>,
     pub(crate) targets: Vec<Target>,
     pub(crate) robot_grid: Grid,
     pub(crate) target_grid: Grid,
@@ -226,7 +233,7 @@ impl World {
         for (s, l) in home_snapshot.iter_mut().zip(&landmarks) {
             *s = (l.1 - sc.home.position.1).atan2(l.0 - sc.home.position.0);
         }
-        let max_cells = (4 * n).max(4096);
+        let max_cells = (4 * n).max(256);
         let size = (sc.arena.width, sc.arena.height);
         let robot_grid = Grid::new(bounds.min, size, 1.0, max_cells);
         let target_grid = Grid::new(bounds.min, size, 1.0, max_cells);
@@ -256,11 +263,15 @@ impl World {
                     .map(|d| d.at_ms)
                     .min()
                     .unwrap_or(u32::MAX),
-                rng_camera: rng_for(seed, i as u64, Stream::Camera as u64),
-                rng_dropout: rng_for(seed, i as u64, Stream::Dropout as u64),
-                rng_program: rng_for(seed, i as u64, Stream::Program as u64),
                 last_return_ms: None,
                 last_path_point: (pose.x, pose.y),
+            })
+            .collect();
+        let rngs = (0..robots.len() as u64)
+            .map(|i| RobotRng {
+                camera: rng_for(seed, i, Stream::Camera as u64),
+                dropout: rng_for(seed, i, Stream::Dropout as u64),
+                program: rng_for(seed, i, Stream::Program as u64),
             })
             .collect();
         let metrics = Metrics {
@@ -276,6 +287,7 @@ impl World {
             landmarks,
             home_snapshot,
             robots,
+            rngs,
             targets,
             robot_grid,
             target_grid,
@@ -601,14 +613,14 @@ impl World {
             self.robot_grid.for_each_near(p, reach, |j| {
                 if j > i {
                     let q = (robots[j].pose.x, robots[j].pose.y);
-                    if dist(p, q) < reach {
+                    if geometry::dist2(p, q) < reach * reach {
                         pairs.push((i as u32, j as u32));
                     }
                 }
             });
         }
         pairs.sort_unstable();
-        let mut moved_any = false;
+        let mut max_push: f64 = 0.0;
         for &(a, b) in &pairs {
             let (a, b) = (a as usize, b as usize);
             let pa = (self.robots[a].pose.x, self.robots[a].pose.y);
@@ -632,7 +644,7 @@ impl World {
                 };
                 self.push(a, (-ux * overlap * ka, -uy * overlap * ka));
                 self.push(b, (ux * overlap * kb, uy * overlap * kb));
-                moved_any = true;
+                max_push = max_push.max(overlap);
             }
             let dir_ab = uy.atan2(ux);
             for (k, dir) in [(a, dir_ab), (b, wrap(dir_ab + std::f64::consts::PI))] {
@@ -653,9 +665,9 @@ impl World {
         }
         std::mem::swap(&mut self.contacts, &mut pairs);
         self.scratch_contacts = pairs;
-        if moved_any {
-            self.rebuild_robot_grid();
-        }
+        // A robot in several contacts moves by at most the sum of its pushes; bound that by
+        // the largest push times the most discs that fit around one (6).
+        self.robot_grid.add_slack(max_push * 6.0);
     }
 
     /// Displace a robot, keeping it out of walls and obstacles (a push into one is cut short).
@@ -854,7 +866,7 @@ impl World {
             return 0.0;
         }
         match rand_distr::Normal::new(0.0, sigma) {
-            Ok(n) => self.robots[i].rng_camera.sample(n),
+            Ok(n) => self.rngs[i].camera.sample(n),
             Err(_) => 0.0,
         }
     }
@@ -862,7 +874,7 @@ impl World {
     /// A sensor dropout draw: true when this read is lost.
     pub(crate) fn dropped(&mut self, i: usize) -> bool {
         let p = self.sc.faults.sensor_dropout;
-        p > 0.0 && self.robots[i].rng_dropout.random::<f64>() < p
+        p > 0.0 && self.rngs[i].dropout.random::<f64>() < p
     }
 
     /// Measured bearings (relative to the heading, noisy) to the three landmarks, or none when

@@ -188,7 +188,7 @@ pub fn bare_world(robots: usize, targets: usize) -> World {
     World::new(&bare_scenario(targets), robots, Layout::Uniform, 1)
 }
 
-/// Start an op at `now`, step the world by `dt` until it is done; the result and the time.
+/// Start an op at `now`, step the world by 100 ms ticks until it is done; the result and the time.
 pub fn run_op(
     w: &mut World,
     b: &Binding,
@@ -197,7 +197,6 @@ pub fn run_op(
     args: &[Value],
     now: u32,
     bound: u32,
-    dt: u32,
 ) -> (Value, u32) {
     w.port(b, robot, now).op_start(op, args, now, bound);
     let mut t = now;
@@ -205,9 +204,9 @@ pub fn run_op(
         if let OpStatus::Done(v) = w.port(b, robot, t).op_poll(op, t) {
             return (v, t);
         }
-        w.step(t, dt);
-        t += dt;
-        assert!(t <= now + bound + dt, "op {op} ran past its bound");
+        w.step(t, 100);
+        t += 100;
+        assert!(t <= now + bound + 100, "op {op} ran past its bound");
     }
 }
 
