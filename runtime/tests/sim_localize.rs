@@ -106,9 +106,10 @@ fn localize_returns_world_frame_poses_for_any_landmark_placement() {
     }
     let mut w = World::new(&s, 1, Layout::Uniform, 1);
     let lm = w.landmark_positions();
-    // Landmark 1 is at the localization frame's -y: seen from the south, to the east.
+    // Landmark 1 is at the localization frame's -y: seen from the arena (looking north), on
+    // the robot's left, to the west.
     assert!(
-        (lm[0].0 - 6.0).abs() < 1e-12 && (lm[0].1 - 8.0).abs() < 1e-12,
+        (lm[0].0 - 2.0).abs() < 1e-12 && (lm[0].1 - 8.0).abs() < 1e-12,
         "{lm:?}"
     );
     let poses = visible_poses(&w, 200, 9);
