@@ -7,6 +7,7 @@ use mindart_lang::ir::OpIr;
 use mindart_lang::source::Span;
 use mindart_runtime::sim::{SimOp, SimSensor, World};
 
+/// Pins D-sim-22.
 #[test]
 fn the_mindart_platform_binds_by_name() {
     let b = sim_support::binding();
@@ -15,6 +16,7 @@ fn the_mindart_platform_binds_by_name() {
     assert_eq!(b.ops[sim_support::TURN], SimOp::Turn);
 }
 
+/// Pins D-sim-22.
 #[test]
 fn unknown_members_are_listed_with_the_known_ones() {
     let mut p = sim_support::mindart_platform();

@@ -48,6 +48,7 @@ fn busy_run(seed: u64, layout: Layout) -> (String, Vec<(f64, f64, f64)>, Vec<Str
     (format!("{:?}", w.metrics()), poses, events)
 }
 
+/// Pins D-sim-20.
 #[test]
 fn same_seed_same_world() {
     for layout in [Layout::Uniform, Layout::Clumped] {
@@ -66,6 +67,7 @@ fn same_seed_same_world() {
     }
 }
 
+/// Pins D-sim-20.
 #[test]
 fn different_seeds_differ() {
     let s = Scenario::default_scenario();
@@ -129,6 +131,7 @@ fn robots_start_in_a_compact_group_at_home() {
     }
 }
 
+/// Pins D-sim-21.
 #[test]
 fn scattered_starts_do_not_overlap_in_a_scaled_arena() {
     let mut s = Scenario::default_scenario().scaled_for(2000, 4);

@@ -51,6 +51,7 @@ fn errors(w: &mut World, poses: &[(f64, f64, f64)]) -> (Vec<f64>, Vec<f64>, usiz
     (pos, head, none)
 }
 
+/// Pins D-sim-15.
 #[test]
 fn localize_without_noise_is_exact() {
     let mut w = bare_world(1, 0);
@@ -68,6 +69,7 @@ fn localize_without_noise_is_exact() {
 
 /// The default bearing sigma (0.25 deg) gives the paper's "within 25 cm and 5 degrees": the
 /// mean position error over the lab arena lands near 25 cm, the mean heading error near 2 deg.
+/// Pins D-sim-13, D-sim-15.
 #[test]
 fn default_noise_gives_about_25cm_and_5deg() {
     let mut s = Scenario::default_scenario();
@@ -91,6 +93,7 @@ fn default_noise_gives_about_25cm_and_5deg() {
 
 /// Landmarks on the north wall facing south, landmark 2 at (4, 4): the op still returns the
 /// world-frame pose.
+/// Pins D-sim-1, D-sim-15.
 #[test]
 fn localize_returns_world_frame_poses_for_any_landmark_placement() {
     let mut s = bare_scenario(0);
@@ -118,6 +121,7 @@ fn localize_returns_world_frame_poses_for_any_landmark_placement() {
     assert!(pos.iter().all(|&e| e < 1e-4) && head.iter().all(|&e| e < 1e-5));
 }
 
+/// Pins D-sim-15.
 #[test]
 fn localize_counts_attempts_and_successes() {
     let b = binding();

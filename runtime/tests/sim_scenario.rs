@@ -45,11 +45,13 @@ fn a_user_file_overrides_only_what_it_gives() {
     assert_eq!(s.targets.count, 9);
 }
 
+/// Pins D-sim-3.
 #[test]
 fn unknown_key_points_at_it() {
     insta::assert_snapshot!(err("[robots]\nradius = \"0.15m\"\nspeeed = \"0.3m/s\"\n"));
 }
 
+/// Pins D-sim-2, D-sim-3.
 #[test]
 fn bad_unit_points_at_the_value() {
     insta::assert_snapshot!(err(
@@ -57,16 +59,19 @@ fn bad_unit_points_at_the_value() {
     ));
 }
 
+/// Pins D-sim-3.
 #[test]
 fn wrong_type_points_at_the_value() {
     insta::assert_snapshot!(err("[arena]\nwidth = 8\n"));
 }
 
+/// Pins D-sim-2.
 #[test]
 fn unit_of_another_dimension_is_rejected() {
     insta::assert_snapshot!(err("[ir]\nrange = \"0.7s\"\n"));
 }
 
+/// Pins D-sim-3.
 #[test]
 fn unknown_key_inside_an_inline_table() {
     insta::assert_snapshot!(err(
@@ -74,11 +79,13 @@ fn unknown_key_inside_an_inline_table() {
     ));
 }
 
+/// Pins D-sim-3.
 #[test]
 fn toml_syntax_error_has_a_line() {
     insta::assert_snapshot!(err("[robots]\nspeed = \"0.3m/s\n"));
 }
 
+/// Pins D-sim-3.
 #[test]
 fn home_outside_the_arena_is_an_error() {
     insta::assert_snapshot!(err("[home]\nposition = [\"20m\", \"0m\"]\n"));
@@ -112,6 +119,7 @@ fn set_overrides_figures_and_aliases() {
     assert!((s.arena.width - 10.0).abs() < 1e-12);
 }
 
+/// Pins D-sim-3.
 #[test]
 fn set_errors_name_the_key_and_leave_the_scenario_unchanged() {
     let mut s = Scenario::default_scenario();

@@ -24,6 +24,7 @@ fn steps(w: &mut World, from: u32, n: u32) -> u32 {
     t
 }
 
+/// Pins D-sim-9.
 #[test]
 fn ir_sectors_and_range() {
     let b = binding();
@@ -62,6 +63,7 @@ fn ir_sectors_and_range() {
     );
 }
 
+/// Pins D-sim-4, D-sim-5.
 #[test]
 fn driving_into_a_wall_stops_and_presses_the_front_bumper() {
     let b = binding();
@@ -83,6 +85,7 @@ fn driving_into_a_wall_stops_and_presses_the_front_bumper() {
     assert!(!read(&mut w, &b, 0, BUMP_FRONT) && !read(&mut w, &b, 0, BUMP_REAR));
 }
 
+/// Pins D-sim-5.
 #[test]
 fn reversing_into_a_wall_presses_the_rear_bumper() {
     let b = binding();
@@ -93,6 +96,7 @@ fn reversing_into_a_wall_presses_the_rear_bumper() {
     assert!(read(&mut w, &b, 0, BUMP_REAR) && !read(&mut w, &b, 0, BUMP_FRONT));
 }
 
+/// Pins D-sim-5.
 #[test]
 fn obstacles_stop_robots_too() {
     let b = binding();
@@ -108,6 +112,7 @@ fn obstacles_stop_robots_too() {
     assert!(read(&mut w, &b, 0, BUMP_FRONT));
 }
 
+/// Pins D-sim-6.
 #[test]
 fn robot_contacts_push_apart_and_count_once_per_episode() {
     let b = binding();
@@ -139,6 +144,7 @@ fn robot_contacts_push_apart_and_count_once_per_episode() {
     assert_eq!(w.metrics().collisions, 2);
 }
 
+/// Pins D-sim-7, D-sim-10.
 #[test]
 fn gripper_captures_a_target_in_the_jaws_and_carries_it() {
     let b = binding();
@@ -164,6 +170,7 @@ fn gripper_captures_a_target_in_the_jaws_and_carries_it() {
     );
 }
 
+/// Pins D-sim-7.
 #[test]
 fn gripper_misses_a_target_outside_the_jaws() {
     let b = binding();
@@ -181,6 +188,7 @@ fn gripper_misses_a_target_outside_the_jaws() {
     assert!(!read(&mut w, &b, 0, HOLDING));
 }
 
+/// Pins D-sim-7, D-sim-8.
 #[test]
 fn a_drop_within_the_home_radius_is_a_return() {
     let b = binding();
@@ -223,6 +231,7 @@ fn a_drop_within_the_home_radius_is_a_return() {
     assert_eq!(w.metrics().last_return_ms(), Some(12_000));
 }
 
+/// Pins D-sim-7.
 #[test]
 fn a_drop_away_from_home_leaves_a_free_target() {
     let b = binding();
@@ -241,6 +250,7 @@ fn a_drop_away_from_home_leaves_a_free_target() {
     );
 }
 
+/// Pins D-sim-17, D-sim-14.
 #[test]
 fn beacon_is_seen_within_range_and_field_of_view() {
     let b = binding();
@@ -276,6 +286,7 @@ fn beacon_is_seen_within_range_and_field_of_view() {
     assert!((v.as_f32() as f64 - FRAC_PI_2).abs() < 1e-5, "{v:?}");
 }
 
+/// Pins D-sim-12.
 #[test]
 fn camera_sees_a_landmark_only_inside_the_field_of_view() {
     let b = binding();
@@ -330,6 +341,7 @@ fn camera_sees_a_landmark_only_inside_the_field_of_view() {
     assert_eq!(v, Value::None);
 }
 
+/// Pins D-sim-12.
 #[test]
 fn another_robot_occludes_a_landmark() {
     let b = binding();
@@ -352,6 +364,7 @@ fn another_robot_occludes_a_landmark() {
     assert_eq!(v, Value::None, "localization needs all three landmarks");
 }
 
+/// Pins D-sim-12.
 #[test]
 fn a_spectator_occludes_only_while_present() {
     let b = binding();
@@ -386,6 +399,7 @@ fn a_spectator_occludes_only_while_present() {
     assert!(matches!(v, Value::Num(_)));
 }
 
+/// Pins D-sim-12.
 #[test]
 fn oblique_views_and_close_views_do_not_resolve() {
     let b = binding();
@@ -443,6 +457,7 @@ fn oblique_views_and_close_views_do_not_resolve() {
     assert_eq!(unseen, Value::Num(0.0));
 }
 
+/// Pins D-sim-14.
 #[test]
 fn turn_rotates_exactly_at_the_turn_rate() {
     let b = binding();
@@ -482,6 +497,7 @@ fn turn_rotates_exactly_at_the_turn_rate() {
     assert!((th2 - expect).abs() < 1e-9, "{th2} vs {expect}");
 }
 
+/// Pins D-sim-14, D-sim-18.
 #[test]
 fn aim_turret_takes_delta_over_servo_rate_and_devices_save_and_restore() {
     let b = binding();
@@ -515,6 +531,7 @@ fn aim_turret_takes_delta_over_servo_rate_and_devices_save_and_restore() {
     assert_eq!(w.port(&b, 0, t2).save_device(CAMERA).0, 0.0);
 }
 
+/// Pins D-sim-12, D-sim-14, D-sim-15.
 #[test]
 fn localize_moves_the_turret_and_ends_at_its_bound() {
     let b = binding();
@@ -534,6 +551,7 @@ fn localize_moves_the_turret_and_ends_at_its_bound() {
     assert!(matches!(v, Value::Pose(..)));
 }
 
+/// Pins D-sim-11.
 #[test]
 fn sensor_dropout_loses_reads_and_op_results() {
     let b = binding();
@@ -556,6 +574,7 @@ fn sensor_dropout_loses_reads_and_op_results() {
     assert!((400..600).contains(&seen), "{seen}");
 }
 
+/// Pins D-sim-19.
 #[test]
 fn a_dead_robot_stops_and_ignores_commands() {
     let b = binding();
@@ -580,6 +599,7 @@ fn a_dead_robot_stops_and_ignores_commands() {
     assert_eq!(v, Value::None, "a dead robot lights no beacon");
 }
 
+/// Pins D-sim-16.
 #[test]
 fn home_direction_leads_home() {
     let b = binding();
@@ -605,6 +625,7 @@ fn home_direction_leads_home() {
     assert!(reached, "ended at {:?}", w.robot_pose(0));
 }
 
+/// Pins D-sim-20.
 #[test]
 fn random_unit_is_in_range_and_per_robot() {
     let b = binding();
