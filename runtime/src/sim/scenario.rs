@@ -705,7 +705,7 @@ fn build(user: &Src, base: &Src, user_table: toml::Table) -> Result<Scenario, Sc
         )
     })?;
     let targets = Targets {
-        count: count(pick!(l, targets.count), 0, 100_000)?,
+        count: count(pick!(l, targets.count), 0, 10_000)?,
         layout,
         wall_clearance: nonneg_len(pick!(l, targets.wall_clearance))?,
         home_clearance: nonneg_len(pick!(l, targets.home_clearance))?,

@@ -1056,10 +1056,10 @@ fn place_targets(sc: &Scenario, layout: Layout, seed: u64) -> Vec<Target> {
         Layout::Uniform => {
             for _ in 0..t.count {
                 let mut chosen = None;
-                for attempt in 0..10_000 {
+                for attempt in 0..1_000 {
                     let p = sample(&mut rng);
                     // After many failures, drop the separation rule rather than give up.
-                    let sep_ok = attempt > 5_000 || out.iter().all(|q| dist(p, *q) >= t.separation);
+                    let sep_ok = attempt > 100 || out.iter().all(|q| dist(p, *q) >= t.separation);
                     if target_spot_ok(sc, p, t.wall_clearance, t.home_clearance) && sep_ok {
                         chosen = Some(p);
                         break;
@@ -1086,11 +1086,11 @@ fn place_targets(sc: &Scenario, layout: Layout, seed: u64) -> Vec<Target> {
                 center.unwrap_or_else(|| ((b.min.0 + b.max.0) / 2.0, (b.min.1 + b.max.1) / 2.0));
             for _ in 0..t.count {
                 let mut chosen = None;
-                for attempt in 0..2_000 {
+                for attempt in 0..200 {
                     let rr = t.cache_radius * rng.random::<f64>().sqrt();
                     let a = rng.random_range(-std::f64::consts::PI..std::f64::consts::PI);
                     let p = (c.0 + rr * a.cos(), c.1 + rr * a.sin());
-                    let sep_ok = attempt > 1_000 || out.iter().all(|q| dist(p, *q) >= t.separation);
+                    let sep_ok = attempt > 100 || out.iter().all(|q| dist(p, *q) >= t.separation);
                     if sep_ok {
                         chosen = Some(p);
                         break;
@@ -1111,18 +1111,16 @@ fn place_targets(sc: &Scenario, layout: Layout, seed: u64) -> Vec<Target> {
 fn place_robots(sc: &Scenario, n: usize, seed: u64) -> Vec<Pose> {
     let b = sc.arena.bounds();
     let r = sc.robots.radius;
-    let clampp = |p: (f64, f64)| {
-        (
-            p.0.clamp(
-                b.min.0 + r + CONTACT_TOL,
-                (b.max.0 - r - CONTACT_TOL).max(b.min.0 + r),
-            ),
-            p.1.clamp(
-                b.min.1 + r + CONTACT_TOL,
-                (b.max.1 - r - CONTACT_TOL).max(b.min.1 + r),
-            ),
-        )
+    // Inside the walls; an arena narrower than a robot gets its center line.
+    let axis = |v: f64, lo: f64, hi: f64| {
+        let (lo, hi) = (lo + r + CONTACT_TOL, hi - r - CONTACT_TOL);
+        if lo <= hi {
+            v.clamp(lo, hi)
+        } else {
+            (lo + hi) / 2.0
+        }
     };
+    let clampp = |p: (f64, f64)| (axis(p.0, b.min.0, b.max.0), axis(p.1, b.min.1, b.max.1));
     match sc.robots.start {
         StartPlacement::Home => {
             let cols = (n as f64).sqrt().ceil().max(1.0) as usize;
