@@ -46,7 +46,7 @@ proptest! {
             let r = r % robots;
             let mut p = w.port(&b, r, now);
             match what {
-                0 | 1 | 2 => p.command(DRIVE, &[Value::Num(x), Value::Num(y)]),
+                0..=2 => p.command(DRIVE, &[Value::Num(x), Value::Num(y)]),
                 3 => p.command(GRIPPER, &[Value::Bool(x > 0.0)]),
                 4 => p.command(BEACON, &[Value::Bool(y > 0.0)]),
                 5 => { p.op_start(TURN, &[Value::Num(x)], now, 3000); }
