@@ -8,7 +8,7 @@
 #![allow(clippy::approx_constant, clippy::eq_op)]
 
 /// pi as f32.
-pub const PI: f32 = 3.141_592_7;
+pub const PI: f32 = core::f32::consts::PI;
 
 pub fn abs(x: f32) -> f32 {
     if x < 0.0 {
@@ -20,7 +20,7 @@ pub fn abs(x: f32) -> f32 {
 
 /// Square root by Newton's method from a bit-level first guess (exact to about 1 ulp).
 pub fn sqrt(x: f32) -> f32 {
-    if x <= 0.0 || x != x {
+    if x <= 0.0 || x.is_nan() {
         return 0.0;
     }
     let mut y = f32::from_bits((x.to_bits() >> 1) + 0x1fbd_1df5);
@@ -34,7 +34,7 @@ pub fn sqrt(x: f32) -> f32 {
 
 /// Wrap an angle into (-pi, pi].
 pub fn wrap(a: f32) -> f32 {
-    if a != a {
+    if a.is_nan() {
         return 0.0;
     }
     let two_pi = 2.0 * PI;
