@@ -154,6 +154,10 @@ pub struct Module {
     pub states: Vec<StateIr>,
     pub initial: StateId,
     pub span: Span,
+    /// Params referenced only where lowering folded them into numbers (`deadline`, `takes`,
+    /// `restore`, other params' defaults), so the unused-param lint (W0412) still sees them.
+    /// Sorted. Consumers other than the analysis can ignore it.
+    pub folded_params: Vec<ParamId>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize)]
