@@ -97,7 +97,7 @@ pub enum Bound {
 
 impl Bound {
     pub const ZERO: Bound = Bound::Ms(0);
-    #[allow(clippy::should_implement_trait)] // `Bound + Bound` would hide the saturation
+    #[allow(clippy::should_implement_trait)]
     pub fn add(self, o: Bound) -> Bound {
         match (self, o) {
             (Bound::Ms(a), Bound::Ms(b)) => Bound::Ms(a.saturating_add(b)),
