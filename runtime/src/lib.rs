@@ -9,4 +9,5 @@ pub mod interp;
 pub mod port;
 pub mod scripted;
 pub mod sim;
+pub mod team;
 pub mod trace;

@@ -99,6 +99,27 @@ pub enum Event {
         b: BehaviorRef,
         device: DeviceId,
     },
+    /// A world event merged in by the team runner (never produced by the interpreter, so the
+    /// firmware's trace has none): this robot closed its gripper on `target`.
+    Grab {
+        target: usize,
+    },
+    /// World event: this robot opened its gripper on `target`.
+    Drop {
+        target: usize,
+    },
+    /// World event: this robot's drop of `target` was within the home radius.
+    Returned {
+        target: usize,
+    },
+    /// World event: this robot came into contact with robot `with` (one per episode).
+    Collision {
+        with: usize,
+    },
+    /// World event: this robot's `localize` ended, with a fix or without.
+    Localized {
+        ok: bool,
+    },
 }
 
 /// One line of the trace.
@@ -123,6 +144,9 @@ impl TraceEvent {
 pub trait TraceSink {
     fn record(&mut self, t_ms: u32, event: Event);
     fn enabled(&self) -> bool;
+    /// The robot the next events belong to (a team run interleaves robots in one sink).
+    /// Single-robot sinks may ignore it.
+    fn set_robot(&mut self, _robot: u32) {}
 }
 
 /// Discards everything; the interpreter builds no events for it.
@@ -172,6 +196,9 @@ impl TraceSink for VecTrace {
     fn enabled(&self) -> bool {
         true
     }
+    fn set_robot(&mut self, robot: u32) {
+        self.robot = robot;
+    }
 }
 
 /// Writes one JSON line per event. The first write error is kept (see [`JsonlTrace::finish`])
@@ -217,5 +244,8 @@ impl<W: Write> TraceSink for JsonlTrace<W> {
     }
     fn enabled(&self) -> bool {
         self.error.is_none()
+    }
+    fn set_robot(&mut self, robot: u32) {
+        self.robot = robot;
     }
 }

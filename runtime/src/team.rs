@@ -1,0 +1,355 @@
+//! Team runs: N robots, each running its own [`Interp`] of one lowered module on its own body
+//! in one simulated [`World`], tick by tick (rules TEAM-1..TEAM-8 of `docs/spec/team.md`), and
+//! the report `mindartc run` prints: the paper's metrics plus the blocking each behavior saw.
+//!
+//! Owns the order of a tick across robots, the merge of world events into the trace, the stop
+//! condition and the report. Must not know how a behavior is scheduled (the interpreter's
+//! business) nor how a sensor or op is simulated (the world's); it reaches both only through
+//! their public APIs, and the analysis only through its plain data (bounds to print).
+
+use crate::interp::Interp;
+use crate::sim::{BindError, Layout, Scenario, World, WorldEvent};
+use crate::trace::{Event, TraceSink};
+use mindart_lang::analysis::Analysis;
+use mindart_lang::ir::{Bound, Module};
+use serde::Serialize;
+use std::fmt::Write as _;
+
+/// How one team run is set up (the scenario gives the world's figures).
+#[derive(Clone, Debug, PartialEq)]
+pub struct TeamConfig {
+    /// Team size (at least 1; 0 is run as 1, as the world does).
+    pub robots: usize,
+    pub layout: Layout,
+    /// Master seed: the layout, the starts and every robot's camera, dropout and program
+    /// streams derive from (seed, robot, stream) (TEAM-7).
+    pub seed: u64,
+    /// Simulated-time cap, ms: the run stops here if some target is not home.
+    pub until_ms: u32,
+    /// Tick length, ms (D-1's `dt`; 100 ms by default).
+    pub dt_ms: u32,
+    /// Keep each robot's path for the SVG (costs memory on long or large runs).
+    pub record_paths: bool,
+}
+
+impl Default for TeamConfig {
+    fn default() -> Self {
+        TeamConfig {
+            robots: 1,
+            layout: Layout::Uniform,
+            seed: 0,
+            until_ms: 3_600_000,
+            dt_ms: 100,
+            record_paths: false,
+        }
+    }
+}
+
+/// The finished run: its report, and the world as it ended (targets, paths) for the SVG.
+pub struct TeamRun {
+    pub report: TeamReport,
+    pub world: World,
+}
+
+/// Blocking one behavior saw, summed over the team (rule D-20 measured; H-block bounded).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct BlockingRow {
+    pub state: String,
+    pub behavior: String,
+    pub priority: u32,
+    /// Ticks it waited while lower-priority work ran, summed over robots, ms.
+    pub total_blocked_ms: u64,
+    /// The longest blocking within one activation, over all robots, ms.
+    pub longest_episode_ms: u64,
+    /// Starts later than the behavior's `deadline`, summed over robots.
+    pub deadline_misses: u64,
+    pub starts: u64,
+    /// The analysis' B(H) in ms (`None`: not attached, or unbounded: see `bound_unbounded`).
+    pub bound_ms: Option<u64>,
+    pub bound_unbounded: bool,
+}
+
+/// What `mindartc run` reports: the paper's Table 1 and 2 metrics and more.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct TeamReport {
+    pub robots: usize,
+    pub layout: String,
+    pub seed: u64,
+    /// Per target: when it reached home, seconds (`None`: not returned).
+    pub return_times_s: Vec<Option<f64>>,
+    /// When the last target reached home (Table 1); `None` unless every target is home.
+    pub last_return_s: Option<f64>,
+    pub returned: usize,
+    pub targets: usize,
+    /// Each interval from a robot's return of a target to its own next grab, seconds.
+    pub drop_to_grab_s: Vec<f64>,
+    /// Their mean (Table 2); `None` when there is none.
+    pub mean_drop_to_grab_s: Option<f64>,
+    pub grabs: u32,
+    pub drops: u32,
+    /// Robot-robot contact episodes (interference).
+    pub collisions: u32,
+    pub wall_contacts: u32,
+    /// Metres driven, per robot.
+    pub distance_m: Vec<f64>,
+    pub localizations_tried: u32,
+    pub localizations_ok: u32,
+    /// Per (state, behavior), in state then source order.
+    pub blocking: Vec<BlockingRow>,
+    pub ticks: u64,
+    /// Program ticks actually run (dead robots do not tick).
+    pub robot_ticks: u64,
+    pub sim_time_s: f64,
+    pub all_returned: bool,
+}
+
+/// Run one team (TEAM-1..TEAM-6): every live robot ticks its program in index order on its
+/// own port, then the world steps, then the step's world events join the trace. Stops at
+/// the first tick boundary where every target is home, or at `until_ms`.
+pub fn run_team(
+    module: &Module,
+    scenario: &Scenario,
+    cfg: &TeamConfig,
+    trace: &mut impl TraceSink,
+) -> Result<TeamRun, BindError> {
+    let binding = World::bind(&module.platform)?;
+    let mut world = World::new(scenario, cfg.robots, cfg.layout, cfg.seed);
+    world.set_path_recording(cfg.record_paths);
+    let n = world.robots();
+    let mut programs: Vec<Interp<'_>> = (0..n).map(|_| Interp::new(module)).collect();
+    // A zero tick would never advance time (TEAM-1): run it as 1 ms.
+    let dt = cfg.dt_ms.max(1);
+    let mut now: u32 = 0;
+    let mut ticks: u64 = 0;
+    let mut robot_ticks: u64 = 0;
+    while now < cfg.until_ms && !world.all_returned() {
+        for (r, program) in programs.iter_mut().enumerate() {
+            if !world.is_alive(r, now) {
+                continue;
+            }
+            trace.set_robot(r as u32);
+            let mut port = world.port(&binding, r, now);
+            program.tick(&mut port, now, dt, trace);
+            robot_ticks += 1;
+        }
+        world.step(now, dt);
+        let events = world.drain_events();
+        if trace.enabled() {
+            for ev in events {
+                record_world_event(trace, ev);
+            }
+        }
+        now = now.saturating_add(dt);
+        ticks += 1;
+    }
+    let report = build_report(module, cfg, &world, &programs, ticks, robot_ticks, now);
+    Ok(TeamRun { report, world })
+}
+
+/// TEAM-5: a world event becomes a trace line of the robot it happened to.
+fn record_world_event(trace: &mut impl TraceSink, ev: WorldEvent) {
+    let (robot, t_ms, event) = match ev {
+        WorldEvent::Grab {
+            robot,
+            target,
+            t_ms,
+        } => (robot, t_ms, Event::Grab { target }),
+        WorldEvent::Drop {
+            robot,
+            target,
+            t_ms,
+        } => (robot, t_ms, Event::Drop { target }),
+        WorldEvent::Returned {
+            target,
+            robot,
+            t_ms,
+        } => (robot, t_ms, Event::Returned { target }),
+        WorldEvent::Collision { a, b, t_ms } => (a, t_ms, Event::Collision { with: b }),
+        WorldEvent::Localized { robot, ok, t_ms } => (robot, t_ms, Event::Localized { ok }),
+    };
+    trace.set_robot(robot as u32);
+    trace.record(t_ms, event);
+}
+
+fn secs(ms: u32) -> f64 {
+    f64::from(ms) / 1000.0
+}
+
+fn build_report(
+    module: &Module,
+    cfg: &TeamConfig,
+    world: &World,
+    programs: &[Interp<'_>],
+    ticks: u64,
+    robot_ticks: u64,
+    now: u32,
+) -> TeamReport {
+    let m = world.metrics();
+    let mut blocking: Vec<BlockingRow> = Vec::new();
+    for s in &module.states {
+        for b in &s.behaviors {
+            blocking.push(BlockingRow {
+                state: s.name.clone(),
+                behavior: b.name.clone(),
+                priority: b.priority,
+                total_blocked_ms: 0,
+                longest_episode_ms: 0,
+                deadline_misses: 0,
+                starts: 0,
+                bound_ms: None,
+                bound_unbounded: false,
+            });
+        }
+    }
+    for p in programs {
+        // `stats` is in state order then behavior order, the same order as `blocking`.
+        for (row, st) in blocking.iter_mut().zip(p.stats()) {
+            row.total_blocked_ms += st.blocked_ms;
+            row.longest_episode_ms = row.longest_episode_ms.max(st.max_blocking_ms);
+            row.deadline_misses += st.deadline_misses;
+            row.starts += st.starts;
+        }
+    }
+    TeamReport {
+        robots: world.robots(),
+        layout: match cfg.layout {
+            Layout::Uniform => "uniform".into(),
+            Layout::Clumped => "clumped".into(),
+        },
+        seed: cfg.seed,
+        return_times_s: m.return_times_ms.iter().map(|t| t.map(secs)).collect(),
+        last_return_s: m.last_return_ms().map(secs),
+        returned: m.returned(),
+        targets: m.return_times_ms.len(),
+        drop_to_grab_s: m.drop_to_grab_ms.iter().map(|&t| secs(t)).collect(),
+        mean_drop_to_grab_s: m.mean_drop_to_grab_s(),
+        grabs: m.grabs,
+        drops: m.drops,
+        collisions: m.collisions,
+        wall_contacts: m.wall_contacts,
+        distance_m: m.distance_m.clone(),
+        localizations_tried: m.localizations_attempted,
+        localizations_ok: m.localizations_succeeded,
+        blocking,
+        ticks,
+        robot_ticks,
+        sim_time_s: secs(now),
+        all_returned: world.all_returned(),
+    }
+}
+
+fn fmt_opt_s(v: Option<f64>) -> String {
+    v.map_or_else(|| "-".to_string(), |s| format!("{s:.1} s"))
+}
+
+impl TeamReport {
+    /// Put the analysis' B(H) beside each behavior's observed blocking. The analysis must be
+    /// of the same module (states and behaviors are matched by position and name).
+    pub fn attach_bounds(&mut self, analysis: &Analysis) {
+        let facts = analysis.states.iter().flat_map(|s| {
+            s.behaviors
+                .iter()
+                .map(move |b| (s.name.as_str(), b.name.as_str(), b.blocking))
+        });
+        for (row, (state, behavior, bound)) in self.blocking.iter_mut().zip(facts) {
+            if row.state != state || row.behavior != behavior {
+                continue;
+            }
+            match bound {
+                Bound::Ms(ms) => row.bound_ms = Some(ms),
+                Bound::Unbounded => row.bound_unbounded = true,
+            }
+        }
+    }
+
+    /// The human report `mindartc run` prints.
+    pub fn render_text(&self) -> String {
+        let mut s = String::new();
+        let _ = writeln!(
+            s,
+            "team of {} robot{}, {} targets, seed {}",
+            self.robots,
+            if self.robots == 1 { "" } else { "s" },
+            self.layout,
+            self.seed
+        );
+        let _ = writeln!(
+            s,
+            "returned {}/{} targets in {:.1} s simulated ({} ticks{})",
+            self.returned,
+            self.targets,
+            self.sim_time_s,
+            self.ticks,
+            if self.all_returned {
+                ""
+            } else {
+                ", stopped at the cap"
+            }
+        );
+        let _ = writeln!(
+            s,
+            "last target home (Table 1): {}",
+            fmt_opt_s(self.last_return_s)
+        );
+        let _ = writeln!(
+            s,
+            "mean drop to next grab (Table 2): {} over {} interval{}",
+            fmt_opt_s(self.mean_drop_to_grab_s),
+            self.drop_to_grab_s.len(),
+            if self.drop_to_grab_s.len() == 1 {
+                ""
+            } else {
+                "s"
+            }
+        );
+        let times: Vec<String> = self
+            .return_times_s
+            .iter()
+            .map(|t| t.map_or_else(|| "-".to_string(), |v| format!("{v:.1}")))
+            .collect();
+        let _ = writeln!(s, "return times (s, per target): {}", times.join(" "));
+        let _ = writeln!(
+            s,
+            "grabs {}, drops {}, robot collisions {}, wall contacts {}",
+            self.grabs, self.drops, self.collisions, self.wall_contacts
+        );
+        let dist: Vec<String> = self.distance_m.iter().map(|d| format!("{d:.1}")).collect();
+        let _ = writeln!(s, "distance per robot (m): {}", dist.join(" "));
+        let _ = writeln!(
+            s,
+            "localizations: {} tried, {} ok",
+            self.localizations_tried, self.localizations_ok
+        );
+        let _ = writeln!(s, "blocking by lower-priority work (all robots):");
+        let _ = writeln!(
+            s,
+            "  {:<14} {:<18} {:>4} {:>10} {:>10} {:>10} {:>7}",
+            "state", "behavior", "prio", "total ms", "longest", "bound", "misses"
+        );
+        for r in &self.blocking {
+            let bound = match (r.bound_ms, r.bound_unbounded) {
+                (Some(ms), _) => ms.to_string(),
+                (None, true) => "unbounded".to_string(),
+                (None, false) => "-".to_string(),
+            };
+            let _ = writeln!(
+                s,
+                "  {:<14} {:<18} {:>4} {:>10} {:>10} {:>10} {:>7}",
+                r.state,
+                r.behavior,
+                r.priority,
+                r.total_blocked_ms,
+                r.longest_episode_ms,
+                bound,
+                r.deadline_misses
+            );
+        }
+        s
+    }
+
+    /// The same report as JSON (`mindartc run --json`).
+    pub fn to_json(&self) -> serde_json::Value {
+        // Plain data with string keys and finite or null numbers: serialization cannot fail.
+        serde_json::to_value(self).unwrap_or(serde_json::Value::Null)
+    }
+}
