@@ -40,7 +40,7 @@ fn errors(w: &mut World, poses: &[(f64, f64, f64)]) -> (Vec<f64>, Vec<f64>, usiz
     let (mut pos, mut head, mut none) = (Vec::new(), Vec::new(), 0);
     for &(x, y, th) in poses {
         w.place_robot(0, x, y, th);
-        match run_op(w, &b, 0, LOCALIZE, &[], 0, 0, 100).0 {
+        match run_op(w, &b, 0, LOCALIZE, &[], 0, 0).0 {
             Value::Pose(ex, ey, et) => {
                 pos.push(((ex as f64 - x).powi(2) + (ey as f64 - y).powi(2)).sqrt());
                 head.push(wrap(et as f64 - th).abs());
@@ -51,6 +51,7 @@ fn errors(w: &mut World, poses: &[(f64, f64, f64)]) -> (Vec<f64>, Vec<f64>, usiz
     (pos, head, none)
 }
 
+/// Pins D-sim-15.
 #[test]
 fn localize_without_noise_is_exact() {
     let mut w = bare_world(1, 0);
@@ -68,6 +69,7 @@ fn localize_without_noise_is_exact() {
 
 /// The default bearing sigma (0.25 deg) gives the paper's "within 25 cm and 5 degrees": the
 /// mean position error over the lab arena lands near 25 cm, the mean heading error near 2 deg.
+/// Pins D-sim-13, D-sim-15.
 #[test]
 fn default_noise_gives_about_25cm_and_5deg() {
     let mut s = Scenario::default_scenario();
@@ -91,25 +93,26 @@ fn default_noise_gives_about_25cm_and_5deg() {
 
 /// Landmarks on the north wall facing south, landmark 2 at (4, 4): the op still returns the
 /// world-frame pose.
+/// Pins D-sim-1, D-sim-15.
 #[test]
 fn localize_returns_world_frame_poses_for_any_landmark_placement() {
     let mut s = bare_scenario(0);
-    for (k, v) in [
+    let r = s.set_all(&[
         ("arena.origin", "[\"0m\", \"0m\"]"),
         ("landmarks.position", "[\"4m\", \"8m\"]"),
         ("landmarks.facing", "-90deg"),
         ("home.position", "[\"4m\", \"6.5m\"]"),
         ("robots.start_position", "[\"4m\", \"6.5m\"]"),
-    ] {
-        if let Err(e) = s.set(k, v) {
-            panic!("{e}");
-        }
+    ]);
+    if let Err(e) = r {
+        panic!("{e}");
     }
     let mut w = World::new(&s, 1, Layout::Uniform, 1);
     let lm = w.landmark_positions();
-    // Landmark 1 is at the localization frame's -y: seen from the south, to the east.
+    // Landmark 1 is at the localization frame's -y: seen from the arena (looking north), on
+    // the robot's left, to the west.
     assert!(
-        (lm[0].0 - 6.0).abs() < 1e-12 && (lm[0].1 - 8.0).abs() < 1e-12,
+        (lm[0].0 - 2.0).abs() < 1e-12 && (lm[0].1 - 8.0).abs() < 1e-12,
         "{lm:?}"
     );
     let poses = visible_poses(&w, 200, 9);
@@ -118,15 +121,16 @@ fn localize_returns_world_frame_poses_for_any_landmark_placement() {
     assert!(pos.iter().all(|&e| e < 1e-4) && head.iter().all(|&e| e < 1e-5));
 }
 
+/// Pins D-sim-15.
 #[test]
 fn localize_counts_attempts_and_successes() {
     let b = binding();
     let mut w = bare_world(1, 0);
     w.place_robot(0, 4.0, 0.0, 0.0);
-    run_op(&mut w, &b, 0, LOCALIZE, &[], 0, 5000, 100);
+    run_op(&mut w, &b, 0, LOCALIZE, &[], 0, 5000);
     // Too oblique for landmark 1 at (0, -2): standing on the landmark line's extension.
     w.place_robot(0, 0.3, 3.5, 0.0);
-    let (v, _) = run_op(&mut w, &b, 0, LOCALIZE, &[], 6000, 5000, 100);
+    let (v, _) = run_op(&mut w, &b, 0, LOCALIZE, &[], 6000, 5000);
     assert_eq!(v, Value::None);
     let m = w.metrics();
     assert_eq!(

@@ -180,11 +180,17 @@ pub(crate) struct Robot {
     pub touching_wall: bool,
     pub op: Option<ActiveOp>,
     pub death_ms: u32,
-    pub rng_camera: ChaCha8Rng,
-    pub rng_dropout: ChaCha8Rng,
-    pub rng_program: ChaCha8Rng,
     pub last_return_ms: Option<u32>,
     pub last_path_point: (f64, f64),
+}
+
+/// A robot's random streams, kept apart from [`Robot`] so the physics loop does not stride
+/// over their buffers.
+#[derive(Clone, Debug)]
+pub(crate) struct RobotRng {
+    pub camera: ChaCha8Rng,
+    pub dropout: ChaCha8Rng,
+    pub program: ChaCha8Rng,
 }
 
 /// The simulated MinDART world.
@@ -196,6 +202,7 @@ pub struct World {
     /// Compass bearings from home to the landmarks: the homing snapshot.
     pub(crate) home_snapshot: [f64; 3],
     pub(crate) robots: Vec<Robot>,
+    pub(crate) rngs: Vec<RobotRng>,
     pub(crate) targets: Vec<Target>,
     pub(crate) robot_grid: Grid,
     pub(crate) target_grid: Grid,
@@ -226,7 +233,7 @@ impl World {
         for (s, l) in home_snapshot.iter_mut().zip(&landmarks) {
             *s = (l.1 - sc.home.position.1).atan2(l.0 - sc.home.position.0);
         }
-        let max_cells = (4 * n).max(4096);
+        let max_cells = (4 * n).max(256);
         let size = (sc.arena.width, sc.arena.height);
         let robot_grid = Grid::new(bounds.min, size, 1.0, max_cells);
         let target_grid = Grid::new(bounds.min, size, 1.0, max_cells);
@@ -256,11 +263,15 @@ impl World {
                     .map(|d| d.at_ms)
                     .min()
                     .unwrap_or(u32::MAX),
-                rng_camera: rng_for(seed, i as u64, Stream::Camera as u64),
-                rng_dropout: rng_for(seed, i as u64, Stream::Dropout as u64),
-                rng_program: rng_for(seed, i as u64, Stream::Program as u64),
                 last_return_ms: None,
                 last_path_point: (pose.x, pose.y),
+            })
+            .collect();
+        let rngs = (0..robots.len() as u64)
+            .map(|i| RobotRng {
+                camera: rng_for(seed, i, Stream::Camera as u64),
+                dropout: rng_for(seed, i, Stream::Dropout as u64),
+                program: rng_for(seed, i, Stream::Program as u64),
             })
             .collect();
         let metrics = Metrics {
@@ -276,6 +287,7 @@ impl World {
             landmarks,
             home_snapshot,
             robots,
+            rngs,
             targets,
             robot_grid,
             target_grid,
@@ -601,14 +613,14 @@ impl World {
             self.robot_grid.for_each_near(p, reach, |j| {
                 if j > i {
                     let q = (robots[j].pose.x, robots[j].pose.y);
-                    if dist(p, q) < reach {
+                    if geometry::dist2(p, q) < reach * reach {
                         pairs.push((i as u32, j as u32));
                     }
                 }
             });
         }
         pairs.sort_unstable();
-        let mut moved_any = false;
+        let mut max_push: f64 = 0.0;
         for &(a, b) in &pairs {
             let (a, b) = (a as usize, b as usize);
             let pa = (self.robots[a].pose.x, self.robots[a].pose.y);
@@ -632,7 +644,7 @@ impl World {
                 };
                 self.push(a, (-ux * overlap * ka, -uy * overlap * ka));
                 self.push(b, (ux * overlap * kb, uy * overlap * kb));
-                moved_any = true;
+                max_push = max_push.max(overlap);
             }
             let dir_ab = uy.atan2(ux);
             for (k, dir) in [(a, dir_ab), (b, wrap(dir_ab + std::f64::consts::PI))] {
@@ -653,9 +665,9 @@ impl World {
         }
         std::mem::swap(&mut self.contacts, &mut pairs);
         self.scratch_contacts = pairs;
-        if moved_any {
-            self.rebuild_robot_grid();
-        }
+        // A robot in several contacts moves by at most the sum of its pushes; bound that by
+        // the largest push times the most discs that fit around one (6).
+        self.robot_grid.add_slack(max_push * 6.0);
     }
 
     /// Displace a robot, keeping it out of walls and obstacles (a push into one is cut short).
@@ -854,7 +866,7 @@ impl World {
             return 0.0;
         }
         match rand_distr::Normal::new(0.0, sigma) {
-            Ok(n) => self.robots[i].rng_camera.sample(n),
+            Ok(n) => self.rngs[i].camera.sample(n),
             Err(_) => 0.0,
         }
     }
@@ -862,7 +874,7 @@ impl World {
     /// A sensor dropout draw: true when this read is lost.
     pub(crate) fn dropped(&mut self, i: usize) -> bool {
         let p = self.sc.faults.sensor_dropout;
-        p > 0.0 && self.robots[i].rng_dropout.random::<f64>() < p
+        p > 0.0 && self.rngs[i].dropout.random::<f64>() < p
     }
 
     /// Measured bearings (relative to the heading, noisy) to the three landmarks, or none when
@@ -1044,10 +1056,10 @@ fn place_targets(sc: &Scenario, layout: Layout, seed: u64) -> Vec<Target> {
         Layout::Uniform => {
             for _ in 0..t.count {
                 let mut chosen = None;
-                for attempt in 0..10_000 {
+                for attempt in 0..1_000 {
                     let p = sample(&mut rng);
                     // After many failures, drop the separation rule rather than give up.
-                    let sep_ok = attempt > 5_000 || out.iter().all(|q| dist(p, *q) >= t.separation);
+                    let sep_ok = attempt > 100 || out.iter().all(|q| dist(p, *q) >= t.separation);
                     if target_spot_ok(sc, p, t.wall_clearance, t.home_clearance) && sep_ok {
                         chosen = Some(p);
                         break;
@@ -1074,11 +1086,11 @@ fn place_targets(sc: &Scenario, layout: Layout, seed: u64) -> Vec<Target> {
                 center.unwrap_or_else(|| ((b.min.0 + b.max.0) / 2.0, (b.min.1 + b.max.1) / 2.0));
             for _ in 0..t.count {
                 let mut chosen = None;
-                for attempt in 0..2_000 {
+                for attempt in 0..200 {
                     let rr = t.cache_radius * rng.random::<f64>().sqrt();
                     let a = rng.random_range(-std::f64::consts::PI..std::f64::consts::PI);
                     let p = (c.0 + rr * a.cos(), c.1 + rr * a.sin());
-                    let sep_ok = attempt > 1_000 || out.iter().all(|q| dist(p, *q) >= t.separation);
+                    let sep_ok = attempt > 100 || out.iter().all(|q| dist(p, *q) >= t.separation);
                     if sep_ok {
                         chosen = Some(p);
                         break;
@@ -1099,18 +1111,16 @@ fn place_targets(sc: &Scenario, layout: Layout, seed: u64) -> Vec<Target> {
 fn place_robots(sc: &Scenario, n: usize, seed: u64) -> Vec<Pose> {
     let b = sc.arena.bounds();
     let r = sc.robots.radius;
-    let clampp = |p: (f64, f64)| {
-        (
-            p.0.clamp(
-                b.min.0 + r + CONTACT_TOL,
-                (b.max.0 - r - CONTACT_TOL).max(b.min.0 + r),
-            ),
-            p.1.clamp(
-                b.min.1 + r + CONTACT_TOL,
-                (b.max.1 - r - CONTACT_TOL).max(b.min.1 + r),
-            ),
-        )
+    // Inside the walls; an arena narrower than a robot gets its center line.
+    let axis = |v: f64, lo: f64, hi: f64| {
+        let (lo, hi) = (lo + r + CONTACT_TOL, hi - r - CONTACT_TOL);
+        if lo <= hi {
+            v.clamp(lo, hi)
+        } else {
+            (lo + hi) / 2.0
+        }
     };
+    let clampp = |p: (f64, f64)| (axis(p.0, b.min.0, b.max.0), axis(p.1, b.min.1, b.max.1));
     match sc.robots.start {
         StartPlacement::Home => {
             let cols = (n as f64).sqrt().ceil().max(1.0) as usize;
