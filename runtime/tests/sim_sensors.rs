@@ -37,14 +37,14 @@ fn ir_sectors_and_range() {
     // Beyond the 0.7 m range: nothing.
     w.place_target(0, 4.0 + 0.15 + 0.75, 0.0);
     assert!(!read(&mut w, &b, 0, IR_FRONT));
-    // 20 deg left is still front (±30 deg); 40 deg left is the left sector.
+    // 8 deg left is still front (the default ±12 deg); 40 deg left is the left sector.
     let at = |deg: f64| {
         (
             4.0 + 0.6 * deg.to_radians().cos(),
             0.6 * deg.to_radians().sin(),
         )
     };
-    let (x, y) = at(20.0);
+    let (x, y) = at(8.0);
     w.place_target(0, x, y);
     assert!(read(&mut w, &b, 0, IR_FRONT) && !read(&mut w, &b, 0, IR_LEFT));
     let (x, y) = at(40.0);

@@ -11,6 +11,7 @@ pub mod csv;
 pub mod output;
 pub mod plan;
 pub mod plot;
+pub mod runner;
 pub mod shard;
 pub mod stats;
 pub mod tables;
