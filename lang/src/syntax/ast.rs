@@ -27,7 +27,8 @@ pub struct File {
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct Comment {
-    /// The text including the leading `//` or `///`, without the newline.
+    /// The text including the leading `//` or `///`, without the newline; or a whole block
+    /// comment from `/*` to `*/` (newlines included, verbatim).
     pub text: String,
     /// Nothing but whitespace precedes the comment on its line (else it trails code).
     pub own_line: bool,

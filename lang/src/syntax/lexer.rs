@@ -1,6 +1,6 @@
 //! A coarse token scan of MBL source, used beside the pest grammar for what a PEG cannot do
-//! well: collecting comments for the formatter, reporting lexical errors (unterminated string,
-//! stray character, unbalanced brackets) once each, and telling the recovery loop where
+//! well: collecting comments for the formatter, reporting lexical errors (unterminated string
+//! or block comment, stray character, unbalanced brackets) once each, and telling the recovery loop where
 //! brackets open and close so it can resynchronise at member and statement boundaries.
 //!
 //! It must agree with `mbl.pest` on what is a comment, a string and a bracket; it knows
@@ -79,6 +79,7 @@ pub fn lex(src: &str, file: FileId) -> Lexed {
     let mut prev_blank = false;
     let mut blank_lines = Vec::new();
     let mut indent = 0;
+    let mut unterminated_comment = false;
     let sp = |s: usize, e: usize| Span::new(file, s, e);
     while i < b.len() {
         let c = b[i];
@@ -107,6 +108,42 @@ pub fn lex(src: &str, file: FileId) -> Lexed {
                 span: sp(i, i + text.len()),
             });
             line_has_comment = true;
+            i = end;
+            continue;
+        }
+        if c == b'/' && b.get(i + 1) == Some(&b'*') {
+            // A block comment ends at the first `*/`; it does not nest (S-1a).
+            let close = src.get(i + 2..).and_then(|rest| rest.find("*/"));
+            let end = match close {
+                Some(n) => i + 2 + n + 2,
+                None => {
+                    unterminated_comment = true;
+                    diags.push(
+                        Diagnostic::error(
+                            "E0111",
+                            "unterminated block comment",
+                            sp(i, i + 2),
+                            "this comment has no closing `*/`",
+                        )
+                        .with_help(
+                            "close the comment with `*/`; block comments do not nest, so an \
+                             inner `/*` does not need its own `*/`",
+                        ),
+                    );
+                    b.len()
+                }
+            };
+            comments.push(Comment {
+                text: src[i..end].to_string(),
+                own_line: !line_has_tok,
+                span: sp(i, end),
+            });
+            line_has_comment = true;
+            // Lines the comment spans are neither blank nor indented code: the next token's
+            // indentation is measured from the comment's last line.
+            if let Some(nl) = src[i..end].rfind('\n') {
+                line_start = i + nl + 1;
+            }
             i = end;
             continue;
         }
@@ -210,7 +247,15 @@ pub fn lex(src: &str, file: FileId) -> Lexed {
             close: None,
         });
     }
-    match_brackets(&mut toks, src.len(), file, &mut diags);
+    // An unterminated comment swallows the closers after it: reporting each bracket it left
+    // open would only repeat E0111.
+    match_brackets(
+        &mut toks,
+        src.len(),
+        file,
+        &mut diags,
+        !unterminated_comment,
+    );
     Lexed {
         toks,
         comments,
@@ -222,7 +267,13 @@ pub fn lex(src: &str, file: FileId) -> Lexed {
 /// Pairs brackets and sets depths. A closer that is first on a line indented less than its
 /// would-be opener's line is taken to close an outer bracket: the inner opener is reported
 /// unclosed (E0102) there, the way a reader who trusts the indentation would see it.
-fn match_brackets(toks: &mut [Tok], eof: usize, file: FileId, diags: &mut Vec<Diagnostic>) {
+fn match_brackets(
+    toks: &mut [Tok],
+    eof: usize,
+    file: FileId,
+    diags: &mut Vec<Diagnostic>,
+    report_unclosed_at_eof: bool,
+) {
     let mut stack: Vec<usize> = Vec::new();
     let mut too_deep_reported = false;
     for k in 0..toks.len() {
@@ -304,7 +355,9 @@ fn match_brackets(toks: &mut [Tok], eof: usize, file: FileId, diags: &mut Vec<Di
     }
     while let Some(top) = stack.pop() {
         toks[top].close = Some((eof, eof));
-        diags.push(unclosed(file, &toks[top], eof, eof));
+        if report_unclosed_at_eof {
+            diags.push(unclosed(file, &toks[top], eof, eof));
+        }
     }
 }
 

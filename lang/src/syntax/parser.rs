@@ -75,7 +75,9 @@ pub fn is_keyword(w: &str) -> bool {
 /// syntax error found. ExprIds are taken from `*next_id` and incremented, so ids stay unique
 /// across all files of a compilation.
 pub fn parse_file(src: &str, file: FileId, next_id: &mut u32) -> (ast::File, Vec<Diagnostic>) {
-    pest::set_error_detail(true);
+    // The whole-file attempt runs without pest's error detail (it roughly halves the parse
+    // time); its error is never shown, because a failing file goes through recovery below,
+    // which re-parses the pieces with detail on.
     let lexed = lexer::lex(src, file);
     let whole = Span::new(file, 0, src.len());
     let too_deep = lexed.diags.iter().any(|d| d.code == "E0110");
@@ -100,6 +102,7 @@ pub fn parse_file(src: &str, file: FileId, next_id: &mut u32) -> (ast::File, Vec
             return (f, diags);
         }
     }
+    let _detail = ErrorDetail::on();
     let mut r = Recovery {
         src,
         file,
@@ -130,7 +133,7 @@ pub fn parse_expr(
     file: FileId,
     next_id: &mut u32,
 ) -> Result<ast::Expr, Vec<Diagnostic>> {
-    pest::set_error_detail(true);
+    let _detail = ErrorDetail::on();
     let lexed = lexer::lex(src, file);
     if !lexed.diags.is_empty() {
         return Err(lexed.diags);
@@ -148,6 +151,36 @@ pub fn parse_expr(
             }
         }
         Err(e) => Err(vec![error_diag(&e, src, file, &lexed, 0)]),
+    }
+}
+
+/// Holds pest's error detail on while any parse that reports pest errors runs.
+///
+/// pest reads one process-wide flag when a parse starts. The fast whole-file attempt leaves it
+/// alone, so it runs without detail whenever no recovery is in progress; a recovery (or a lone
+/// expression parse) switches it on for its whole duration. Counting the holders under one
+/// lock keeps the flag on while any of them, on any thread, still parses: otherwise one
+/// finishing recovery could switch detail off under another and change its diagnostics.
+struct ErrorDetail;
+
+static DETAIL_HOLDERS: std::sync::Mutex<usize> = std::sync::Mutex::new(0);
+
+impl ErrorDetail {
+    fn on() -> ErrorDetail {
+        let mut n = DETAIL_HOLDERS.lock().unwrap_or_else(|e| e.into_inner());
+        *n += 1;
+        pest::set_error_detail(true);
+        ErrorDetail
+    }
+}
+
+impl Drop for ErrorDetail {
+    fn drop(&mut self) {
+        let mut n = DETAIL_HOLDERS.lock().unwrap_or_else(|e| e.into_inner());
+        *n = n.saturating_sub(1);
+        if *n == 0 {
+            pest::set_error_detail(false);
+        }
     }
 }
 
@@ -1207,6 +1240,7 @@ fn error_diag(
                 || trimmed == "BUILTIN_RULE"
                 || (trimmed.len() == 4 && trimmed.contains(".."))
                 || trimmed.starts_with("//")
+                || trimmed.starts_with("/*")
                 || trimmed == "\""
                 || trimmed == "_"
                 || trimmed.chars().all(|c| c.is_ascii_alphabetic());
