@@ -912,16 +912,20 @@ impl<'a> Builder<'a> {
             Rule::kw_true => self.mk(ExprKind::Bool(true), span),
             Rule::kw_false => self.mk(ExprKind::Bool(false), span),
             Rule::kw_none => self.mk(ExprKind::None, span),
-            Rule::call => {
-                let ps = kids(p);
-                let callee = self.nth_ident(&ps, 0, span);
-                let args = self.args(first(&ps, Rule::args));
-                self.mk(ExprKind::Call { callee, args }, span)
-            }
             Rule::name => {
                 let ps = kids(p);
                 let n = self.nth_ident(&ps, 0, span);
-                self.mk(ExprKind::Name(n), span)
+                match first(&ps, Rule::args) {
+                    Some(a) => {
+                        let args = self.args(Some(a));
+                        self.mk(ExprKind::Call { callee: n, args }, span)
+                    }
+                    // The rule's span takes in the blanks skipped while looking for `(`.
+                    None => {
+                        let at = n.span;
+                        self.mk(ExprKind::Name(n), at)
+                    }
+                }
             }
             Rule::paren_or_tuple => {
                 let mut es: Vec<Expr> = kids(p).into_iter().map(|q| self.expr(q)).collect();
@@ -1071,8 +1075,8 @@ fn describe(r: &str) -> Option<&'static str> {
     Some(match r {
         "ident" | "word" | "named_type" => "a name",
         "expr" | "and_expr" | "cmp_expr" | "add_expr" | "mul_expr" | "unary" | "postfix"
-        | "number" | "call" | "name" | "paren_or_tuple" | "color" | "kw_true" | "kw_false"
-        | "kw_none" | "op_unary" | "kw_not" | "neg" | "digits" => "an expression",
+        | "number" | "name" | "paren_or_tuple" | "color" | "kw_true" | "kw_false" | "kw_none"
+        | "op_unary" | "kw_not" | "neg" | "digits" => "an expression",
         "op_or" | "op_and" | "op_cmp" | "op_add" | "op_mul" | "kw_or" | "kw_and" => "an operator",
         "method_suffix" | "field_suffix" => "`.`",
         "type_expr" | "option_type" | "stack_type" | "kw_option" | "kw_stack" => "a type",
@@ -1241,6 +1245,7 @@ fn error_diag(
                 || (trimmed.len() == 4 && trimmed.contains(".."))
                 || trimmed.starts_with("//")
                 || trimmed.starts_with("/*")
+                || trimmed == ".."
                 || trimmed == "\""
                 || trimmed == "_"
                 || trimmed.chars().all(|c| c.is_ascii_alphabetic());
