@@ -1,4 +1,4 @@
-//! One small failing program per syntax error code (E0101-E0110), snapshotted in both
+//! One small failing program per syntax error code (E0101-E0111), snapshotted in both
 //! renderings, and the recovery rule: independent errors are all reported in one run.
 
 use mindart_lang::diag::{render, to_json, Diagnostic};
@@ -104,6 +104,48 @@ fn e0110_nesting_too_deep() {
     insta::assert_snapshot!(report(&in_behavior(&deep), "E0110"));
 }
 
+/// S-15: a `/*` without `*/` is reported once, at the `/*`; the braces it swallowed are not
+/// reported again as unclosed.
+#[test]
+fn e0111_s15_unterminated_block_comment() {
+    let src = in_behavior("drive(0, 0) /* hold still");
+    let (_, diags) = diagnose(&src);
+    assert_eq!(diags.len(), 1, "{diags:#?}");
+    assert_eq!(
+        diags[0].primary.span.start as usize,
+        src.find("/*").unwrap_or(0)
+    );
+    insta::assert_snapshot!(report(&src, "E0111"));
+}
+
+/// S-15: block comments do not nest, so the first `*/` ends the comment and what follows is
+/// code (here a syntax error), not more comment.
+#[test]
+fn s15_block_comments_do_not_nest() {
+    let src = in_behavior("drive(0, 0) /* outer /* inner */ still outer */");
+    let (_, diags) = diagnose(&src);
+    assert!(!diags.is_empty(), "the text after the first `*/` is code");
+    assert!(diags.iter().all(|d| d.code != "E0111"), "{diags:#?}");
+    let first = diags[0].primary.span.start as usize;
+    assert!(first > src.find("*/").unwrap_or(0), "{diags:#?}");
+}
+
+/// The E0111 page's example fails with E0111 and its fixed example parses clean.
+#[test]
+fn e0111_explain_examples() {
+    let page = mindart_lang::explain::page("E0111").unwrap_or_default();
+    let blocks: Vec<&str> = page
+        .split("```mbl\n")
+        .skip(1)
+        .filter_map(|b| b.split("```").next())
+        .collect();
+    assert_eq!(blocks.len(), 2, "{page}");
+    let (_, bad) = diagnose(blocks[0]);
+    assert_eq!(bad.iter().map(|d| d.code).collect::<Vec<_>>(), ["E0111"]);
+    let (_, good) = diagnose(blocks[1]);
+    assert!(good.is_empty(), "{good:#?}");
+}
+
 #[test]
 fn three_errors_in_three_behaviors_are_all_reported() {
     let src = format!(
@@ -153,6 +195,7 @@ fn recovery_keeps_the_good_pieces() {
 fn every_code_has_an_explain_page() {
     for code in [
         "E0101", "E0102", "E0103", "E0104", "E0105", "E0106", "E0107", "E0108", "E0109", "E0110",
+        "E0111",
     ] {
         let page =
             mindart_lang::explain::page(code).unwrap_or_else(|| panic!("no page for {code}"));

@@ -181,3 +181,41 @@ fn s12_behavior_clauses_in_any_order_and_else_if_chains() {
     assert!(matches!(&inner.kind, StmtKind::IfLet { els: Some(_), .. }));
     assert!(matches!(&b.body.stmts[1].kind, StmtKind::For { .. }));
 }
+
+/// S-15: a block comment is a comment: skipped by the grammar, recorded verbatim with its exact
+/// span, whether it is empty, spans lines, or holds `//`; and `/*` inside a line comment is
+/// only text.
+#[test]
+fn s15_block_comments_are_comments() {
+    let src = "program P on MinDART {\n    initial state GrabTarget { /* ... */ }\n    /* two\n       lines // not a line comment */\n    state Other { /**/ }\n    // a line comment /* not a block comment\n}\n";
+    let f = parse_ok(src);
+    let texts: Vec<&str> = f.comments.iter().map(|c| c.text.as_str()).collect();
+    assert_eq!(
+        texts,
+        [
+            "/* ... */",
+            "/* two\n       lines // not a line comment */",
+            "/**/",
+            "// a line comment /* not a block comment",
+        ]
+    );
+    for c in &f.comments {
+        assert_eq!(&src[c.span.start as usize..c.span.end as usize], c.text);
+    }
+    let own: Vec<bool> = f.comments.iter().map(|c| c.own_line).collect();
+    assert_eq!(own, [false, true, false, true]);
+    let Some(Item::Program(p)) = f.items.first() else {
+        panic!("no program")
+    };
+    assert_eq!(p.members.len(), 2);
+}
+
+/// S-15: a block comment between the tokens of an expression changes nothing in the AST.
+#[test]
+fn s15_block_comment_inside_an_expression() {
+    assert_eq!(
+        show(&expr("drive(/* left */ 1, /* right */ 2) /* done */")),
+        show(&expr("drive(1, 2)"))
+    );
+    assert_eq!(show(&expr("a /* x */ + /* y */ b * c")), "(a + (b * c))");
+}

@@ -446,18 +446,159 @@ fn file() -> impl Strategy<Value = File> {
     })
 }
 
+/// Why printing `f` with `print` fails the round trip, or `None` if it passes: the text must
+/// parse without errors to `f` again (modulo spans and ids), and be a fixed point of the
+/// formatter. The round-trip property and the tests that prove it can fail share this check.
+fn roundtrip_mismatch(f: &File, print: impl Fn(&File) -> String) -> Option<String> {
+    let text = print(f);
+    let mut id = 0;
+    let (back, diags) = parse_file(&text, FileId(0), &mut id);
+    if !diags.is_empty() {
+        return Some(format!("{text}\ndoes not parse: {diags:#?}"));
+    }
+    if normal(&back) != normal(f) {
+        return Some(format!("{text}\nparses to another AST"));
+    }
+    let again = format_file(&back);
+    if again != text {
+        return Some(format!(
+            "{text}\nis not a fixed point; it formats to\n{again}"
+        ));
+    }
+    None
+}
+
+/// A wrong printer: the canonical text with its first binary operator swapped for another
+/// (so the text still parses, to a different AST).
+fn swap_first_operator(f: &File) -> String {
+    let text = format_file(f);
+    let swaps = [
+        (" + ", " - "),
+        (" - ", " + "),
+        (" * ", " / "),
+        (" / ", " * "),
+        (" and ", " or "),
+        (" or ", " and "),
+        (" < ", " > "),
+        (" == ", " != "),
+    ];
+    let first = swaps
+        .iter()
+        .filter_map(|(from, to)| text.find(from).map(|i| (i, *from, *to)))
+        .min_by_key(|x| x.0);
+    match first {
+        Some((i, from, to)) => format!("{}{to}{}", &text[..i], &text[i + from.len()..]),
+        None => text,
+    }
+}
+
+/// A wrong printer: every `Paren` is dropped before printing, as a formatter that forgot
+/// parentheses would.
+fn drop_parens(f: &File) -> String {
+    fn strip(e: &mut Expr) {
+        while let ExprKind::Paren(inner) = &mut e.kind {
+            let inner = std::mem::replace(
+                inner.as_mut(),
+                Expr {
+                    id: ExprId(0),
+                    kind: ExprKind::None,
+                    span: sp(),
+                },
+            );
+            *e = inner;
+        }
+        match &mut e.kind {
+            ExprKind::Binary { lhs, rhs, .. } => {
+                strip(lhs);
+                strip(rhs);
+            }
+            ExprKind::Unary { operand, .. } => strip(operand),
+            ExprKind::Field { base, .. } => strip(base),
+            ExprKind::Method { recv, args, .. } => {
+                strip(recv);
+                args.iter_mut().for_each(strip);
+            }
+            ExprKind::Call { args, .. } | ExprKind::Tuple(args) => args.iter_mut().for_each(strip),
+            _ => {}
+        }
+    }
+    let mut g = f.clone();
+    for item in &mut g.items {
+        if let Item::Program(p) = item {
+            for m in &mut p.members {
+                if let ProgramMember::Var(v) = m {
+                    if let Some(e) = &mut v.init {
+                        strip(e);
+                    }
+                }
+            }
+        }
+    }
+    format_file(&g)
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(128))]
 
     /// S-1..S-13 as a whole: printing any AST and parsing it back gives the same AST.
     #[test]
     fn parse_of_format_is_identity(f in file()) {
-        let text = format_file(&f);
-        let back = parse(&text);
-        prop_assert_eq!(normal(&back), normal(&f), "\n{}", text);
-        // And the canonical text is a fixed point.
-        prop_assert_eq!(format_file(&back), text);
+        let r = roundtrip_mismatch(&f, format_file);
+        prop_assert!(r.is_none(), "{}", r.unwrap_or_default());
     }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    /// The round-trip check bites: on every generated AST whose text has a binary operator,
+    /// a printer that swaps that operator is caught.
+    #[test]
+    fn roundtrip_check_catches_a_swapped_operator(f in file()) {
+        let good = format_file(&f);
+        prop_assume!(swap_first_operator(&f) != good);
+        prop_assert!(roundtrip_mismatch(&f, format_file).is_none());
+        prop_assert!(roundtrip_mismatch(&f, swap_first_operator).is_some());
+    }
+}
+
+/// The round-trip check bites on dropped parentheses: `(a + b) * c` printed as `a + b * c`
+/// parses back to `a + (b * c)`, which the comparison reports, while the true printer passes.
+#[test]
+fn roundtrip_check_catches_dropped_parens() {
+    let sum = binary(
+        BinOp::Add,
+        e(ExprKind::Name(id("a"))),
+        e(ExprKind::Name(id("b"))),
+    );
+    let init = binary(BinOp::Mul, paren(sum), e(ExprKind::Name(id("c"))));
+    let f = File {
+        items: vec![Item::Program(Program {
+            name: id("P"),
+            platform: id("MinDART"),
+            members: vec![ProgramMember::Var(VarDecl {
+                name: id("x"),
+                ty: TypeExpr {
+                    kind: TypeExprKind::Named(id("real")),
+                    span: sp(),
+                },
+                init: Some(init),
+                span: sp(),
+            })],
+            span: sp(),
+        })],
+        comments: Vec::new(),
+        blank_lines: Vec::new(),
+        span: sp(),
+    };
+    assert!(format_file(&f).contains("(a + b) * c"));
+    assert!(drop_parens(&f).contains("a + b * c"));
+    assert_eq!(roundtrip_mismatch(&f, format_file), None);
+    let bad = roundtrip_mismatch(&f, drop_parens);
+    assert!(
+        bad.as_deref().is_some_and(|m| m.contains("another AST")),
+        "{bad:?}"
+    );
 }
 
 fn mbl_files() -> Vec<std::path::PathBuf> {
@@ -532,4 +673,21 @@ fn comments_stay_in_place() {
 #[test]
 fn format_refuses_broken_code() {
     assert!(format_source("platform Q { sensor }").is_err());
+}
+
+/// S-15: block comments are kept verbatim by the formatter: one starting its line stays on a
+/// line of its own, one after code trails that line; the result is a fixed point.
+#[test]
+fn s15_block_comments_stay_in_place() {
+    let src = "/* header\n   block */\nplatform Q { /* after brace */\n    sensor a: bool /* after a */\n    /* own line */ sensor b: bool\n      /* indented\n   oddly */\n    sensor c: bool\n}\n";
+    let out = format_source(src).unwrap_or_default();
+    assert_eq!(
+        out,
+        "/* header\n   block */\nplatform Q {  /* after brace */\n    sensor a: bool  /* after a */\n    /* own line */\n    sensor b: bool\n    /* indented\n   oddly */\n    sensor c: bool\n}\n"
+    );
+    assert_eq!(format_source(&out).unwrap_or_default(), out);
+    let design = "program P on MinDART {\n    initial state GrabTarget { /* ... */ }\n}\n";
+    let out = format_source(design).unwrap_or_default();
+    assert!(out.contains("/* ... */"), "{out}");
+    assert_eq!(format_source(&out).unwrap_or_default(), out);
 }
