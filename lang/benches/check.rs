@@ -5,7 +5,7 @@
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use mindart_lang::check::check_str;
 
-/// A program of `states` states with four behaviors each (about 45 lines per state), every
+/// A program of `states` states with four behaviors each (about 37 lines per state), every
 /// state reachable: state i goes to i+1, the last back to the first.
 fn program(states: usize) -> String {
     let mut s = String::from(
@@ -62,7 +62,8 @@ fn program(states: usize) -> String {
 fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("parse_and_check");
     g.sample_size(10);
-    for states in [22usize, 220, 2200] {
+    // About 37 lines per state: 1,012, 10,003 and 99,913 lines.
+    for states in [27usize, 270, 2700] {
         let src = program(states);
         let lines = src.lines().count();
         // The generated program must be valid, or the figure measures error paths.
@@ -81,7 +82,7 @@ fn bench(c: &mut Criterion) {
     // Parsing alone, to split the figure between the parser and the checker.
     let mut g = c.benchmark_group("parse_only");
     g.sample_size(10);
-    for states in [22usize, 220] {
+    for states in [27usize, 270] {
         let src = program(states);
         let lines = src.lines().count();
         g.throughput(Throughput::Elements(lines as u64));
