@@ -203,3 +203,30 @@ fn every_code_has_an_explain_page() {
         assert!(page.contains("```mbl"), "{code} example");
     }
 }
+
+/// pest's error detail is one process-wide switch: good files parse with it off, failing ones
+/// are re-parsed with it on. Parses racing on several threads, good and bad interleaved, must
+/// still give every bad file exactly the diagnostics it gets alone.
+#[test]
+fn diagnostics_do_not_depend_on_parses_on_other_threads() {
+    let bad = in_behavior("drive(0, 0) for");
+    let good = in_behavior("drive(0, 0) for 1s");
+    let alone = format!("{:?}", diagnose(&bad).1);
+    let handles: Vec<_> = (0..4)
+        .map(|t| {
+            let (bad, good, alone) = (bad.clone(), good.clone(), alone.clone());
+            std::thread::spawn(move || {
+                for i in 0..50 {
+                    if (i + t) % 2 == 0 {
+                        assert!(diagnose(&good).1.is_empty());
+                    } else {
+                        assert_eq!(format!("{:?}", diagnose(&bad).1), alone);
+                    }
+                }
+            })
+        })
+        .collect();
+    for h in handles {
+        assert!(h.join().is_ok(), "a thread saw other diagnostics");
+    }
+}

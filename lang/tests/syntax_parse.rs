@@ -219,3 +219,27 @@ fn s15_block_comment_inside_an_expression() {
     );
     assert_eq!(show(&expr("a /* x */ + /* y */ b * c")), "(a + (b * c))");
 }
+
+/// S-2: the grammar's reserved-word test (a trie by first letter) agrees with the list: each
+/// reserved word is refused as a name, and a word that extends one (`states`, `ifx`) or is a
+/// prefix of one (`stat`, `i`) is a name.
+#[test]
+fn s2_grammar_reserved_words_match_the_list() {
+    let with_name = |n: &str| {
+        format!("program P on MinDART {{\n    initial state S {{\n        behavior B priority 1 always {{\n            let {n} = 1\n        }}\n    }}\n}}\n")
+    };
+    for kw in mindart_lang::syntax::parser::KEYWORDS {
+        let mut id = 0;
+        let (_, d) = parse_file(&with_name(kw), FileId(0), &mut id);
+        assert!(!d.is_empty(), "`{kw}` accepted as a name");
+        for n in [format!("{kw}x"), format!("{kw}_"), format!("{kw}1")] {
+            parse_ok(&with_name(&n));
+        }
+        if kw.len() > 1 {
+            let prefix = &kw[..kw.len() - 1];
+            if !mindart_lang::syntax::parser::is_keyword(prefix) {
+                parse_ok(&with_name(prefix));
+            }
+        }
+    }
+}
