@@ -209,14 +209,15 @@ fn every_code_has_an_explain_page() {
 /// still give every bad file exactly the diagnostics it gets alone.
 #[test]
 fn diagnostics_do_not_depend_on_parses_on_other_threads() {
-    let bad = in_behavior("drive(0, 0) for");
+    // "expected `:`" comes from pest's detail: without it the message would differ.
+    let bad = "platform Q {\n    sensor bump bool\n}\n".to_string();
     let good = in_behavior("drive(0, 0) for 1s");
     let alone = format!("{:?}", diagnose(&bad).1);
     let handles: Vec<_> = (0..4)
         .map(|t| {
             let (bad, good, alone) = (bad.clone(), good.clone(), alone.clone());
             std::thread::spawn(move || {
-                for i in 0..50 {
+                for i in 0..200 {
                     if (i + t) % 2 == 0 {
                         assert!(diagnose(&good).1.is_empty());
                     } else {
