@@ -112,7 +112,7 @@ pub fn lex(src: &str, file: FileId) -> Lexed {
             continue;
         }
         if c == b'/' && b.get(i + 1) == Some(&b'*') {
-            // A block comment ends at the first `*/`; it does not nest (S-1a).
+            // A block comment ends at the first `*/`; it does not nest (S-15).
             let close = src.get(i + 2..).and_then(|rest| rest.find("*/"));
             let end = match close {
                 Some(n) => i + 2 + n + 2,
