@@ -39,7 +39,12 @@ pub struct Diagnostic {
 }
 
 impl Diagnostic {
-    pub fn error(code: &'static str, message: impl Into<String>, span: Span, label: impl Into<String>) -> Self {
+    pub fn error(
+        code: &'static str,
+        message: impl Into<String>,
+        span: Span,
+        label: impl Into<String>,
+    ) -> Self {
         Diagnostic {
             code,
             severity: Severity::Error,
@@ -53,7 +58,12 @@ impl Diagnostic {
             notes: Vec::new(),
         }
     }
-    pub fn warning(code: &'static str, message: impl Into<String>, span: Span, label: impl Into<String>) -> Self {
+    pub fn warning(
+        code: &'static str,
+        message: impl Into<String>,
+        span: Span,
+        label: impl Into<String>,
+    ) -> Self {
         Diagnostic {
             severity: Severity::Warning,
             ..Diagnostic::error(code, message, span, label)
@@ -82,8 +92,11 @@ impl Diagnostic {
 /// Sort diagnostics by file and position, errors and warnings interleaved, so output is stable.
 pub fn sort(diags: &mut [Diagnostic]) {
     diags.sort_by(|a, b| {
-        (a.primary.span.file, a.primary.span.start, a.code)
-            .cmp(&(b.primary.span.file, b.primary.span.start, b.code))
+        (a.primary.span.file, a.primary.span.start, a.code).cmp(&(
+            b.primary.span.file,
+            b.primary.span.start,
+            b.code,
+        ))
     });
 }
 
@@ -234,7 +247,12 @@ pub fn render(diag: &Diagnostic, sources: &SourceMap, color: bool) -> String {
         .with_links(false);
     let mut out = String::new();
     if handler.render_report(&mut out, &view).is_err() {
-        out = format!("{}[{}]: {}\n", sev_word(diag.severity), diag.code, diag.message);
+        out = format!(
+            "{}[{}]: {}\n",
+            sev_word(diag.severity),
+            diag.code,
+            diag.message
+        );
     }
     for f in foreign {
         out.push_str(&format!("  note: {f}\n"));

@@ -2,13 +2,11 @@
 //! user needs no files beside their program.
 
 /// `(import name, file name shown in diagnostics, source)`.
-pub static STDLIB: &[(&str, &str, &str)] = &[
-    (
-        "mindart",
-        "<stdlib>/mindart.mbl",
-        include_str!("../../stdlib/mindart.mbl"),
-    ),
-];
+pub static STDLIB: &[(&str, &str, &str)] = &[(
+    "mindart",
+    "<stdlib>/mindart.mbl",
+    include_str!("../../stdlib/mindart.mbl"),
+)];
 
 pub fn lookup(name: &str) -> Option<(&'static str, &'static str)> {
     STDLIB

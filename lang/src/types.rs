@@ -75,7 +75,9 @@ impl fmt::Display for Type {
 }
 
 /// The fixed palette of color literals (`#red` ...). The index is the run-time value.
-pub const COLORS: &[&str] = &["red", "green", "blue", "yellow", "orange", "purple", "white"];
+pub const COLORS: &[&str] = &[
+    "red", "green", "blue", "yellow", "orange", "purple", "white",
+];
 
 pub fn color_index(name: &str) -> Option<u8> {
     COLORS.iter().position(|c| *c == name).map(|i| i as u8)

@@ -249,7 +249,10 @@ pub struct StateIr {
 pub enum Trigger {
     When(Expr),
     /// `every period [when cond]`: ready at most once per period (rule D-ready).
-    Every { period: Expr, when: Option<Expr> },
+    Every {
+        period: Expr,
+        when: Option<Expr>,
+    },
     Always,
 }
 
@@ -328,9 +331,15 @@ pub enum Place {
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub enum Instr {
     /// `x = e` / `let x = e`
-    Assign { place: Place, value: Expr },
+    Assign {
+        place: Place,
+        value: Expr,
+    },
     /// `actuator(args)`: latch a command.
-    Command { actuator: ActuatorId, args: Vec<Expr> },
+    Command {
+        actuator: ActuatorId,
+        args: Vec<Expr>,
+    },
     /// `actuator(args) for d` — *yield point*: latch, then wait `d` (wall clock). On resume after
     /// preemption the same command is latched again for the remaining time.
     CommandFor {
@@ -348,16 +357,32 @@ pub enum Instr {
         dest: Option<Place>,
     },
     /// `s.push(x)` (ignored when the stack is full)
-    Push { stack: Place, value: Expr },
+    Push {
+        stack: Place,
+        value: Expr,
+    },
     /// `s.pop()` / `x = s.pop()` (the zero value when empty)
-    Pop { stack: Place, dest: Option<Place> },
+    Pop {
+        stack: Place,
+        dest: Option<Place>,
+    },
     /// `wait d` — *yield point* (wall clock).
-    Wait { duration: Expr },
+    Wait {
+        duration: Expr,
+    },
     /// `wait until c` — *yield point* each tick `c` is false.
-    WaitUntil { cond: Expr },
-    Jump { target: Pc },
+    WaitUntil {
+        cond: Expr,
+    },
+    Jump {
+        target: Pc,
+    },
     /// Go to `then` if `cond` holds, else to `els`.
-    Branch { cond: Expr, then: Pc, els: Pc },
+    Branch {
+        cond: Expr,
+        then: Pc,
+        els: Pc,
+    },
     /// `if let x = value`: if `value` is not none, store it in `bind` and go to `some`, else to
     /// `none`.
     BranchSome {
@@ -368,14 +393,22 @@ pub enum Instr {
     },
     /// Loop back-edge of `loop` or `repeat` — *yield point*: execution resumes at `target` on
     /// the next tick (rule D-loop), so no loop can starve the tick.
-    Yield { target: Pc },
+    Yield {
+        target: Pc,
+    },
     /// Take all `resources` at once or none — *yield point* when any is held by another
     /// behavior (the behavior becomes blocked on it).
-    Lock { resources: Vec<DeviceId> },
+    Lock {
+        resources: Vec<DeviceId>,
+    },
     /// Release the resources of the matching `Lock`.
-    Unlock { resources: Vec<DeviceId> },
+    Unlock {
+        resources: Vec<DeviceId>,
+    },
     /// `goto S`: the behavior finishes now and the state switches at the end of the tick.
-    Goto { state: StateId },
+    Goto {
+        state: StateId,
+    },
     /// End of the body: the behavior finishes and becomes idle.
     End,
 }

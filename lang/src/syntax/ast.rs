@@ -382,7 +382,10 @@ pub enum ExprKind {
     /// `0.8`
     Real(f64),
     /// `0.5m`, `200ms`, `90deg`: the number as written and its unit.
-    Quantity { value: f64, unit: Unit },
+    Quantity {
+        value: f64,
+        unit: Unit,
+    },
     Bool(bool),
     /// `none`
     None,
@@ -395,11 +398,24 @@ pub enum ExprKind {
     /// A name: a sensor, param, var or local.
     Name(Ident),
     /// `e.x`, `e.y`, `e.theta`
-    Field { base: Box<Expr>, field: Ident },
-    Unary { op: UnOp, operand: Box<Expr> },
-    Binary { op: BinOp, lhs: Box<Expr>, rhs: Box<Expr> },
+    Field {
+        base: Box<Expr>,
+        field: Ident,
+    },
+    Unary {
+        op: UnOp,
+        operand: Box<Expr>,
+    },
+    Binary {
+        op: BinOp,
+        lhs: Box<Expr>,
+        rhs: Box<Expr>,
+    },
     /// `f(args)`: an actuator, op or builtin.
-    Call { callee: Ident, args: Vec<Expr> },
+    Call {
+        callee: Ident,
+        args: Vec<Expr>,
+    },
     /// `recv.method(args)`: stack methods.
     Method {
         recv: Box<Expr>,
