@@ -831,7 +831,7 @@ impl Gen<'_> {
         w.open("fn default() -> Params {");
         w.open("Params {");
         for (p, name) in self.m.params.iter().zip(&self.params) {
-            w.line(format!("{name}: {},", stored_lit(&p.value, &p.ty)));
+            w.line(format!("{name}: {},", bare(&stored_lit(&p.value, &p.ty))));
         }
         w.close("}");
         w.close("}");
@@ -849,7 +849,7 @@ impl Gen<'_> {
         w.line("params,");
         w.open("vars: Vars {");
         for (v, name) in m.vars.iter().zip(&self.vars) {
-            w.line(format!("{name}: {},", stored_lit(&v.init, &v.ty)));
+            w.line(format!("{name}: {},", bare(&stored_lit(&v.init, &v.ty))));
         }
         w.close("},");
         for (s, st) in m.states.iter().enumerate() {
@@ -917,12 +917,18 @@ impl Gen<'_> {
                 w.line(format!("// {}.{}", st.name, beh.name));
                 match &beh.trigger {
                     Trigger::Always => w.line(format!("({s}, {b}) => true,")),
-                    Trigger::When(e) => w.line(format!("({s}, {b}) => {},", self.expr(e, s, b))),
+                    Trigger::When(e) => {
+                        w.line(format!("({s}, {b}) => {},", bare(&self.expr(e, s, b))))
+                    }
                     Trigger::Every { period, when } => {
                         w.open(format!("({s}, {b}) => {{"));
                         w.line(format!(
                             "let period_ms = secs_to_ms({});",
-                            coerce(self.expr(period, s, b), &period.ty, &Type::Duration)
+                            bare(&coerce(
+                                self.expr(period, s, b),
+                                &period.ty,
+                                &Type::Duration
+                            ))
                         ));
                         w.line(format!("let t = self.tasks[{b}];"));
                         w.line("let due = t.flags & EVER_STARTED == 0 || now_ms.saturating_sub(t.last_start_ms) >= period_ms;");
@@ -1135,10 +1141,10 @@ impl Gen<'_> {
             w.line(format!(
                 "let a{i}: {} = {};",
                 value_ty(&a.ty),
-                self.expr(a, s, b)
+                bare(&self.expr(a, s, b))
             ));
             let want = params.get(i).map(|p| &p.1).unwrap_or(&a.ty);
-            call.push(coerce(format!("a{i}"), &a.ty, want));
+            call.push(bare(&coerce(format!("a{i}"), &a.ty, want)).to_string());
             vals.push(to_value(&format!("a{i}"), &a.ty));
         }
         (call, vals)
@@ -1153,7 +1159,7 @@ impl Gen<'_> {
                 w.line(format!(
                     "{} = {};",
                     self.place_code(*place, s, b),
-                    store(code, ty)
+                    bare(&store(code, ty))
                 ));
                 w.line(next);
             }
@@ -1179,7 +1185,11 @@ impl Gen<'_> {
                 let (call, vals) = self.command_args(w, *actuator, args, s, b);
                 w.line(format!(
                     "let ms = secs_to_ms({});",
-                    coerce(self.expr(duration, s, b), &duration.ty, &Type::Duration)
+                    bare(&coerce(
+                        self.expr(duration, s, b),
+                        &duration.ty,
+                        &Type::Duration
+                    ))
                 ));
                 w.line(format!(
                     "hal.{}({});",
@@ -1208,10 +1218,10 @@ impl Gen<'_> {
                     w.line(format!(
                         "let a{i}: {} = {};",
                         value_ty(&a.ty),
-                        self.expr(a, s, b)
+                        bare(&self.expr(a, s, b))
                     ));
                     let want = o.params.get(i).map(|p| &p.1).unwrap_or(&a.ty);
-                    call.push(coerce(format!("a{i}"), &a.ty, want));
+                    call.push(bare(&coerce(format!("a{i}"), &a.ty, want)).to_string());
                 }
                 call.push("now_ms".into());
                 call.push(o.takes_ms.to_string());
@@ -1238,7 +1248,7 @@ impl Gen<'_> {
                     w.line(format!(
                         "{} = {};",
                         self.place_code(*d, s, b),
-                        store(coerce("v".into(), ret, ty), ty)
+                        bare(&store(coerce("v".into(), ret, ty), ty))
                     ));
                 }
                 w.line(next);
@@ -1251,7 +1261,7 @@ impl Gen<'_> {
                     _ => value.ty.clone(),
                 };
                 let code = store(coerce(self.expr(value, s, b), &value.ty, &elem), &elem);
-                w.line(format!("let v = {code};"));
+                w.line(format!("let v = {};", bare(&code)));
                 w.line(format!("{}.push(v);", self.place_code(*stack, s, b)));
                 w.line(next);
             }
@@ -1265,7 +1275,7 @@ impl Gen<'_> {
                             _ => dty.clone(),
                         };
                         let v = store(coerce(load(format!("{sc}.pop()"), &elem), &elem, dty), dty);
-                        w.line(format!("{} = {v};", self.place_code(*d, s, b)));
+                        w.line(format!("{} = {};", self.place_code(*d, s, b), bare(&v)));
                     }
                     None => w.line(format!("{sc}.pop();")),
                 }
@@ -1275,7 +1285,11 @@ impl Gen<'_> {
                 w.open("if self.tasks[B].flags & STEP == 0 {");
                 w.line(format!(
                     "let ms = secs_to_ms({});",
-                    coerce(self.expr(duration, s, b), &duration.ty, &Type::Duration)
+                    bare(&coerce(
+                        self.expr(duration, s, b),
+                        &duration.ty,
+                        &Type::Duration
+                    ))
                 ));
                 w.line("self.begin_step(B, now_ms, ms);");
                 w.close("}");
@@ -1294,7 +1308,7 @@ impl Gen<'_> {
             Instr::Branch { cond, then, els } => {
                 w.line(format!(
                     "self.tasks[B].pc = if {} {{ {then} }} else {{ {els} }};",
-                    self.expr(cond, s, b)
+                    bare(&self.expr(cond, s, b))
                 ));
             }
             Instr::BranchSome {
@@ -1314,16 +1328,19 @@ impl Gen<'_> {
                 } else {
                     format!("Some({})", self.expr(value, s, b))
                 };
-                w.open(format!("match {v} {{"));
+                w.open(format!("match {} {{", bare(&v)));
                 w.open("Some(v) => {");
                 w.line(format!(
                     "{} = {};",
                     self.place_code(p, s, b),
-                    store(coerce("v".into(), &inner, ty), ty)
+                    bare(&store(coerce("v".into(), &inner, ty), ty))
                 ));
                 w.line(self.set_pc(*some));
                 w.close("}");
-                w.line(format!("None => {}", self.set_pc(*none)));
+                w.line(format!(
+                    "None => {}",
+                    self.set_pc(*none).trim_end_matches(';').to_string() + ","
+                ));
                 w.close("}");
             }
             Instr::Yield { target } => {
@@ -1367,11 +1384,39 @@ impl Gen<'_> {
 }
 
 fn paren(code: String) -> String {
-    if code.starts_with('(') && code.ends_with(')') {
+    if bare(&code).len() != code.len() {
         code
     } else {
         format!("({code})")
     }
+}
+
+/// `code` without parentheses that enclose all of it (for statement positions, where rustc
+/// would warn about them).
+fn bare(code: &str) -> &str {
+    let mut c = code;
+    while c.starts_with('(') && c.ends_with(')') {
+        let mut depth = 0i32;
+        let mut closes_at_end = true;
+        for (i, ch) in c.char_indices() {
+            match ch {
+                '(' => depth += 1,
+                ')' => {
+                    depth -= 1;
+                    if depth == 0 && i != c.len() - 1 {
+                        closes_at_end = false;
+                        break;
+                    }
+                }
+                _ => {}
+            }
+        }
+        if !closes_at_end {
+            break;
+        }
+        c = &c[1..c.len() - 1];
+    }
+    c
 }
 
 fn u8_list(items: &[usize]) -> String {
