@@ -355,5 +355,17 @@ pub fn mini() -> Module {
         ],
         initial: 0,
         span: Span::default(),
+        folded_params: vec![],
     }
+}
+
+/// `Mini` with one timing changed (`Back` backs off 1.1 s instead of 1 s): a different
+/// program, whose trace must not match `Mini`'s (the comparison can fail).
+pub fn mini_altered() -> Module {
+    let mut m = mini();
+    if let Some(Instr::CommandFor { duration, .. }) = m.states[1].behaviors[0].code.get_mut(0) {
+        *duration = secs(1.1);
+    }
+    m.name = "MiniAltered".into();
+    m
 }

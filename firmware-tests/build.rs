@@ -1,0 +1,65 @@
+//! Emits the firmware of every test program into `OUT_DIR`: for each, the crate's modules (for
+//! `include` into this crate under `#[deny(warnings)]`), a port adapter for the differential
+//! tests, and the whole stand-alone crate under `OUT_DIR/crates/NAME` (built by a test).
+
+#[path = "fixtures.rs"]
+#[allow(dead_code)]
+mod fixtures;
+
+use mindart_lang::emit::{adapter, emit_rust, write_crate};
+use mindart_lang::ir::Module;
+use mindart_lang::source::SourceMap;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+fn programs() -> Vec<(String, Module, SourceMap)> {
+    vec![
+        ("mini".to_string(), fixtures::mini(), SourceMap::new()),
+        (
+            "mini_altered".to_string(),
+            fixtures::mini_altered(),
+            SourceMap::new(),
+        ),
+    ]
+}
+
+fn write(path: &Path, text: &str) {
+    if let Some(d) = path.parent() {
+        if let Err(e) = std::fs::create_dir_all(d) {
+            panic!("cannot create {}: {e}", d.display());
+        }
+    }
+    if let Err(e) = std::fs::write(path, text) {
+        panic!("cannot write {}: {e}", path.display());
+    }
+}
+
+fn main() {
+    println!("cargo:rerun-if-changed=fixtures.rs");
+    println!("cargo:rerun-if-changed=../examples");
+    let out = PathBuf::from(std::env::var("OUT_DIR").unwrap_or_else(|_| ".".into()));
+    let mut index = String::new();
+    let mut table = String::from("/// `(name, STATE_BYTES)` of every emitted program.\npub const PROGRAMS: &[(&str, usize)] = &[\n");
+    for (name, module, sources) in programs() {
+        let krate = emit_rust(&module, &sources, &format!("{name}-firmware"));
+        let dir = out.join(&name);
+        for (file, rel) in [
+            ("mathf.rs", "src/mathf.rs"),
+            ("program.rs", "src/program.rs"),
+        ] {
+            write(&dir.join(file), krate.file(rel).unwrap_or_default());
+        }
+        write(&dir.join("adapter.rs"), &adapter::port_adapter(&module));
+        if let Err(e) = write_crate(&krate, &out.join("crates").join(&name), true) {
+            panic!("cannot write crate {name}: {e}");
+        }
+        let d = dir.display();
+        let _ = writeln!(
+            index,
+            "/// Firmware of test program `{name}`.\npub mod {name} {{\n    #[path = \"{d}/mathf.rs\"]\n    #[allow(clippy::all)]\n    pub mod mathf;\n    #[path = \"{d}/program.rs\"]\n    #[deny(warnings)]\n    #[allow(clippy::all)]\n    pub mod program;\n    #[path = \"{d}/adapter.rs\"]\n    #[allow(clippy::all)]\n    pub mod adapter;\n}}\n"
+        );
+        let _ = writeln!(table, "    ({name:?}, {}),", krate.state_bytes);
+    }
+    table.push_str("];\n");
+    write(&out.join("programs.rs"), &(index + &table));
+}

@@ -1,0 +1,153 @@
+//! Differential tests (rule F-2): the emitted firmware, driven through a `Hal` backed by the
+//! interpreter's `RobotPort` (the scripted port), produces exactly the interpreter's event trace
+//! for the same scenario and seed; and a different program does not.
+
+use firmware_tests::{fixtures, mini, mini_altered};
+use mindart_lang::ir::{Module, Value};
+use mindart_runtime::interp::Interp;
+use mindart_runtime::scripted::ScriptedPort;
+use mindart_runtime::trace::{TraceEvent, VecTrace};
+use proptest::prelude::*;
+
+const DT: u32 = 100;
+
+/// A scenario: targets seen now and then, a bump, localization that fails once then succeeds.
+const SCRIPT: &str = r#"
+seed = 7
+[[sensor]]
+name = "bump_front"
+at = "1500ms"
+value = true
+[[sensor]]
+name = "bump_front"
+at = "1800ms"
+value = false
+[[sensor]]
+name = "ir_front"
+at = "6s"
+value = true
+[[sensor]]
+name = "ir_front"
+at = "6200ms"
+value = false
+[[op]]
+name = "localize"
+results = ["none", [1.0, 2.0, 0.5], [3.0, -1.0, 0.0]]
+sets = "turret"
+[[op]]
+name = "aim_turret"
+duration = "200ms"
+sets = "turret"
+[[device]]
+name = "turret"
+at = "2500ms"
+value = 0.7
+"#;
+
+/// A per-tick sensor history: `(ir_front, bump_front)` for tick `i`.
+type History = Vec<(bool, bool)>;
+
+fn apply(port: &mut ScriptedPort, history: &History, now: u32) {
+    port.set_time(now);
+    if let Some(&(ir, bump)) = history.get((now / DT) as usize) {
+        port.set_sensor(0, Value::Bool(ir));
+        port.set_sensor(1, Value::Bool(bump));
+    }
+}
+
+fn interp_trace(module: &Module, script: &str, history: &History, until: u32) -> Vec<TraceEvent> {
+    let mut port = ScriptedPort::from_toml(module, script).expect("test script binds");
+    let mut interp = Interp::new(module);
+    let mut trace = VecTrace::new(0);
+    let mut now = 0;
+    while now < until {
+        apply(&mut port, history, now);
+        interp.tick(&mut port, now, DT, &mut trace);
+        now += DT;
+    }
+    trace.events
+}
+
+fn mini_firmware_trace(script: &str, history: &History, until: u32) -> Vec<TraceEvent> {
+    let module = fixtures::mini();
+    let mut port = ScriptedPort::from_toml(&module, script).expect("test script binds");
+    mini::adapter::run(&mut port, until, DT, 0, &mut |p, now| {
+        apply(p, history, now)
+    })
+}
+
+fn first_difference(a: &[TraceEvent], b: &[TraceEvent]) -> Option<String> {
+    let i = a
+        .iter()
+        .zip(b)
+        .position(|(x, y)| x != y)
+        .unwrap_or(a.len().min(b.len()));
+    if i == a.len() && i == b.len() {
+        return None;
+    }
+    Some(format!(
+        "traces differ at event {i} (lengths {} and {}):\n  interp:   {:?}\n  firmware: {:?}",
+        a.len(),
+        b.len(),
+        a.get(i),
+        b.get(i)
+    ))
+}
+
+#[test]
+fn f2_mini_firmware_matches_the_interpreter_on_the_script() {
+    let module = fixtures::mini();
+    let want = interp_trace(&module, SCRIPT, &Vec::new(), 30_000);
+    let got = mini_firmware_trace(SCRIPT, &Vec::new(), 30_000);
+    // The scenario exercises the scheduler: preemption, restore, locks, ops, state changes.
+    for kind in [
+        "Preempt",
+        "Resume",
+        "Restore",
+        "LockTake",
+        "OpEnd",
+        "StateChange",
+        "Command",
+    ] {
+        assert!(
+            want.iter()
+                .any(|e| e.to_json_line().contains(&format!("\"event\":\"{kind}\""))),
+            "scenario never produces {kind}"
+        );
+    }
+    if let Some(d) = first_difference(&want, &got) {
+        panic!("{d}");
+    }
+}
+
+#[test]
+fn f2_a_different_program_does_not_match() {
+    let module = fixtures::mini();
+    let want = interp_trace(&module, SCRIPT, &Vec::new(), 30_000);
+    let altered = fixtures::mini_altered();
+    let mut port = ScriptedPort::from_toml(&altered, SCRIPT).expect("test script binds");
+    let got = mini_altered::adapter::run(&mut port, 30_000, DT, 0, &mut |p, now| {
+        apply(p, &Vec::new(), now)
+    });
+    assert!(
+        first_difference(&want, &got).is_some(),
+        "an altered program produced the same trace"
+    );
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+    /// Random sensor histories and random streams: same trace, event for event.
+    #[test]
+    fn f2_mini_firmware_matches_the_interpreter_on_random_histories(
+        seed in 0u64..1_000,
+        history in proptest::collection::vec((proptest::bool::weighted(0.1), proptest::bool::weighted(0.15)), 50..300),
+    ) {
+        let script = SCRIPT.replace("seed = 7", &format!("seed = {seed}"));
+        let until = history.len() as u32 * DT;
+        let module = fixtures::mini();
+        let want = interp_trace(&module, &script, &history, until);
+        let got = mini_firmware_trace(&script, &history, until);
+        prop_assert!(first_difference(&want, &got).is_none(), "{}", first_difference(&want, &got).unwrap_or_default());
+    }
+}
