@@ -13,14 +13,17 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 fn programs() -> Vec<(String, Module, SourceMap)> {
-    vec![
-        ("mini".to_string(), fixtures::mini(), SourceMap::new()),
-        (
-            "mini_altered".to_string(),
-            fixtures::mini_altered(),
-            SourceMap::new(),
-        ),
-    ]
+    let examples = Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples");
+    fixtures::all_programs(&examples)
+        .into_iter()
+        .filter_map(|(name, origin)| {
+            let loaded = fixtures::load(&origin);
+            if loaded.is_none() {
+                println!("cargo:warning=not emitted (does not check clean): {name}");
+            }
+            loaded.map(|(m, s)| (name, m, s))
+        })
+        .collect()
 }
 
 fn write(path: &Path, text: &str) {
@@ -40,6 +43,7 @@ fn main() {
     let out = PathBuf::from(std::env::var("OUT_DIR").unwrap_or_else(|_| ".".into()));
     let mut index = String::new();
     let mut table = String::from("/// `(name, STATE_BYTES)` of every emitted program.\npub const PROGRAMS: &[(&str, usize)] = &[\n");
+    let mut runner = String::from("/// Run the firmware of program `name` on `port` (see each `adapter::run`).\npub fn run_firmware(\n    name: &str,\n    port: &mut mindart_runtime::scripted::ScriptedPort,\n    until_ms: u32,\n    dt_ms: u32,\n    before: &mut dyn FnMut(&mut mindart_runtime::scripted::ScriptedPort, u32),\n) -> Option<Vec<mindart_runtime::trace::TraceEvent>> {\n    match name {\n");
     for (name, module, sources) in programs() {
         let krate = emit_rust(&module, &sources, &format!("{name}-firmware"));
         let dir = out.join(&name);
@@ -59,7 +63,12 @@ fn main() {
             "/// Firmware of test program `{name}`.\npub mod {name} {{\n    #[path = \"{d}/mathf.rs\"]\n    #[allow(clippy::all)]\n    pub mod mathf;\n    #[path = \"{d}/program.rs\"]\n    #[deny(warnings)]\n    #[allow(clippy::all)]\n    pub mod program;\n    #[path = \"{d}/adapter.rs\"]\n    #[allow(clippy::all)]\n    pub mod adapter;\n}}\n"
         );
         let _ = writeln!(table, "    ({name:?}, {}),", krate.state_bytes);
+        let _ = writeln!(
+            runner,
+            "        {name:?} => Some({name}::adapter::run(port, until_ms, dt_ms, 0, before)),"
+        );
     }
     table.push_str("];\n");
-    write(&out.join("programs.rs"), &(index + &table));
+    runner.push_str("        _ => None,\n    }\n}\n");
+    write(&out.join("programs.rs"), &(index + &table + &runner));
 }

@@ -369,3 +369,95 @@ pub fn mini_altered() -> Module {
     m.name = "MiniAltered".into();
     m
 }
+
+/// Where a test program comes from.
+pub enum Origin {
+    Fixture(fn() -> Module),
+    /// An `.mbl` file (checked, lowered and analysed at build time and again at test time).
+    File(std::path::PathBuf),
+    /// `analysis::gen::generate_program(seed, size)`.
+    Generated(u64, usize),
+}
+
+/// Seeds of the generated programs emitted at build time (generated programs are not known
+/// then otherwise).
+pub const GENERATED: &[(u64, usize)] = &[
+    (1, 6),
+    (2, 6),
+    (3, 8),
+    (5, 8),
+    (8, 10),
+    (13, 10),
+    (21, 12),
+    (34, 12),
+];
+
+fn mbl_files(dir: &std::path::Path, out: &mut Vec<std::path::PathBuf>) {
+    let Ok(rd) = std::fs::read_dir(dir) else {
+        return;
+    };
+    let mut entries: Vec<_> = rd.filter_map(|e| e.ok()).map(|e| e.path()).collect();
+    entries.sort();
+    for p in entries {
+        if p.is_dir() {
+            mbl_files(&p, out);
+        } else if p.extension().is_some_and(|x| x == "mbl") {
+            out.push(p);
+        }
+    }
+}
+
+/// Every test program: the hand-built fixtures, every `.mbl` under `examples`, the generated
+/// ones; named for use as Rust module names. Programs that do not check clean are dropped by
+/// [`load`].
+pub fn all_programs(examples: &std::path::Path) -> Vec<(String, Origin)> {
+    let mut v: Vec<(String, Origin)> = vec![
+        ("mini".into(), Origin::Fixture(mini)),
+        ("mini_altered".into(), Origin::Fixture(mini_altered)),
+    ];
+    let mut files = Vec::new();
+    mbl_files(examples, &mut files);
+    for f in files {
+        let stem = f
+            .file_stem()
+            .map(|s| s.to_string_lossy().to_string())
+            .unwrap_or_default();
+        let name: String = stem
+            .chars()
+            .map(|c| {
+                if c.is_ascii_alphanumeric() {
+                    c.to_ascii_lowercase()
+                } else {
+                    '_'
+                }
+            })
+            .collect();
+        v.push((format!("ex_{name}"), Origin::File(f)));
+    }
+    for &(seed, size) in GENERATED {
+        v.push((format!("gen_{seed}_{size}"), Origin::Generated(seed, size)));
+    }
+    v
+}
+
+/// The IR of a program that checks clean (no errors from the checker, lowering or analysis).
+pub fn load(origin: &Origin) -> Option<(Module, mindart_lang::source::SourceMap)> {
+    let comp = match origin {
+        Origin::Fixture(f) => return Some((f(), mindart_lang::source::SourceMap::new())),
+        Origin::File(p) => mindart_lang::check::check_path(p).ok()?,
+        Origin::Generated(seed, size) => {
+            let src = mindart_lang::analysis::gen::generate_program(*seed, *size);
+            mindart_lang::check::check_str(&format!("gen_{seed}_{size}.mbl"), &src)
+        }
+    };
+    let checked = comp.checked?;
+    let mut sources = comp.sources;
+    let module = mindart_lang::ir::lower::lower(&checked, &mut sources, &[]).ok()?;
+    // Examples must pass the hazard analysis too; generated programs are emitted even with
+    // hazards (their dynamic semantics is defined all the same: blocking, deadlock ...), which
+    // is what makes them good differential tests.
+    if matches!(origin, Origin::File(_)) && mindart_lang::analysis::analyze(&module).has_errors() {
+        return None;
+    }
+    Some((module, sources))
+}

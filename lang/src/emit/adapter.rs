@@ -57,7 +57,9 @@ pub fn port_adapter(module: &Module) -> String {
     w.line("use super::program as fw;");
     w.line("#[allow(unused_imports)]\nuse super::program::{Pos, Pose};");
     w.line("use mindart_lang::ir::Value as IrValue;");
-    w.line("use mindart_runtime::port::{DeviceState, OpStatus, RobotPort};");
+    w.line(
+        "#[allow(unused_imports)]\nuse mindart_runtime::port::{DeviceState, OpStatus, RobotPort};",
+    );
     w.line("use mindart_runtime::trace::{Event as RtEvent, TraceEvent};");
     w.line("use core::task::Poll;");
     w.blank();

@@ -171,6 +171,7 @@ fn coerce(code: String, from: &Type, to: &Type) -> String {
         (Type::Int, t) if is_f32(t) => format!("({code} as f32)"),
         (Type::Option(_) | Type::NoneLit, Type::Option(_)) => code,
         (f, Type::Option(inner)) => format!("Some({})", coerce(code, f, inner)),
+        (Type::Pose, Type::Pos) => format!("{{ let p = {code}; Pos {{ x: p.x, y: p.y }} }}"),
         _ => code,
     }
 }
@@ -273,6 +274,60 @@ impl Gen<'_> {
         }
     }
 
+    /// The type of the Rust code [`Gen::expr`] produces for `e`: the interpreter's dynamic type
+    /// of the value (an `int` stays an `int` until it is stored in a real place).
+    fn rty(&self, e: &Expr, s: usize, b: usize) -> Type {
+        let num = |a: Type, c: Type| {
+            if a == Type::Int && c == Type::Int {
+                Type::Int
+            } else {
+                Type::Real
+            }
+        };
+        match &e.kind {
+            ExprKind::Const(Value::Int(_)) if !is_f32(&e.ty) => Type::Int,
+            ExprKind::Const(_) => e.ty.clone(),
+            ExprKind::Sensor(i) => self.m.platform.sensors[*i].ty.clone(),
+            ExprKind::Param(i) => self.m.params[*i].ty.clone(),
+            ExprKind::Var(i) => self.m.vars[*i].ty.clone(),
+            ExprKind::Local(i) => self.place_ty(Place::Local(*i), s, b).clone(),
+            ExprKind::Tuple(items) if items.len() == 3 => Type::Pose,
+            ExprKind::Tuple(_) => Type::Pos,
+            ExprKind::Field(..) => Type::Real,
+            ExprKind::Unary(UnOp::Not, _) => Type::Bool,
+            ExprKind::Unary(UnOp::Neg, x) => num(self.rty(x, s, b), Type::Int),
+            ExprKind::Binary(op, l, r) => match op {
+                BinOp::Add | BinOp::Sub | BinOp::Mul | BinOp::Div => {
+                    num(self.rty(l, s, b), self.rty(r, s, b))
+                }
+                _ => Type::Bool,
+            },
+            ExprKind::Builtin(f, args) => match f {
+                Builtin::Distance | Builtin::Bearing => Type::Real,
+                _ => {
+                    let all_int = !args.is_empty()
+                        && args
+                            .iter()
+                            .take(if *f == Builtin::Random { 2 } else { 3 })
+                            .all(|a| self.rty(a, s, b) == Type::Int);
+                    if all_int {
+                        Type::Int
+                    } else {
+                        Type::Real
+                    }
+                }
+            },
+            ExprKind::Stack(m, p) => match m {
+                StackMethod::Empty | StackMethod::Full => Type::Bool,
+                StackMethod::Len => Type::Int,
+                _ => match self.place_ty(*p, s, b) {
+                    Type::Stack(t, _) => (**t).clone(),
+                    _ => Type::Error,
+                },
+            },
+        }
+    }
+
     /// Rust code for `e`, of the value type of `e.ty`; `(s, b)` is the behavior whose locals are
     /// in scope (expressions evaluate left to right, as in the interpreter).
     fn expr(&self, e: &Expr, s: usize, b: usize) -> String {
@@ -294,7 +349,7 @@ impl Gen<'_> {
             ExprKind::Tuple(items) => {
                 let c: Vec<String> = items
                     .iter()
-                    .map(|x| coerce(self.expr(x, s, b), &x.ty, &Type::Real))
+                    .map(|x| coerce(self.expr(x, s, b), &self.rty(x, s, b), &Type::Real))
                     .collect();
                 match c.as_slice() {
                     [x, y] => format!("Pos {{ x: {x}, y: {y} }}"),
@@ -312,14 +367,14 @@ impl Gen<'_> {
             }
             ExprKind::Unary(UnOp::Not, x) => format!("!{}", self.expr(x, s, b)),
             ExprKind::Unary(UnOp::Neg, x) => {
-                if x.ty == Type::Int {
+                if self.rty(x, s, b) == Type::Int {
                     format!("{}.wrapping_neg()", self.expr(x, s, b))
                 } else {
                     format!("(-{})", self.expr(x, s, b))
                 }
             }
             ExprKind::Binary(op, l, r) => self.binary(*op, l, r, s, b),
-            ExprKind::Builtin(f, args) => self.builtin(*f, args, &e.ty, s, b),
+            ExprKind::Builtin(f, args) => self.builtin(*f, args, &self.rty(e, s, b), s, b),
             ExprKind::Stack(m, p) => {
                 let code = self.place_code(*p, s, b);
                 let elem = match self.place_ty(*p, s, b) {
@@ -339,13 +394,14 @@ impl Gen<'_> {
     }
 
     fn binary(&self, op: BinOp, l: &Expr, r: &Expr, s: usize, b: usize) -> String {
-        let both_int = l.ty == Type::Int && r.ty == Type::Int;
-        let numeric = l.ty.is_numeric() && r.ty.is_numeric();
+        let (lt, rt) = (self.rty(l, s, b), self.rty(r, s, b));
+        let both_int = lt == Type::Int && rt == Type::Int;
+        let numeric = lt.is_numeric() && rt.is_numeric();
         let lc = self.expr(l, s, b);
         let rc = self.expr(r, s, b);
         let (lf, rf) = (
-            coerce(lc.clone(), &l.ty, &Type::Real),
-            coerce(rc.clone(), &r.ty, &Type::Real),
+            coerce(lc.clone(), &lt, &Type::Real),
+            coerce(rc.clone(), &rt, &Type::Real),
         );
         let sym = match op {
             BinOp::Or => return format!("({lc} || {rc})"),
@@ -363,14 +419,22 @@ impl Gen<'_> {
         };
         match op {
             BinOp::Eq | BinOp::Ne | BinOp::Lt | BinOp::Le | BinOp::Gt | BinOp::Ge => {
+                if matches!(
+                    (&lt, &rt),
+                    (Type::Pos, Type::Pose) | (Type::Pose, Type::Pos)
+                ) {
+                    // The interpreter compares values structurally: a pose never equals a pos.
+                    let v = matches!(op, BinOp::Ne);
+                    return format!("{{ let _ = ({lc}, {rc}); {v} }}");
+                }
                 if both_int || !numeric {
                     // Structural comparison of one type; a plain value meets an option as `Some`.
-                    let (lc, rc) = match (&l.ty, &r.ty) {
+                    let (lc, rc) = match (&lt, &rt) {
                         (Type::Option(_), t) if !matches!(t, Type::Option(_) | Type::NoneLit) => {
-                            (lc, coerce(rc, &r.ty, &l.ty))
+                            (lc, coerce(rc, &rt, &lt))
                         }
                         (t, Type::Option(_)) if !matches!(t, Type::Option(_) | Type::NoneLit) => {
-                            (coerce(lc, &l.ty, &r.ty), rc)
+                            (coerce(lc, &lt, &rt), rc)
                         }
                         _ => (lc, rc),
                     };
@@ -396,12 +460,16 @@ impl Gen<'_> {
                 let c = self.expr(x, s, b);
                 match f {
                     Builtin::Distance | Builtin::Bearing => c,
-                    _ if !int => coerce(c, &x.ty, &Type::Real),
+                    _ if !int => coerce(c, &self.rty(x, s, b), &Type::Real),
                     _ => c,
                 }
             })
             .collect();
-        let arg = |i: usize| a.get(i).cloned().unwrap_or_else(|| "0".into());
+        let arg = |i: usize| {
+            a.get(i)
+                .map(|c| bare(c).to_string())
+                .unwrap_or_else(|| "0".into())
+        };
         match f {
             Builtin::Distance => format!("distance({}, {})", arg(0), arg(1)),
             Builtin::Bearing => format!("bearing({}, {})", arg(0), arg(1)),
@@ -926,7 +994,7 @@ impl Gen<'_> {
                             "let period_ms = secs_to_ms({});",
                             bare(&coerce(
                                 self.expr(period, s, b),
-                                &period.ty,
+                                &self.rty(period, s, b),
                                 &Type::Duration
                             ))
                         ));
@@ -1005,11 +1073,12 @@ impl Gen<'_> {
         w.open("fn restore_devices(&mut self, hal: &mut impl Hal, now_ms: u32, s: usize, b: usize) -> u32 {");
         w.line("let mut ms: u32 = 0;");
         w.open("for &d in PRESERVES[s][b] {");
-        w.line("let v = self.tasks[b].saved[d as usize];");
         w.open("match d {");
         for (d, names) in self.hal.devices.iter().enumerate() {
             if let Some((_, restore)) = names {
-                w.line(format!("{d} => hal.{restore}(v),"));
+                w.line(format!(
+                    "{d} => hal.{restore}(self.tasks[b].saved[d as usize]),"
+                ));
             }
         }
         w.line("_ => {}");
@@ -1140,12 +1209,13 @@ impl Gen<'_> {
         for (i, a) in args.iter().enumerate() {
             w.line(format!(
                 "let a{i}: {} = {};",
-                value_ty(&a.ty),
+                value_ty(&self.rty(a, s, b)),
                 bare(&self.expr(a, s, b))
             ));
-            let want = params.get(i).map(|p| &p.1).unwrap_or(&a.ty);
-            call.push(bare(&coerce(format!("a{i}"), &a.ty, want)).to_string());
-            vals.push(to_value(&format!("a{i}"), &a.ty));
+            let at = self.rty(a, s, b);
+            let want = params.get(i).map(|p| &p.1).unwrap_or(&at);
+            call.push(bare(&coerce(format!("a{i}"), &self.rty(a, s, b), want)).to_string());
+            vals.push(to_value(&format!("a{i}"), &self.rty(a, s, b)));
         }
         (call, vals)
     }
@@ -1155,7 +1225,7 @@ impl Gen<'_> {
         match ins {
             Instr::Assign { place, value } => {
                 let ty = self.place_ty(*place, s, b);
-                let code = coerce(self.expr(value, s, b), &value.ty, ty);
+                let code = coerce(self.expr(value, s, b), &self.rty(value, s, b), ty);
                 w.line(format!(
                     "{} = {};",
                     self.place_code(*place, s, b),
@@ -1187,7 +1257,7 @@ impl Gen<'_> {
                     "let ms = secs_to_ms({});",
                     bare(&coerce(
                         self.expr(duration, s, b),
-                        &duration.ty,
+                        &self.rty(duration, s, b),
                         &Type::Duration
                     ))
                 ));
@@ -1217,11 +1287,12 @@ impl Gen<'_> {
                 for (i, a) in args.iter().enumerate() {
                     w.line(format!(
                         "let a{i}: {} = {};",
-                        value_ty(&a.ty),
+                        value_ty(&self.rty(a, s, b)),
                         bare(&self.expr(a, s, b))
                     ));
-                    let want = o.params.get(i).map(|p| &p.1).unwrap_or(&a.ty);
-                    call.push(bare(&coerce(format!("a{i}"), &a.ty, want)).to_string());
+                    let at = self.rty(a, s, b);
+                    let want = o.params.get(i).map(|p| &p.1).unwrap_or(&at);
+                    call.push(bare(&coerce(format!("a{i}"), &self.rty(a, s, b), want)).to_string());
                 }
                 call.push("now_ms".into());
                 call.push(o.takes_ms.to_string());
@@ -1258,9 +1329,12 @@ impl Gen<'_> {
             Instr::Push { stack, value } => {
                 let elem = match self.place_ty(*stack, s, b) {
                     Type::Stack(t, _) => (**t).clone(),
-                    _ => value.ty.clone(),
+                    _ => self.rty(value, s, b),
                 };
-                let code = store(coerce(self.expr(value, s, b), &value.ty, &elem), &elem);
+                let code = store(
+                    coerce(self.expr(value, s, b), &self.rty(value, s, b), &elem),
+                    &elem,
+                );
                 w.line(format!("let v = {};", bare(&code)));
                 w.line(format!("{}.push(v);", self.place_code(*stack, s, b)));
                 w.line(next);
@@ -1287,7 +1361,7 @@ impl Gen<'_> {
                     "let ms = secs_to_ms({});",
                     bare(&coerce(
                         self.expr(duration, s, b),
-                        &duration.ty,
+                        &self.rty(duration, s, b),
                         &Type::Duration
                     ))
                 ));
@@ -1319,11 +1393,11 @@ impl Gen<'_> {
             } => {
                 let p = Place::Local(*bind);
                 let ty = self.place_ty(p, s, b);
-                let inner = match &value.ty {
+                let inner = match &self.rty(value, s, b) {
                     Type::Option(t) => (**t).clone(),
                     t => t.clone(),
                 };
-                let v = if matches!(value.ty, Type::Option(_) | Type::NoneLit) {
+                let v = if matches!(self.rty(value, s, b), Type::Option(_) | Type::NoneLit) {
                     self.expr(value, s, b)
                 } else {
                     format!("Some({})", self.expr(value, s, b))

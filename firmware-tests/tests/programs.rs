@@ -1,0 +1,38 @@
+//! The set of emitted programs is what `build.rs` was meant to emit: every example that checks
+//! clean, the hand-built fixtures and the generated programs (rule F-1).
+
+use firmware_tests::fixtures;
+use std::path::Path;
+
+#[test]
+fn f1_every_clean_example_and_generated_program_is_emitted() {
+    let examples = Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples");
+    let clean: Vec<String> = fixtures::all_programs(&examples)
+        .into_iter()
+        .filter(|(_, o)| fixtures::load(o).is_some())
+        .map(|(n, _)| n)
+        .collect();
+    let emitted: Vec<String> = firmware_tests::PROGRAMS
+        .iter()
+        .map(|(n, _)| n.to_string())
+        .collect();
+    assert_eq!(clean, emitted);
+    assert!(
+        emitted.iter().any(|n| n == "ex_forager"),
+        "the forager checks clean and is emitted: {emitted:?}"
+    );
+    assert!(
+        emitted.iter().filter(|n| n.starts_with("gen_")).count() >= 4,
+        "{emitted:?}"
+    );
+}
+
+/// Rule F-3: the forager's firmware state is at most 1 KiB.
+#[test]
+fn f3_forager_state_fits_in_one_kib() {
+    let bytes = firmware_tests::PROGRAMS
+        .iter()
+        .find(|(n, _)| *n == "ex_forager")
+        .map(|(_, b)| *b);
+    assert!(matches!(bytes, Some(b) if b <= 1024), "{bytes:?}");
+}
