@@ -45,7 +45,12 @@ fn main() {
     let mut table = String::from("/// `(name, STATE_BYTES)` of every emitted program.\npub const PROGRAMS: &[(&str, usize)] = &[\n");
     let mut runner = String::from("/// Run the firmware of program `name` on `port` (see each `adapter::run`).\npub fn run_firmware(\n    name: &str,\n    port: &mut mindart_runtime::scripted::ScriptedPort,\n    until_ms: u32,\n    dt_ms: u32,\n    before: &mut dyn FnMut(&mut mindart_runtime::scripted::ScriptedPort, u32),\n) -> Option<Vec<mindart_runtime::trace::TraceEvent>> {\n    match name {\n");
     for (name, module, sources) in programs() {
-        let krate = emit_rust(&module, &sources, &format!("{name}-firmware"));
+        let krate = emit_rust(
+            &module,
+            &mindart_lang::analysis::analyze(&module),
+            &sources,
+            &format!("{name}-firmware"),
+        );
         let dir = out.join(&name);
         for (file, rel) in [
             ("mathf.rs", "src/mathf.rs"),

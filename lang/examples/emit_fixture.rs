@@ -33,7 +33,7 @@ fn main() {
         eprintln!("{}", mindart_lang::diag::render(d, &sources, false));
     }
     let name = mindart_lang::emit::default_crate_name(&module.name);
-    let k = mindart_lang::emit::emit_rust(&module, &sources, &name);
+    let k = mindart_lang::emit::emit_rust(&module, &a, &sources, &name);
     if let Err(e) = mindart_lang::emit::write_crate(&k, std::path::Path::new(&dir), false) {
         eprintln!("{e}");
         std::process::exit(1);

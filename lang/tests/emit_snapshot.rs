@@ -11,7 +11,15 @@ use mindart_lang::source::SourceMap;
 
 #[test]
 fn f1_emitted_program_of_mini_snapshot() {
-    let k = emit_rust(&fixtures::mini(), &SourceMap::new(), "mini-firmware");
+    let k = {
+        let m = fixtures::mini();
+        emit_rust(
+            &m,
+            &mindart_lang::analysis::analyze(&m),
+            &SourceMap::new(),
+            "mini-firmware",
+        )
+    };
     let files: Vec<&str> = k.files.iter().map(|(p, _)| p.as_str()).collect();
     assert_eq!(
         files,
@@ -42,7 +50,12 @@ fn f1_comments_name_the_source_lines() {
     let mut sources = comp.sources;
     let module =
         mindart_lang::ir::lower::lower(&checked, &mut sources, &[]).expect("forager lowers");
-    let k = emit_rust(&module, &sources, "forager-firmware");
+    let k = emit_rust(
+        &module,
+        &mindart_lang::analysis::analyze(&module),
+        &sources,
+        "forager-firmware",
+    );
     let program = k.file("src/program.rs").unwrap_or_default();
     assert!(
         program.contains("// forager.mbl:"),
@@ -62,7 +75,15 @@ fn f1_comments_name_the_source_lines() {
 #[test]
 fn f5_write_crate_refuses_a_foreign_directory_unless_forced() {
     let tmp = tempfile::tempdir().expect("temp dir");
-    let k = emit_rust(&fixtures::mini(), &SourceMap::new(), "mini-firmware");
+    let k = {
+        let m = fixtures::mini();
+        emit_rust(
+            &m,
+            &mindart_lang::analysis::analyze(&m),
+            &SourceMap::new(),
+            "mini-firmware",
+        )
+    };
     let dir = tmp.path().join("out");
     std::fs::create_dir_all(&dir).expect("mkdir");
     std::fs::write(dir.join("precious.txt"), "keep me").expect("write");

@@ -13,6 +13,7 @@ mod names;
 mod rust;
 mod writer;
 
+use crate::analysis::Analysis;
 use crate::ir::Module;
 use crate::source::SourceMap;
 use std::path::{Path, PathBuf};
@@ -75,10 +76,17 @@ pub fn default_crate_name(program: &str) -> String {
     format!("{n}-firmware")
 }
 
-/// Emit the crate for `module`. `sources` resolves spans to the `.mbl` lines named in the
-/// comments (spans whose file is not in it get no comment).
-pub fn emit_rust(module: &Module, sources: &SourceMap, crate_name: &str) -> EmittedCrate {
-    let g = rust::generate(module, sources);
+/// Emit the crate for `module`. `analysis` gives the effective priorities and blocking bounds
+/// documented beside the priority table (the tables themselves are the IR's, which the
+/// interpreter reads too); `sources` resolves spans to the `.mbl` lines named in the comments
+/// (spans whose file is not in it get no comment).
+pub fn emit_rust(
+    module: &Module,
+    analysis: &Analysis,
+    sources: &SourceMap,
+    crate_name: &str,
+) -> EmittedCrate {
+    let g = rust::generate(module, Some(analysis), sources);
     let lib_name = crate_name.replace('-', "_");
     let cargo = format!(
         "[package]\nname = \"{crate_name}\"\nversion = \"0.1.0\"\nedition = \"2021\"\ndescription = \"Firmware for MBL program {}, emitted by mindartc\"\npublish = false\n\n[lib]\nname = \"{lib_name}\"\npath = \"src/lib.rs\"\n\n[dependencies]\n\n# A stand-alone crate, not a member of an enclosing workspace.\n[workspace]\n",

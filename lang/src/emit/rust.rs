@@ -8,6 +8,7 @@ use super::hal::{self, HalNames};
 use super::layout::{self, array, stored, value_ty, StructDef, U16, U32, U8};
 use super::names::{camel, snake, Namespace};
 use super::writer::Writer;
+use crate::analysis::Analysis;
 use crate::check::{Builtin, StackMethod};
 use crate::ir::*;
 use crate::source::{SourceMap, Span};
@@ -35,6 +36,7 @@ struct BehaviorNames {
 
 struct Gen<'a> {
     m: &'a Module,
+    analysis: Option<&'a Analysis>,
     sources: &'a SourceMap,
     hal: HalNames,
     params: Vec<String>,
@@ -44,7 +46,7 @@ struct Gen<'a> {
     max_args: usize,
 }
 
-pub fn generate(m: &Module, sources: &SourceMap) -> Generated {
+pub fn generate(m: &Module, analysis: Option<&Analysis>, sources: &SourceMap) -> Generated {
     let hal = hal::names(m);
     let mut ns = Namespace::default();
     let params = m.params.iter().map(|p| ns.fresh(snake(&p.name))).collect();
@@ -89,6 +91,7 @@ pub fn generate(m: &Module, sources: &SourceMap) -> Generated {
         .max(1);
     let g = Gen {
         m,
+        analysis,
         sources,
         hal,
         params,
@@ -550,6 +553,20 @@ impl Gen<'_> {
             }
         ));
         w.line("/// Base priority of each behavior, per state, by index in source order.");
+        if let Some(a) = self.analysis {
+            w.line("///");
+            w.line(
+                "/// As `mindartc check` proved them (effective priority, worst-case blocking B):",
+            );
+            for (st, facts) in m.states.iter().zip(&a.states) {
+                for bf in &facts.behaviors {
+                    w.line(format!(
+                        "/// - `{}.{}`: priority {}, effective {}, B = {}",
+                        st.name, bf.name, bf.base_priority, bf.effective_priority, bf.blocking
+                    ));
+                }
+            }
+        }
         w.open("pub const PRIORITY: [[u32; MAX_BEHAVIORS]; N_STATES] = [");
         for s in &m.states {
             let mut p: Vec<String> = s.behaviors.iter().map(|b| b.priority.to_string()).collect();
