@@ -16,13 +16,9 @@ fn programs() -> Vec<(String, Module, SourceMap)> {
     let examples = Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples");
     fixtures::all_programs(&examples)
         .into_iter()
-        .filter_map(|(name, origin)| {
-            let loaded = fixtures::load(&origin);
-            if loaded.is_none() {
-                println!("cargo:warning=not emitted (does not check clean): {name}");
-            }
-            loaded.map(|(m, s)| (name, m, s))
-        })
+        // Programs that do not check clean (the hazard examples' `_fail` halves, the paper's
+        // forager) are not emitted; `tests/programs.rs` pins the list.
+        .filter_map(|(name, origin)| fixtures::load(&origin).map(|(m, s)| (name, m, s)))
         .collect()
 }
 

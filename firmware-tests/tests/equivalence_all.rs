@@ -81,7 +81,7 @@ impl Driver {
                 continue;
             }
             let v = match s.ty {
-                Type::Bool => Value::Bool(r % 2 == 0),
+                Type::Bool => Value::Bool(r & 1 == 0),
                 Type::Int => Value::Int((r % 7) as i32 - 3),
                 _ => Value::Num((r % 1000) as f32 / 250.0 - 2.0),
             };
