@@ -65,8 +65,8 @@ pub fn ceilings(module: &Module, state: &StateIr) -> Vec<Option<u32>> {
 }
 
 /// Effective priorities (rule H-eff): base; raised to ceiling(R) for each `ceiling` resource it
-/// locks; raised to the effective priority of any behavior that locks an `inherit` resource it
-/// also locks (that behavior may block on it), to a fixpoint (transitive inheritance).
+/// locks; raised to the priority at which another behavior may wait on an `inherit` resource
+/// it also locks, to a fixpoint (transitive inheritance).
 pub fn effective_priorities(module: &Module, state: &StateIr, ceil: &[Option<u32>]) -> Vec<u32> {
     let bs = &state.behaviors;
     let mut eff: Vec<u32> = bs
@@ -91,16 +91,35 @@ pub fn effective_priorities(module: &Module, state: &StateIr, ceil: &[Option<u32
         .collect();
     loop {
         let mut changed = false;
-        for i in 0..bs.len() {
-            for j in 0..bs.len() {
-                if i != j
-                    && eff[j] > eff[i]
-                    && inherit_locks[i]
-                        .iter()
-                        .any(|d| inherit_locks[j].contains(d))
+        for j in 0..bs.len() {
+            for s in &bs[j].sections {
+                // The priority j waits at when it blocks on this lock: its base, raised by
+                // the ceilings it holds there, or (if it holds an `inherit` resource there)
+                // anything it may have inherited.
+                let waiter = if s
+                    .outer
+                    .iter()
+                    .any(|&d| protocol(module, d) == Protocol::Inherit)
                 {
-                    eff[i] = eff[j];
-                    changed = true;
+                    eff[j]
+                } else {
+                    s.outer
+                        .iter()
+                        .filter(|&&d| protocol(module, d) == Protocol::Ceiling)
+                        .filter_map(|&d| ceil.get(d).copied().flatten())
+                        .fold(bs[j].priority, u32::max)
+                };
+                for i in 0..bs.len() {
+                    if i != j
+                        && waiter > eff[i]
+                        && s.resources.iter().any(|d| {
+                            protocol(module, *d) == Protocol::Inherit
+                                && inherit_locks[i].contains(d)
+                        })
+                    {
+                        eff[i] = waiter;
+                        changed = true;
+                    }
                 }
             }
         }
@@ -288,23 +307,58 @@ fn reach(module: &Module, state: &StateIr, h: usize, before_start: bool) -> Vec<
 
 /// One candidate term with the resource it is charged to (for the per-resource bound).
 struct Item {
-    term: BlockingTerm,
+    term: Cand,
     resource: Option<DeviceId>,
 }
 
-fn term(
-    state: &StateIr,
-    l: usize,
-    what: BlockingWhat,
+/// A candidate term, allocation-free until it makes the final bound.
+#[derive(Clone, Copy)]
+struct Cand {
+    behavior: usize,
+    what: What,
     duration: Bound,
     span: crate::source::Span,
-) -> BlockingTerm {
+}
+
+#[derive(Clone, Copy)]
+enum What {
+    Atomic {
+        op: usize,
+        pc: Pc,
+    },
+    /// Index into the behavior's sections.
+    Section(usize),
+    Preempted(usize, usize),
+}
+
+fn materialize(state: &StateIr, c: &Cand) -> BlockingTerm {
+    let b = &state.behaviors[c.behavior];
+    let sec = |i: usize| {
+        b.sections
+            .get(i)
+            .map_or((Vec::new(), 0), |s| (s.resources.clone(), s.start))
+    };
+    let what = match c.what {
+        What::Atomic { op, pc } => BlockingWhat::AtomicRun { op, pc },
+        What::Section(i) => {
+            let (resources, start) = sec(i);
+            BlockingWhat::Section { resources, start }
+        }
+        What::Preempted(i, m) => {
+            let (resources, start) = sec(i);
+            BlockingWhat::Preempted {
+                resources,
+                start,
+                preempter: m,
+            }
+        }
+    };
     BlockingTerm {
-        behavior: l,
-        behavior_name: state.behaviors[l].name.clone(),
+        behavior: c.behavior,
+        behavior_name: b.name.clone(),
         what,
-        duration,
-        span,
+        duration: c.duration,
+        span: c.span,
     }
 }
 
@@ -333,13 +387,13 @@ fn blocking_of(
     let lower: Vec<usize> = (0..state.behaviors.len())
         .filter(|&l| state.behaviors[l].priority < hp)
         .collect();
-    let mut firsts: Vec<Option<BlockingTerm>> = Vec::new();
+    let mut firsts: Vec<Option<Cand>> = Vec::new();
     let mut chains: Vec<Vec<Item>> = Vec::new();
     for &l in &lower {
         let b = &state.behaviors[l];
         let cont = &conts[l];
-        let mut first: Option<BlockingTerm> = None;
-        let mut consider = |t: BlockingTerm| {
+        let mut first: Option<Cand> = None;
+        let mut consider = |t: Cand| {
             if first.as_ref().is_none_or(|f| t.duration > f.duration) {
                 first = Some(t);
             }
@@ -347,27 +401,27 @@ fn blocking_of(
         for (pc, ins) in b.code.iter().enumerate() {
             if let (true, Instr::Call { op, .. }) = (is_atomic_call(module, ins), ins) {
                 let span = b.spans.get(pc).copied().unwrap_or(b.span);
-                consider(term(
-                    state,
-                    l,
-                    BlockingWhat::AtomicRun { op: *op, pc },
-                    cont[pc],
+                consider(Cand {
+                    behavior: l,
+                    what: What::Atomic { op: *op, pc },
+                    duration: cont[pc],
                     span,
-                ));
+                });
             }
         }
         let mut items = Vec::new();
-        for s in &b.sections {
+        for (si, s) in b.sections.iter().enumerate() {
             let counts_ceiling = s.resources.iter().any(|&d| {
                 protocol(module, d) == Protocol::Ceiling
                     && ceil.get(d).copied().flatten().is_some_and(|c| c >= hp)
             });
-            let what = BlockingWhat::Section {
-                resources: s.resources.clone(),
-                start: s.start,
-            };
             if counts_ceiling {
-                consider(term(state, l, what.clone(), section_block(cont, s), s.span));
+                consider(Cand {
+                    behavior: l,
+                    what: What::Section(si),
+                    duration: section_block(cont, s),
+                    span: s.span,
+                });
             }
             for &d in s.resources.iter().filter(|d| reached.contains(d)) {
                 let p = protocol(module, d);
@@ -391,18 +445,18 @@ fn blocking_of(
                 let pre = preemptible(module, b, s);
                 if pre {
                     let t = match preempter {
-                        Some(m) if p != Protocol::Inherit => term(
-                            state,
-                            l,
-                            BlockingWhat::Preempted {
-                                resources: s.resources.clone(),
-                                start: s.start,
-                                preempter: m,
-                            },
-                            Bound::Unbounded,
-                            s.span,
-                        ),
-                        _ => term(state, l, what.clone(), s.wcet, s.span),
+                        Some(m) if p != Protocol::Inherit => Cand {
+                            behavior: l,
+                            what: What::Preempted(si, m),
+                            duration: Bound::Unbounded,
+                            span: s.span,
+                        },
+                        _ => Cand {
+                            behavior: l,
+                            what: What::Section(si),
+                            duration: s.wcet,
+                            span: s.span,
+                        },
                     };
                     items.push(Item {
                         term: t,
@@ -414,49 +468,49 @@ fn blocking_of(
         firsts.push(first);
         chains.push(items);
     }
-    // Per-behavior bound.
-    let chain_of = |i: usize| -> Option<&BlockingTerm> {
+    // Per-behavior bound: durations first, terms only for the winning choice of L0.
+    let chain_of = |i: usize| -> Option<&Cand> {
         chains[i]
             .iter()
             .map(|it| &it.term)
             .max_by(|a, b| a.duration.cmp(&b.duration))
     };
-    let chain_sum: Bound = (0..lower.len())
-        .filter_map(|i| chain_of(i).map(|t| t.duration))
-        .fold(Bound::ZERO, Bound::add);
-    let mut best_beh: (Bound, Vec<BlockingTerm>) = (
-        chain_sum,
-        (0..lower.len())
-            .filter_map(|i| chain_of(i).cloned())
-            .collect(),
-    );
-    for (i0, first) in firsts.iter().enumerate() {
-        let own = match (first, chain_of(i0)) {
-            (Some(f), Some(c)) if c.duration > f.duration => Some(c.clone()),
-            (Some(f), _) => Some(f.clone()),
-            (None, c) => c.cloned(),
-        };
-        let Some(own) = own else { continue };
-        let mut terms = vec![own];
-        terms.extend(
-            (0..lower.len())
-                .filter(|&i| i != i0)
-                .filter_map(|i| chain_of(i).cloned()),
-        );
-        let total = terms
+    let chain_d: Vec<Bound> = (0..lower.len())
+        .map(|i| chain_of(i).map_or(Bound::ZERO, |t| t.duration))
+        .collect();
+    let own_of = |i0: usize| -> Option<&Cand> {
+        match (firsts[i0].as_ref(), chain_of(i0)) {
+            (Some(f), Some(c)) if c.duration > f.duration => Some(c),
+            (Some(f), _) => Some(f),
+            (None, c) => c,
+        }
+    };
+    let mut best: (Bound, Option<usize>) =
+        (chain_d.iter().copied().fold(Bound::ZERO, Bound::add), None);
+    for i0 in 0..lower.len() {
+        let Some(own) = own_of(i0) else { continue };
+        let total = chain_d
             .iter()
-            .map(|t| t.duration)
-            .fold(Bound::ZERO, Bound::add);
-        if total > best_beh.0 {
-            best_beh = (total, terms);
+            .enumerate()
+            .filter(|&(i, _)| i != i0)
+            .fold(own.duration, |acc, (_, d)| acc.add(*d));
+        if total > best.0 {
+            best = (total, Some(i0));
         }
     }
+    let mut beh_terms: Vec<Cand> = best.1.and_then(own_of).copied().into_iter().collect();
+    beh_terms.extend(
+        (0..lower.len())
+            .filter(|&i| Some(i) != best.1)
+            .filter_map(|i| chain_of(i).copied()),
+    );
+    let best_beh = (best.0, beh_terms);
     // Per-resource bound.
-    let mut res_terms: Vec<BlockingTerm> = firsts
+    let mut res_terms: Vec<Cand> = firsts
         .iter()
         .flatten()
         .max_by(|a, b| a.duration.cmp(&b.duration))
-        .cloned()
+        .copied()
         .into_iter()
         .collect();
     for &d in &reached {
@@ -467,7 +521,7 @@ fn blocking_of(
             .map(|it| &it.term)
             .max_by(|a, b| a.duration.cmp(&b.duration))
         {
-            res_terms.push(t.clone());
+            res_terms.push(*t);
         }
     }
     let res_total = res_terms
@@ -480,5 +534,5 @@ fn blocking_of(
         best_beh
     };
     terms.retain(|t| t.duration != Bound::ZERO);
-    (total, terms)
+    (total, terms.iter().map(|c| materialize(state, c)).collect())
 }
