@@ -1232,7 +1232,12 @@ impl Gen<'_> {
             let at = self.rty(a, s, b);
             let want = params.get(i).map(|p| &p.1).unwrap_or(&at);
             call.push(bare(&coerce(format!("a{i}"), &self.rty(a, s, b), want)).to_string());
-            vals.push(to_value(&format!("a{i}"), &self.rty(a, s, b)));
+            // D-11: an int passed for a declared real is widened, in the trace as at the port.
+            if at == Type::Int && want.is_numeric() && *want != Type::Int {
+                vals.push(to_value(&format!("a{i} as f32"), want));
+            } else {
+                vals.push(to_value(&format!("a{i}"), &at));
+            }
         }
         (call, vals)
     }
