@@ -1,14 +1,156 @@
-//! `mindartc run` (being wired).
+//! `mindartc run FILE`: the program on a simulated MinDART team (the embedded default scenario
+//! unless `--scenario`), with a summary of what the team did.
+
+use super::{emit_diagnostics, usage_error, write_atomic, Format, EXIT_ERRORS};
+use mindart_lang::pipeline::compile_path;
+use mindart_runtime::sim::{write_svg, Layout, Scenario};
+use mindart_runtime::team::{run_team, TeamConfig};
+use mindart_runtime::trace::{JsonlTrace, NoTrace};
+use std::path::PathBuf;
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+pub enum LayoutArg {
+    /// Targets spread over the arena
+    Uniform,
+    /// All targets in one cache (the paper's "non-uniform")
+    Clumped,
+}
 
 #[derive(clap::Args)]
 pub struct RunArgs {
-    /// The program
-    file: std::path::PathBuf,
+    /// The program (it must check clean)
+    file: PathBuf,
+    /// Scenario file (TOML; keys it leaves out keep the embedded default's values)
+    #[arg(long, value_name = "FILE.toml")]
+    scenario: Option<PathBuf>,
+    /// Team size
+    #[arg(long, default_value_t = 1)]
+    robots: usize,
+    /// Target layout
+    #[arg(long, value_enum, default_value = "uniform")]
+    layout: LayoutArg,
+    /// Master seed: the same seed gives the same run, byte for byte
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Override a program or platform param (`localize_time=18s`) or, with a dotted key, a
+    /// scenario figure (`robots.speed=0.3m/s`); repeatable
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+    /// Stop at this simulated time even if targets remain (e.g. `600s`, `20min`)
+    #[arg(long, default_value = "3600s", value_parser = parse_duration_ms)]
+    until: u32,
+    /// Write the event trace as JSON lines
+    #[arg(long, value_name = "FILE.jsonl")]
+    trace: Option<PathBuf>,
+    /// Draw the arena, landmarks, home, targets and each robot's path
+    #[arg(long, value_name = "FILE.svg")]
+    svg: Option<PathBuf>,
+    /// Print the summary as JSON on stdout
+    #[arg(long)]
+    json: bool,
+}
+
+/// `600s`, `250ms`, `20min`, or a bare number of seconds, to milliseconds.
+fn parse_duration_ms(s: &str) -> Result<u32, String> {
+    let s = s.trim();
+    let (num, scale) = if let Some(n) = s.strip_suffix("ms") {
+        (n, 1.0)
+    } else if let Some(n) = s.strip_suffix("min") {
+        (n, 60_000.0)
+    } else if let Some(n) = s.strip_suffix('s') {
+        (n, 1000.0)
+    } else {
+        (s, 1000.0)
+    };
+    let v: f64 = num
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{s}` is not a duration (write e.g. 600s, 250ms or 20min)"))?;
+    if !v.is_finite() || v < 0.0 {
+        return Err(format!("`{s}` must be a non-negative duration"));
+    }
+    Ok((v * scale).min(f64::from(u32::MAX)) as u32)
 }
 
 pub fn run(a: RunArgs) -> u8 {
-    super::usage_error(format!(
-        "{}: `run` is not available in this build yet",
-        a.file.display()
-    ))
+    let (param_sets, scenario_sets): (Vec<String>, Vec<String>) = a
+        .set
+        .iter()
+        .cloned()
+        .partition(|kv| !kv.split('=').next().unwrap_or("").contains('.'));
+    let c = match compile_path(&a.file, &param_sets) {
+        Ok(c) => c,
+        Err(e) => return usage_error(format!("cannot read {}: {e}", a.file.display())),
+    };
+    emit_diagnostics(&c.diagnostics, &c.sources, Format::Human);
+    let Some((module, analysis)) = c.clean() else {
+        eprintln!(
+            "error: {}: not run: the program does not check clean",
+            a.file.display()
+        );
+        return EXIT_ERRORS;
+    };
+    let mut scenario = match &a.scenario {
+        None => Scenario::default_scenario(),
+        Some(p) => match std::fs::read_to_string(p) {
+            Ok(text) => match Scenario::from_toml_str(&p.display().to_string(), &text) {
+                Ok(s) => s,
+                Err(e) => return usage_error(e),
+            },
+            Err(e) => return usage_error(format!("cannot read {}: {e}", p.display())),
+        },
+    };
+    for kv in &scenario_sets {
+        let Some((k, v)) = kv.split_once('=') else {
+            return usage_error(format!("--set {kv}: write KEY=VALUE"));
+        };
+        if let Err(e) = scenario.set(k.trim(), v.trim()) {
+            return usage_error(e);
+        }
+    }
+    let cfg = TeamConfig {
+        robots: a.robots.max(1),
+        layout: match a.layout {
+            LayoutArg::Uniform => Layout::Uniform,
+            LayoutArg::Clumped => Layout::Clumped,
+        },
+        seed: a.seed,
+        until_ms: a.until,
+        dt_ms: 100,
+        record_paths: a.svg.is_some(),
+    };
+    let result = match &a.trace {
+        None => run_team(module, &scenario, &cfg, &mut NoTrace),
+        Some(path) => {
+            let mut buf = JsonlTrace::new(0, Vec::new());
+            let r = run_team(module, &scenario, &cfg, &mut buf);
+            if r.is_ok() {
+                match buf.finish() {
+                    Ok(bytes) => {
+                        if let Err(e) = write_atomic(path, &bytes) {
+                            return usage_error(format!("cannot write {}: {e}", path.display()));
+                        }
+                    }
+                    Err(e) => return usage_error(format!("trace: {e}")),
+                }
+            }
+            r
+        }
+    };
+    let mut run = match result {
+        Ok(r) => r,
+        Err(e) => return usage_error(e),
+    };
+    run.report.attach_bounds(analysis);
+    if let Some(path) = &a.svg {
+        if let Err(e) = write_svg(&run.world, run.world.paths(), path) {
+            return usage_error(format!("cannot write {}: {e}", path.display()));
+        }
+    }
+    if a.json {
+        println!("{}", run.report.to_json());
+    } else {
+        print!("{}", run.report.render_text());
+    }
+    0
 }

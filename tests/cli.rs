@@ -1,0 +1,196 @@
+//! The CLI's contract: exit codes (0 clean, 1 errors, 2 usage/I-O), JSON diagnostics, explain
+//! pages, `fmt --check`, `--deny warnings`, reports and graphs.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn mindartc(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_mindartc"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap_or_else(|e| panic!("cannot run mindartc: {e}"))
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn temp_file(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap_or_else(|e| panic!("write {}: {e}", p.display()));
+    p
+}
+
+#[test]
+fn check_forager_is_clean_and_exits_0() {
+    let o = mindartc(&["check", "examples/forager.mbl"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(stderr(&o).contains("ok"));
+}
+
+#[test]
+fn check_paper_forager_exits_1_with_e0302() {
+    let o = mindartc(&["check", "examples/hazards/paper_forager.mbl"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("E0302"), "{}", stderr(&o));
+}
+
+#[test]
+fn check_json_prints_one_object_per_diagnostic() {
+    let o = mindartc(&[
+        "check",
+        "--format",
+        "json",
+        "examples/hazards/paper_forager.mbl",
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    let lines: Vec<String> = stdout(&o).lines().map(str::to_owned).collect();
+    assert!(!lines.is_empty());
+    for l in &lines {
+        let v: serde_json::Value =
+            serde_json::from_str(l).unwrap_or_else(|e| panic!("not JSON: {l}: {e}"));
+        for key in [
+            "code", "severity", "message", "file", "line", "column", "start", "end", "labels",
+            "help",
+        ] {
+            assert!(v.get(key).is_some(), "missing {key} in {l}");
+        }
+    }
+    assert!(lines.iter().any(|l| l.contains("\"E0302\"")));
+}
+
+#[test]
+fn missing_file_is_a_usage_error_exit_2() {
+    let o = mindartc(&["check", "no/such/file.mbl"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("cannot read"));
+}
+
+#[test]
+fn bad_arguments_exit_2() {
+    let o = mindartc(&["check"]);
+    assert_eq!(o.status.code(), Some(2));
+    let o = mindartc(&["frobnicate"]);
+    assert_eq!(o.status.code(), Some(2));
+}
+
+#[test]
+fn deny_warnings_turns_a_warning_into_exit_1() {
+    let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
+    // W0401: state Lost is unreachable.
+    let p = temp_file(
+        dir.path(),
+        "w.mbl",
+        "import \"mindart\"\n\nprogram P on MinDART {\n    initial state A {\n        behavior Go priority 1 always {\n            drive(0.5, 0.5) for 1s\n        }\n    }\n\n    state Lost {\n        behavior Stop priority 1 always {\n            drive(0, 0)\n        }\n    }\n}\n",
+    );
+    let path = p.to_string_lossy().into_owned();
+    let o = mindartc(&["check", &path]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(stderr(&o).contains("W0401"), "{}", stderr(&o));
+    let o = mindartc(&["check", "--deny", "warnings", &path]);
+    assert_eq!(o.status.code(), Some(1));
+}
+
+#[test]
+fn explain_prints_a_page_and_rejects_unknown_codes() {
+    let o = mindartc(&["explain", "E0302"]);
+    assert_eq!(o.status.code(), Some(0));
+    assert!(stdout(&o).contains("E0302"));
+    assert!(stdout(&o).contains("```mbl"));
+    let o = mindartc(&["explain", "e0301"]);
+    assert_eq!(o.status.code(), Some(0));
+    let o = mindartc(&["explain", "E9999"]);
+    assert_eq!(o.status.code(), Some(2));
+    let o = mindartc(&["explain", "--list"]);
+    assert!(stdout(&o).lines().count() >= 20);
+}
+
+#[test]
+fn fmt_check_reports_unformatted_files_without_touching_them() {
+    let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
+    let messy = "import \"mindart\"\nprogram P on MinDART {\ninitial state A {\nbehavior Go priority 1 always { drive(0.5,0.5) for 1s }\n}\n}\n";
+    let p = temp_file(dir.path(), "m.mbl", messy);
+    let path = p.to_string_lossy().into_owned();
+    let o = mindartc(&["fmt", "--check", &path]);
+    assert_eq!(o.status.code(), Some(1));
+    assert_eq!(std::fs::read_to_string(&p).unwrap_or_default(), messy);
+    let o = mindartc(&["fmt", &path]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let formatted = std::fs::read_to_string(&p).unwrap_or_default();
+    assert_ne!(formatted, messy);
+    let o = mindartc(&["fmt", "--check", &path]);
+    assert_eq!(o.status.code(), Some(0), "formatting is idempotent");
+    let o = mindartc(&["check", &path]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+}
+
+#[test]
+fn fmt_refuses_a_file_with_syntax_errors_and_keeps_it() {
+    let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
+    let broken = "program P on { }\n";
+    let p = temp_file(dir.path(), "b.mbl", broken);
+    let path = p.to_string_lossy().into_owned();
+    let o = mindartc(&["fmt", &path]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("E01"), "{}", stderr(&o));
+    assert_eq!(std::fs::read_to_string(&p).unwrap_or_default(), broken);
+}
+
+#[test]
+fn report_lists_every_behavior_of_the_forager() {
+    let o = mindartc(&["check", "--report", "examples/forager.mbl"]);
+    assert_eq!(o.status.code(), Some(0));
+    let out = stdout(&o);
+    for b in [
+        "DetectTarget",
+        "OrientToTarget",
+        "SearchForTargets",
+        "HeadHome",
+        "DropTarget",
+    ] {
+        assert!(out.contains(b), "report misses {b}:\n{out}");
+    }
+    let o = mindartc(&[
+        "check",
+        "--report",
+        "--format",
+        "json",
+        "examples/forager.mbl",
+    ]);
+    let v: serde_json::Value = serde_json::from_str(stdout(&o).trim())
+        .unwrap_or_else(|e| panic!("report is not JSON: {e}"));
+    assert!(v.is_object() || v.is_array());
+}
+
+#[test]
+fn set_changes_the_analysis() {
+    // With an 18 s scan the forager's deadline follows localize_time, so it still checks.
+    let o = mindartc(&[
+        "check",
+        "--set",
+        "localize_time=18s",
+        "examples/forager.mbl",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let o = mindartc(&["check", "--set", "no_such_param=1", "examples/forager.mbl"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("E060"), "{}", stderr(&o));
+}
+
+#[test]
+fn graph_prints_dot() {
+    for what in ["fsm", "locks", "resources"] {
+        let o = mindartc(&["graph", "examples/forager.mbl", "--what", what]);
+        assert_eq!(o.status.code(), Some(0), "{what}: {}", stderr(&o));
+        assert!(stdout(&o).contains("digraph"), "{what}");
+    }
+    let o = mindartc(&["graph", "examples/forager.mbl", "--what", "fsm"]);
+    for s in ["FindTarget", "GrabTarget", "ReturnTarget"] {
+        assert!(stdout(&o).contains(s));
+    }
+}
