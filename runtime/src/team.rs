@@ -8,7 +8,7 @@
 //! their public APIs, and the analysis only through its plain data (bounds to print).
 
 use crate::interp::Interp;
-use crate::sim::{BindError, Layout, Scenario, World, WorldEvent};
+use crate::sim::{BindError, Binding, Layout, Scenario, World, WorldEvent};
 use crate::trace::{Event, TraceSink};
 use mindart_lang::analysis::Analysis;
 use mindart_lang::ir::{Bound, Module};
@@ -103,47 +103,122 @@ pub struct TeamReport {
     pub all_returned: bool,
 }
 
-/// Run one team (TEAM-1..TEAM-6): every live robot ticks its program in index order on its
-/// own port, then the world steps, then the step's world events join the trace. Stops at
-/// the first tick boundary where every target is home, or at `until_ms`.
+/// A team run in progress, one tick at a time (what [`run_team`] loops over; benches and
+/// tools that watch the world between ticks drive it directly).
+pub struct Team<'m> {
+    module: &'m Module,
+    cfg: TeamConfig,
+    binding: Binding,
+    world: World,
+    programs: Vec<Interp<'m>>,
+    dt_ms: u32,
+    now_ms: u32,
+    ticks: u64,
+    robot_ticks: u64,
+}
+
+impl<'m> Team<'m> {
+    /// Bind the platform (TEAM-4) and build the world and one program per robot.
+    pub fn new(
+        module: &'m Module,
+        scenario: &Scenario,
+        cfg: &TeamConfig,
+    ) -> Result<Self, BindError> {
+        let binding = World::bind(&module.platform)?;
+        let mut world = World::new(scenario, cfg.robots, cfg.layout, cfg.seed);
+        world.set_path_recording(cfg.record_paths);
+        let programs = (0..world.robots()).map(|_| Interp::new(module)).collect();
+        Ok(Team {
+            module,
+            cfg: cfg.clone(),
+            binding,
+            world,
+            programs,
+            // A zero tick would never advance time (TEAM-1): run it as 1 ms.
+            dt_ms: cfg.dt_ms.max(1),
+            now_ms: 0,
+            ticks: 0,
+            robot_ticks: 0,
+        })
+    }
+
+    /// Whether the run is over (TEAM-6): every target home, or the cap reached.
+    pub fn done(&self) -> bool {
+        self.now_ms >= self.cfg.until_ms || self.world.all_returned()
+    }
+
+    /// One tick (TEAM-2, TEAM-3, TEAM-5): every live robot ticks its program in index order
+    /// on its own port, then the world steps, then the step's world events join the trace.
+    pub fn tick(&mut self, trace: &mut impl TraceSink) {
+        let now = self.now_ms;
+        for (r, program) in self.programs.iter_mut().enumerate() {
+            if !self.world.is_alive(r, now) {
+                continue;
+            }
+            trace.set_robot(r as u32);
+            let mut port = self.world.port(&self.binding, r, now);
+            program.tick(&mut port, now, self.dt_ms, trace);
+            self.robot_ticks += 1;
+        }
+        self.world.step(now, self.dt_ms);
+        let events = self.world.drain_events();
+        if trace.enabled() {
+            for ev in events {
+                record_world_event(trace, ev);
+            }
+        }
+        self.now_ms = now.saturating_add(self.dt_ms);
+        self.ticks += 1;
+    }
+
+    pub fn now_ms(&self) -> u32 {
+        self.now_ms
+    }
+
+    pub fn world(&self) -> &World {
+        &self.world
+    }
+
+    /// The robots' programs, by robot index (their state and measurements).
+    pub fn programs(&self) -> &[Interp<'m>] {
+        &self.programs
+    }
+
+    /// The report so far (final once [`Team::done`]).
+    pub fn report(&self) -> TeamReport {
+        build_report(
+            self.module,
+            &self.cfg,
+            &self.world,
+            &self.programs,
+            self.ticks,
+            self.robot_ticks,
+            self.now_ms,
+        )
+    }
+
+    pub fn finish(self) -> TeamRun {
+        let report = self.report();
+        TeamRun {
+            report,
+            world: self.world,
+        }
+    }
+}
+
+/// Run one team (TEAM-1..TEAM-6) to the first tick boundary where every target is home, or
+/// to `until_ms`. Errors: the platform does not bind to the simulator.
 pub fn run_team(
     module: &Module,
     scenario: &Scenario,
     cfg: &TeamConfig,
     trace: &mut impl TraceSink,
 ) -> Result<TeamRun, BindError> {
-    let binding = World::bind(&module.platform)?;
-    let mut world = World::new(scenario, cfg.robots, cfg.layout, cfg.seed);
-    world.set_path_recording(cfg.record_paths);
-    let n = world.robots();
-    let mut programs: Vec<Interp<'_>> = (0..n).map(|_| Interp::new(module)).collect();
-    // A zero tick would never advance time (TEAM-1): run it as 1 ms.
-    let dt = cfg.dt_ms.max(1);
-    let mut now: u32 = 0;
-    let mut ticks: u64 = 0;
-    let mut robot_ticks: u64 = 0;
-    while now < cfg.until_ms && !world.all_returned() {
-        for (r, program) in programs.iter_mut().enumerate() {
-            if !world.is_alive(r, now) {
-                continue;
-            }
-            trace.set_robot(r as u32);
-            let mut port = world.port(&binding, r, now);
-            program.tick(&mut port, now, dt, trace);
-            robot_ticks += 1;
-        }
-        world.step(now, dt);
-        let events = world.drain_events();
-        if trace.enabled() {
-            for ev in events {
-                record_world_event(trace, ev);
-            }
-        }
-        now = now.saturating_add(dt);
-        ticks += 1;
+    let mut team = Team::new(module, scenario, cfg)?;
+    while !team.done() {
+        team.tick(trace);
     }
-    let report = build_report(module, cfg, &world, &programs, ticks, robot_ticks, now);
-    Ok(TeamRun { report, world })
+    Ok(team.finish())
 }
 
 /// TEAM-5: a world event becomes a trace line of the robot it happened to.

@@ -1,0 +1,120 @@
+//! Team runs with the forager (interpreter + simulator together): robot-ticks per second for
+//! a 4-robot team, cost per robot-tick at 100, 1,000 and 10,000 robots in an arena scaled to
+//! keep the lab's density, and the full default sweep (24 conditions x 20 runs) on 2 threads.
+//! Results and commands: docs/benchmarks-team.md.
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use mindart_lang::ir::Module;
+use mindart_lang::pipeline::compile_path;
+use mindart_runtime::experiment::runner::SimRunner;
+use mindart_runtime::experiment::{execute, Localization, Plan};
+use mindart_runtime::sim::{Layout, Scenario};
+use mindart_runtime::team::{Team, TeamConfig};
+use mindart_runtime::trace::NoTrace;
+use std::path::PathBuf;
+
+fn forager(sets: &[String]) -> Module {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../examples/forager.mbl");
+    let c = match compile_path(&path, sets) {
+        Ok(c) => c,
+        Err(e) => panic!("{e}"),
+    };
+    match c.module {
+        Some(m) if !c.has_errors() => m,
+        _ => panic!("the forager must check clean"),
+    }
+}
+
+fn cfg(robots: usize, seed: u64) -> TeamConfig {
+    TeamConfig {
+        robots,
+        layout: Layout::Uniform,
+        seed,
+        until_ms: u32::MAX,
+        dt_ms: 100,
+        record_paths: false,
+    }
+}
+
+/// A team settled into steady state (searching, grabbing, returning) before measuring.
+fn settled<'m>(m: &'m Module, sc: &Scenario, robots: usize, warm_ticks: u32) -> Team<'m> {
+    let mut team = match Team::new(m, sc, &cfg(robots, 1)) {
+        Ok(t) => t,
+        Err(e) => panic!("{e}"),
+    };
+    for _ in 0..warm_ticks {
+        team.tick(&mut NoTrace);
+    }
+    team
+}
+
+fn bench_forager(c: &mut Criterion) {
+    let m = forager(&[]);
+    let sc = Scenario::default_scenario();
+    let mut g = c.benchmark_group("team_forager");
+    g.sample_size(20);
+    // 4 robots, 100 ticks per iteration: 400 robot-ticks.
+    let mut team = settled(&m, &sc, 4, 600);
+    g.throughput(Throughput::Elements(400));
+    g.bench_function("4_robots_100_ticks", |b| {
+        b.iter(|| {
+            for _ in 0..100 {
+                team.tick(&mut NoTrace);
+            }
+        })
+    });
+    g.finish();
+}
+
+fn bench_scale(c: &mut Criterion) {
+    let m = forager(&[]);
+    let mut g = c.benchmark_group("team_scale");
+    g.sample_size(10);
+    for n in [100usize, 1_000, 10_000] {
+        let mut sc = Scenario::default_scenario().scaled_for(n, 4);
+        if let Err(e) = sc.set("robots.start", "scattered") {
+            panic!("{e}");
+        }
+        // Keep the lab's target density too: 9 targets per 4 robots' arena.
+        sc.targets.count = (n * 9 / 4).max(9);
+        let mut team = settled(&m, &sc, n, 50);
+        g.throughput(Throughput::Elements(n as u64));
+        g.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| {
+            b.iter(|| team.tick(&mut NoTrace))
+        });
+    }
+    g.finish();
+}
+
+fn bench_sweep(c: &mut Criterion) {
+    let modules: Vec<(Localization, Module)> = Localization::ALL
+        .into_iter()
+        .map(|l| {
+            let sets: Vec<String> = l
+                .param_overrides()
+                .into_iter()
+                .map(|(k, v)| format!("{k}={v}"))
+                .collect();
+            (l, forager(&sets))
+        })
+        .collect();
+    let plan = match Plan::embedded_default() {
+        Ok(p) => p,
+        Err(e) => panic!("{e}"),
+    };
+    let runner = SimRunner::new(
+        modules,
+        Scenario::default_scenario(),
+        plan.cap_s,
+        plan.targets,
+    );
+    let mut g = c.benchmark_group("team_sweep");
+    g.sample_size(10);
+    g.bench_function("default_plan_480_runs_2_threads", |b| {
+        b.iter(|| execute(&plan, &runner, None, 2, &|_, _| {}))
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench_forager, bench_scale, bench_sweep);
+criterion_main!(benches);
