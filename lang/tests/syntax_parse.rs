@@ -181,3 +181,65 @@ fn s12_behavior_clauses_in_any_order_and_else_if_chains() {
     assert!(matches!(&inner.kind, StmtKind::IfLet { els: Some(_), .. }));
     assert!(matches!(&b.body.stmts[1].kind, StmtKind::For { .. }));
 }
+
+/// S-15: a block comment is a comment: skipped by the grammar, recorded verbatim with its exact
+/// span, whether it is empty, spans lines, or holds `//`; and `/*` inside a line comment is
+/// only text.
+#[test]
+fn s15_block_comments_are_comments() {
+    let src = "program P on MinDART {\n    initial state GrabTarget { /* ... */ }\n    /* two\n       lines // not a line comment */\n    state Other { /**/ }\n    // a line comment /* not a block comment\n}\n";
+    let f = parse_ok(src);
+    let texts: Vec<&str> = f.comments.iter().map(|c| c.text.as_str()).collect();
+    assert_eq!(
+        texts,
+        [
+            "/* ... */",
+            "/* two\n       lines // not a line comment */",
+            "/**/",
+            "// a line comment /* not a block comment",
+        ]
+    );
+    for c in &f.comments {
+        assert_eq!(&src[c.span.start as usize..c.span.end as usize], c.text);
+    }
+    let own: Vec<bool> = f.comments.iter().map(|c| c.own_line).collect();
+    assert_eq!(own, [false, true, false, true]);
+    let Some(Item::Program(p)) = f.items.first() else {
+        panic!("no program")
+    };
+    assert_eq!(p.members.len(), 2);
+}
+
+/// S-15: a block comment between the tokens of an expression changes nothing in the AST.
+#[test]
+fn s15_block_comment_inside_an_expression() {
+    assert_eq!(
+        show(&expr("drive(/* left */ 1, /* right */ 2) /* done */")),
+        show(&expr("drive(1, 2)"))
+    );
+    assert_eq!(show(&expr("a /* x */ + /* y */ b * c")), "(a + (b * c))");
+}
+
+/// S-2: the grammar's reserved-word test (a trie by first letter) agrees with the list: each
+/// reserved word is refused as a name, and a word that extends one (`states`, `ifx`) or is a
+/// prefix of one (`stat`, `i`) is a name.
+#[test]
+fn s2_grammar_reserved_words_match_the_list() {
+    let with_name = |n: &str| {
+        format!("program P on MinDART {{\n    initial state S {{\n        behavior B priority 1 always {{\n            let {n} = 1\n        }}\n    }}\n}}\n")
+    };
+    for kw in mindart_lang::syntax::parser::KEYWORDS {
+        let mut id = 0;
+        let (_, d) = parse_file(&with_name(kw), FileId(0), &mut id);
+        assert!(!d.is_empty(), "`{kw}` accepted as a name");
+        for n in [format!("{kw}x"), format!("{kw}_"), format!("{kw}1")] {
+            parse_ok(&with_name(&n));
+        }
+        if kw.len() > 1 {
+            let prefix = &kw[..kw.len() - 1];
+            if !mindart_lang::syntax::parser::is_keyword(prefix) {
+                parse_ok(&with_name(prefix));
+            }
+        }
+    }
+}

@@ -307,23 +307,58 @@ fn reach(module: &Module, state: &StateIr, h: usize, before_start: bool) -> Vec<
 
 /// One candidate term with the resource it is charged to (for the per-resource bound).
 struct Item {
-    term: BlockingTerm,
+    term: Cand,
     resource: Option<DeviceId>,
 }
 
-fn term(
-    state: &StateIr,
-    l: usize,
-    what: BlockingWhat,
+/// A candidate term, allocation-free until it makes the final bound.
+#[derive(Clone, Copy)]
+struct Cand {
+    behavior: usize,
+    what: What,
     duration: Bound,
     span: crate::source::Span,
-) -> BlockingTerm {
+}
+
+#[derive(Clone, Copy)]
+enum What {
+    Atomic {
+        op: usize,
+        pc: Pc,
+    },
+    /// Index into the behavior's sections.
+    Section(usize),
+    Preempted(usize, usize),
+}
+
+fn materialize(state: &StateIr, c: &Cand) -> BlockingTerm {
+    let b = &state.behaviors[c.behavior];
+    let sec = |i: usize| {
+        b.sections
+            .get(i)
+            .map_or((Vec::new(), 0), |s| (s.resources.clone(), s.start))
+    };
+    let what = match c.what {
+        What::Atomic { op, pc } => BlockingWhat::AtomicRun { op, pc },
+        What::Section(i) => {
+            let (resources, start) = sec(i);
+            BlockingWhat::Section { resources, start }
+        }
+        What::Preempted(i, m) => {
+            let (resources, start) = sec(i);
+            BlockingWhat::Preempted {
+                resources,
+                start,
+                preempter: m,
+            }
+        }
+    };
     BlockingTerm {
-        behavior: l,
-        behavior_name: state.behaviors[l].name.clone(),
+        behavior: c.behavior,
+        behavior_name: b.name.clone(),
         what,
-        duration,
-        span,
+        duration: c.duration,
+        span: c.span,
     }
 }
 
@@ -352,13 +387,13 @@ fn blocking_of(
     let lower: Vec<usize> = (0..state.behaviors.len())
         .filter(|&l| state.behaviors[l].priority < hp)
         .collect();
-    let mut firsts: Vec<Option<BlockingTerm>> = Vec::new();
+    let mut firsts: Vec<Option<Cand>> = Vec::new();
     let mut chains: Vec<Vec<Item>> = Vec::new();
     for &l in &lower {
         let b = &state.behaviors[l];
         let cont = &conts[l];
-        let mut first: Option<BlockingTerm> = None;
-        let mut consider = |t: BlockingTerm| {
+        let mut first: Option<Cand> = None;
+        let mut consider = |t: Cand| {
             if first.as_ref().is_none_or(|f| t.duration > f.duration) {
                 first = Some(t);
             }
@@ -366,27 +401,27 @@ fn blocking_of(
         for (pc, ins) in b.code.iter().enumerate() {
             if let (true, Instr::Call { op, .. }) = (is_atomic_call(module, ins), ins) {
                 let span = b.spans.get(pc).copied().unwrap_or(b.span);
-                consider(term(
-                    state,
-                    l,
-                    BlockingWhat::AtomicRun { op: *op, pc },
-                    cont[pc],
+                consider(Cand {
+                    behavior: l,
+                    what: What::Atomic { op: *op, pc },
+                    duration: cont[pc],
                     span,
-                ));
+                });
             }
         }
         let mut items = Vec::new();
-        for s in &b.sections {
+        for (si, s) in b.sections.iter().enumerate() {
             let counts_ceiling = s.resources.iter().any(|&d| {
                 protocol(module, d) == Protocol::Ceiling
                     && ceil.get(d).copied().flatten().is_some_and(|c| c >= hp)
             });
-            let what = BlockingWhat::Section {
-                resources: s.resources.clone(),
-                start: s.start,
-            };
             if counts_ceiling {
-                consider(term(state, l, what.clone(), section_block(cont, s), s.span));
+                consider(Cand {
+                    behavior: l,
+                    what: What::Section(si),
+                    duration: section_block(cont, s),
+                    span: s.span,
+                });
             }
             for &d in s.resources.iter().filter(|d| reached.contains(d)) {
                 let p = protocol(module, d);
@@ -410,18 +445,18 @@ fn blocking_of(
                 let pre = preemptible(module, b, s);
                 if pre {
                     let t = match preempter {
-                        Some(m) if p != Protocol::Inherit => term(
-                            state,
-                            l,
-                            BlockingWhat::Preempted {
-                                resources: s.resources.clone(),
-                                start: s.start,
-                                preempter: m,
-                            },
-                            Bound::Unbounded,
-                            s.span,
-                        ),
-                        _ => term(state, l, what.clone(), s.wcet, s.span),
+                        Some(m) if p != Protocol::Inherit => Cand {
+                            behavior: l,
+                            what: What::Preempted(si, m),
+                            duration: Bound::Unbounded,
+                            span: s.span,
+                        },
+                        _ => Cand {
+                            behavior: l,
+                            what: What::Section(si),
+                            duration: s.wcet,
+                            span: s.span,
+                        },
                     };
                     items.push(Item {
                         term: t,
@@ -433,49 +468,49 @@ fn blocking_of(
         firsts.push(first);
         chains.push(items);
     }
-    // Per-behavior bound.
-    let chain_of = |i: usize| -> Option<&BlockingTerm> {
+    // Per-behavior bound: durations first, terms only for the winning choice of L0.
+    let chain_of = |i: usize| -> Option<&Cand> {
         chains[i]
             .iter()
             .map(|it| &it.term)
             .max_by(|a, b| a.duration.cmp(&b.duration))
     };
-    let chain_sum: Bound = (0..lower.len())
-        .filter_map(|i| chain_of(i).map(|t| t.duration))
-        .fold(Bound::ZERO, Bound::add);
-    let mut best_beh: (Bound, Vec<BlockingTerm>) = (
-        chain_sum,
-        (0..lower.len())
-            .filter_map(|i| chain_of(i).cloned())
-            .collect(),
-    );
-    for (i0, first) in firsts.iter().enumerate() {
-        let own = match (first, chain_of(i0)) {
-            (Some(f), Some(c)) if c.duration > f.duration => Some(c.clone()),
-            (Some(f), _) => Some(f.clone()),
-            (None, c) => c.cloned(),
-        };
-        let Some(own) = own else { continue };
-        let mut terms = vec![own];
-        terms.extend(
-            (0..lower.len())
-                .filter(|&i| i != i0)
-                .filter_map(|i| chain_of(i).cloned()),
-        );
-        let total = terms
+    let chain_d: Vec<Bound> = (0..lower.len())
+        .map(|i| chain_of(i).map_or(Bound::ZERO, |t| t.duration))
+        .collect();
+    let own_of = |i0: usize| -> Option<&Cand> {
+        match (firsts[i0].as_ref(), chain_of(i0)) {
+            (Some(f), Some(c)) if c.duration > f.duration => Some(c),
+            (Some(f), _) => Some(f),
+            (None, c) => c,
+        }
+    };
+    let mut best: (Bound, Option<usize>) =
+        (chain_d.iter().copied().fold(Bound::ZERO, Bound::add), None);
+    for i0 in 0..lower.len() {
+        let Some(own) = own_of(i0) else { continue };
+        let total = chain_d
             .iter()
-            .map(|t| t.duration)
-            .fold(Bound::ZERO, Bound::add);
-        if total > best_beh.0 {
-            best_beh = (total, terms);
+            .enumerate()
+            .filter(|&(i, _)| i != i0)
+            .fold(own.duration, |acc, (_, d)| acc.add(*d));
+        if total > best.0 {
+            best = (total, Some(i0));
         }
     }
+    let mut beh_terms: Vec<Cand> = best.1.and_then(own_of).copied().into_iter().collect();
+    beh_terms.extend(
+        (0..lower.len())
+            .filter(|&i| Some(i) != best.1)
+            .filter_map(|i| chain_of(i).copied()),
+    );
+    let best_beh = (best.0, beh_terms);
     // Per-resource bound.
-    let mut res_terms: Vec<BlockingTerm> = firsts
+    let mut res_terms: Vec<Cand> = firsts
         .iter()
         .flatten()
         .max_by(|a, b| a.duration.cmp(&b.duration))
-        .cloned()
+        .copied()
         .into_iter()
         .collect();
     for &d in &reached {
@@ -486,7 +521,7 @@ fn blocking_of(
             .map(|it| &it.term)
             .max_by(|a, b| a.duration.cmp(&b.duration))
         {
-            res_terms.push(t.clone());
+            res_terms.push(*t);
         }
     }
     let res_total = res_terms
@@ -499,5 +534,5 @@ fn blocking_of(
         best_beh
     };
     terms.retain(|t| t.duration != Bound::ZERO);
-    (total, terms)
+    (total, terms.iter().map(|c| materialize(state, c)).collect())
 }
