@@ -76,6 +76,17 @@ fn team2_team5_trace_interleaves_robots_and_world_events() {
         .filter(|e| matches!(e.event, Event::Returned { .. }))
         .count();
     assert_eq!(grabs.len() as u32, r.report.grabs);
+    // Collisions are recorded for the lower-indexed robot of the pair.
+    let collisions: Vec<_> = tr
+        .events
+        .iter()
+        .filter_map(|e| match e.event {
+            Event::Collision { with } => Some((e.robot as usize, with)),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(collisions.len() as u32, r.report.collisions);
+    assert!(collisions.iter().all(|&(a, b)| a < b));
     assert_eq!(returned, r.report.returned);
     assert!(r.report.returned > 0, "ten minutes bring something home");
     // A grab is preceded, for the same robot, by the GrabTarget state being entered.
@@ -205,4 +216,29 @@ fn team8_report_blocking_within_the_analysis_bound() {
     let json = r.report.to_json();
     assert_eq!(json["robots"], 4);
     assert!(json["blocking"].as_array().is_some_and(|b| b.len() == n));
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(12))]
+
+    /// TEAM-1, TEAM-6, TEAM-7, TEAM-8 over random seeds, team sizes, layouts and caps: the run
+    /// never panics, ends at the cap or at the last return, counts its ticks exactly, never
+    /// returns more targets than there are, and repeats itself exactly.
+    #[test]
+    fn team_report_invariants(seed in 0u64..10_000, robots in 1usize..5, clumped: bool, cap_s in 1u32..90) {
+        let m = forager(&[]);
+        let sc = Scenario::default_scenario();
+        let layout = if clumped { Layout::Clumped } else { Layout::Uniform };
+        let c = cfg(robots, layout, seed, cap_s * 1000);
+        let a = run_team(&m, &sc, &c, &mut NoTrace).expect("binds").report;
+        proptest::prop_assert_eq!(a.ticks, u64::from(cap_s) * 10);
+        proptest::prop_assert_eq!(a.robot_ticks, a.ticks * robots as u64);
+        proptest::prop_assert!((a.sim_time_s - f64::from(cap_s)).abs() < 1e-9 || a.all_returned);
+        proptest::prop_assert!(a.returned <= a.targets && a.targets == 9);
+        proptest::prop_assert_eq!(a.returned, a.return_times_s.iter().flatten().count());
+        proptest::prop_assert!(a.drops <= a.grabs);
+        proptest::prop_assert_eq!(a.distance_m.len(), robots);
+        let b = run_team(&m, &sc, &c, &mut NoTrace).expect("binds").report;
+        proptest::prop_assert_eq!(a, b);
+    }
 }
