@@ -194,3 +194,135 @@ fn graph_prints_dot() {
         assert!(stdout(&o).contains(s));
     }
 }
+
+#[test]
+fn run_forager_on_the_default_scenario_returns_targets() {
+    let o = mindartc(&["run", "examples/forager.mbl", "--json", "--until", "600s"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(stdout(&o).trim())
+        .unwrap_or_else(|e| panic!("summary is not JSON: {e}"));
+    assert!(v["returned"].as_u64().unwrap_or(0) >= 1, "{v}");
+    assert!(v["sim_time_s"].as_f64().unwrap_or(f64::MAX) <= 600.0 + 0.1);
+}
+
+#[test]
+fn run_is_deterministic_and_writes_trace_and_svg() {
+    let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
+    let t1 = dir.path().join("a.jsonl");
+    let t2 = dir.path().join("b.jsonl");
+    let svg = dir.path().join("run.svg");
+    for t in [&t1, &t2] {
+        let o = mindartc(&[
+            "run",
+            "examples/forager.mbl",
+            "--robots",
+            "2",
+            "--seed",
+            "7",
+            "--until",
+            "300s",
+            "--trace",
+            &t.to_string_lossy(),
+            "--svg",
+            &svg.to_string_lossy(),
+        ]);
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    }
+    let a = std::fs::read(&t1).unwrap_or_default();
+    let b = std::fs::read(&t2).unwrap_or_default();
+    assert!(!a.is_empty());
+    assert_eq!(a, b, "same seed, same trace byte for byte");
+    let svg_text = std::fs::read_to_string(&svg).unwrap_or_default();
+    assert!(svg_text.contains("<svg"));
+}
+
+#[test]
+fn run_refuses_a_program_that_fails_check() {
+    let o = mindartc(&["run", "examples/hazards/paper_forager.mbl"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("E0302"));
+}
+
+#[test]
+fn run_reports_a_bad_scenario_with_its_location() {
+    let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
+    let p = temp_file(dir.path(), "s.toml", "[robots]\nspeed = \"3kph\"\n");
+    let o = mindartc(&["run", "examples/forager.mbl", "--scenario", &p.to_string_lossy()]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = stderr(&o);
+    assert!(err.contains("s.toml:2:"), "{err}");
+    assert!(err.contains("robots.speed"), "{err}");
+}
+
+#[test]
+fn build_writes_a_crate_and_protects_foreign_directories() {
+    let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
+    let out = dir.path().join("fw");
+    let out_s = out.to_string_lossy().into_owned();
+    let o = mindartc(&["build", "examples/forager.mbl", "--emit", "rust", "-o", &out_s]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(stdout(&o).contains("bytes of static RAM"));
+    let lib = std::fs::read_to_string(out.join("src/lib.rs")).unwrap_or_default();
+    assert!(lib.contains("#![no_std]"));
+    assert!(lib.contains("#![forbid(unsafe_code)]"));
+    // Rebuilding over our own output is fine.
+    let o = mindartc(&["build", "examples/forager.mbl", "-o", &out_s]);
+    assert_eq!(o.status.code(), Some(0));
+    // A directory we did not write is refused without --force, and left alone.
+    let foreign = dir.path().join("mine");
+    std::fs::create_dir_all(&foreign).unwrap_or_else(|e| panic!("{e}"));
+    std::fs::write(foreign.join("notes.txt"), "keep me").unwrap_or_else(|e| panic!("{e}"));
+    let o = mindartc(&["build", "examples/forager.mbl", "-o", &foreign.to_string_lossy()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(
+        std::fs::read_to_string(foreign.join("notes.txt")).unwrap_or_default(),
+        "keep me"
+    );
+    // A program that fails check is not built.
+    let o = mindartc(&["build", "examples/hazards/paper_forager.mbl", "-o", &out_s]);
+    assert_eq!(o.status.code(), Some(1));
+}
+
+#[test]
+fn experiment_small_plan_and_shards_merge_to_the_same_tables() {
+    let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
+    let plan = temp_file(
+        dir.path(),
+        "plan.toml",
+        "robots = [1, 2]\nlayouts = [\"uniform\"]\nlocalization = [\"none\", \"instant\"]\nruns = 2\ncap_s = 300\n",
+    );
+    let plan_s = plan.to_string_lossy().into_owned();
+    let full = dir.path().join("full");
+    let o = mindartc(&["experiment", &plan_s, "--quiet", "--out", &full.to_string_lossy()]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(stdout(&o).contains("Table 1"), "{}", stdout(&o));
+    let mut shard_dirs = Vec::new();
+    for k in 1..=2 {
+        let d = dir.path().join(format!("s{k}"));
+        let o = mindartc(&[
+            "experiment",
+            &plan_s,
+            "--quiet",
+            "--shard",
+            &format!("{k}/2"),
+            "--jobs",
+            "1",
+            "--out",
+            &d.to_string_lossy(),
+        ]);
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        shard_dirs.push(d.to_string_lossy().into_owned());
+    }
+    let merged = dir.path().join("merged");
+    let mut args = vec!["merge".to_string()];
+    args.extend(shard_dirs);
+    args.push("--out".into());
+    args.push(merged.to_string_lossy().into_owned());
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    let o = mindartc(&args);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let a = std::fs::read(full.join("runs.csv")).unwrap_or_default();
+    let b = std::fs::read(merged.join("runs.csv")).unwrap_or_default();
+    assert!(!a.is_empty());
+    assert_eq!(a, b, "merged shards equal the unsharded run");
+}

@@ -251,7 +251,8 @@ fn tokens(src: &str) -> Vec<String> {
             continue;
         }
         let mut j = i + 1;
-        if word(c) {
+        // A color literal `#green` is one token.
+        if word(c) || (c == '#' && j < cs.len() && word(cs[j])) {
             while j < cs.len() && word(cs[j]) {
                 j += 1;
             }

@@ -52,7 +52,9 @@ pub fn emit_diagnostics(
 
 /// `error: ...` for usage and I/O problems, on stderr.
 pub fn usage_error(msg: impl std::fmt::Display) -> u8 {
-    eprintln!("error: {msg}");
+    let msg = msg.to_string();
+    // Some library errors already render as `error: ...`; say it once.
+    eprintln!("error: {}", msg.strip_prefix("error: ").unwrap_or(&msg));
     EXIT_USAGE
 }
 
