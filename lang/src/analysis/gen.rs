@@ -420,3 +420,214 @@ fn render_block(out: &mut String, x: &str, body: &[Stmt], indent: usize) {
         }
     }
 }
+
+/// A program from `seed` built for lock contention that the checker accepts: several
+/// behaviors per state, on distinct priorities, share devices under `ceiling`, `inherit` and
+/// (where E0301 cannot apply) `none`; critical sections hold waits and timed ops; lower
+/// behaviors call atomic ops; the higher ones are triggered by sensors a random history
+/// toggles, the lowest runs `always` or on a short `every`. Locks nest only in ascending
+/// device order (no E0304), never relock (no E0306), cover every op call (no E0305), and
+/// every behavior `preserves` the stateful devices it uses (no E0303). Protocols that would
+/// give E0301 are repaired to `inherit`, and deadlines are set from the analysis' own
+/// ready-to-start bound plus a slack, so they pass. `size` (1..) scales devices, behaviors
+/// and sections. Rarely rejected: the runtime's soundness tests count how often.
+pub fn generate_contended(seed: u64, size: usize) -> String {
+    let mut r = Rng::new(seed ^ 0xC0_17E5_7ED0);
+    let mut p = build_contended(&mut r, size.max(1));
+    let v = Variant::default();
+    // E0301 names the `none` resource it is about; that one goes under `inherit`. Each round
+    // repairs at least one device, so this ends.
+    for _ in 0..=p.protocols.len() {
+        let c = crate::pipeline::compile_str("contended.mbl", &render(&p, &v), &[]);
+        let bad: Vec<usize> = c
+            .diagnostics
+            .iter()
+            .filter(|d| d.code == "E0301")
+            .filter_map(|d| inversion_device(&d.message))
+            .collect();
+        if bad.is_empty() {
+            break;
+        }
+        for d in bad {
+            if let Some(pr) = p.protocols.get_mut(d) {
+                *pr = 1;
+            }
+        }
+    }
+    let c = crate::pipeline::compile_str("contended.mbl", &render(&p, &v), &[]);
+    if let Some(a) = c.analysis.as_ref() {
+        for (si, behs) in p.states.iter_mut().enumerate() {
+            for (bi, b) in behs.iter_mut().enumerate() {
+                let start = a.behavior(si, bi).map(|f| &f.start_blocking);
+                if let Some(crate::ir::Bound::Ms(ms)) = start {
+                    if r.chance(50) {
+                        let slack = [0u64, 100, 500][r.below(3)];
+                        let d = (ms + slack).max(100);
+                        b.deadline = u32::try_from(d).ok();
+                    }
+                }
+            }
+        }
+    }
+    render(&p, &v)
+}
+
+/// The device index in an E0301 message ("... wait on `d3` for as long as ...").
+fn inversion_device(msg: &str) -> Option<usize> {
+    let rest = &msg[msg.find("on `d")? + 5..];
+    let end = rest.find('`')?;
+    rest[..end].parse().ok()
+}
+
+fn build_contended(r: &mut Rng, size: usize) -> Prog {
+    let sensors = 2 + r.below(2);
+    let devices = 2 + r.below(size.min(3));
+    let stateful: Vec<bool> = (0..devices).map(|_| r.chance(40)).collect();
+    // Per device: a timed op (preemptible: it aborts and restarts, D-15), an atomic op (it
+    // keeps its behavior the winner) and an instant op; then one two-device timed op.
+    let mut ops = Vec::new();
+    for d in 0..devices {
+        ops.push(Op {
+            uses: vec![d],
+            takes: [100, 300, 500][r.below(3)],
+            atomic: false,
+        });
+        ops.push(Op {
+            uses: vec![d],
+            takes: [100, 200, 300][r.below(3)],
+            atomic: true,
+        });
+        ops.push(Op {
+            uses: vec![d],
+            takes: 0,
+            atomic: false,
+        });
+    }
+    ops.push(Op {
+        uses: vec![0, 1],
+        takes: 200,
+        atomic: r.chance(30),
+    });
+    let protocols = (0..devices)
+        .map(|_| match r.below(10) {
+            0..=3 => 2,
+            4..=7 => 1,
+            _ => 0,
+        })
+        .collect();
+    let nstates = if size >= 3 && r.chance(50) { 2 } else { 1 };
+    let mut p = Prog {
+        sensors,
+        stateful,
+        ops,
+        protocols,
+        states: Vec::new(),
+    };
+    for s in 0..nstates {
+        let nb = 2 + r.below(size.min(3) + 1);
+        let mut prios: Vec<u32> = (1..=8).collect();
+        let mut picked: Vec<u32> = (0..nb)
+            .map(|_| prios.remove(r.below(prios.len())))
+            .collect();
+        picked.sort_unstable();
+        let mut behs = Vec::new();
+        // rank 0 is the lowest priority: the long-running holder others contend with.
+        for (rank, prio) in picked.into_iter().enumerate() {
+            let trig = if rank == 0 {
+                if r.chance(50) {
+                    Trig::Always
+                } else {
+                    Trig::Every([200, 500, 1000][r.below(3)])
+                }
+            } else if r.chance(80) {
+                Trig::When(r.below(sensors))
+            } else {
+                Trig::Every([300, 700, 1500][r.below(3)])
+            };
+            let low = rank + 1 < nb;
+            let mut body = Vec::new();
+            let items = 1 + r.below(size.min(3));
+            for _ in 0..items {
+                if r.chance(80) {
+                    body.push(contended_section(r, &p, low, None, 0));
+                } else if r.chance(50) {
+                    body.push(Stmt::Drive([100, 300][r.below(2)]));
+                } else {
+                    body.push(Stmt::Wait([100, 300][r.below(2)]));
+                }
+            }
+            if nstates > 1 && rank + 1 == nb && r.chance(30) {
+                body.push(Stmt::Goto((s + 1) % nstates));
+            }
+            let mut preserves = Vec::new();
+            uses_of(&p, &body, &mut preserves);
+            preserves.retain(|&d| p.stateful.get(d).copied().unwrap_or(false));
+            preserves.sort_unstable();
+            preserves.dedup();
+            behs.push(Beh {
+                prio,
+                trig,
+                deadline: None,
+                preserves,
+                body,
+            });
+        }
+        p.states.push(behs);
+    }
+    p
+}
+
+/// A `lock` of devices above `above` (ascending nesting: no lock-order cycle) with a body of
+/// waits, timed and atomic ops on held devices, drives and at most one nested section. `low`:
+/// a behavior with someone above it, whose sections are longer and use atomic ops more.
+fn contended_section(
+    r: &mut Rng,
+    p: &Prog,
+    low: bool,
+    above: Option<usize>,
+    depth: usize,
+) -> Stmt {
+    let devs = p.protocols.len();
+    let first = above.map_or(0, |a| a + 1);
+    // Bias towards devices 0 and 1, so that most behaviors contend on the same ones.
+    let mut ds: Vec<usize> = (first..devs)
+        .filter(|&d| r.chance(if d < 2 { 60 } else { 30 }))
+        .collect();
+    if ds.is_empty() {
+        // callers only ask for a section when a device above `above` exists
+        ds.push(first.min(devs.saturating_sub(1)));
+    }
+    let callable: Vec<usize> = (0..p.ops.len())
+        .filter(|&o| p.ops[o].uses.iter().all(|d| ds.contains(d)))
+        .collect();
+    let mut body = Vec::new();
+    let n = 1 + r.below(3);
+    for _ in 0..n {
+        let k = r.below(10);
+        let st = match k {
+            0..=2 => Stmt::Wait(if low {
+                [300, 500, 1000][r.below(3)]
+            } else {
+                [100, 200][r.below(2)]
+            }),
+            3..=6 if !callable.is_empty() => {
+                let atomic: Vec<usize> = callable
+                    .iter()
+                    .copied()
+                    .filter(|&o| p.ops[o].atomic)
+                    .collect();
+                if low && !atomic.is_empty() && r.chance(50) {
+                    Stmt::Op(atomic[r.below(atomic.len())])
+                } else {
+                    Stmt::Op(callable[r.below(callable.len())])
+                }
+            }
+            7 if depth == 0 && ds.iter().max().is_some_and(|&m| m + 1 < devs) => {
+                contended_section(r, p, low, ds.iter().max().copied(), depth + 1)
+            }
+            _ => Stmt::Drive([100, 200][r.below(2)]),
+        };
+        body.push(st);
+    }
+    Stmt::Lock(ds, body)
+}
