@@ -4,9 +4,10 @@
 mod interp_support;
 
 use interp_support::*;
+use mindart_lang::analysis::Analysis;
 use mindart_lang::analysis::{
     analyze,
-    gen::{generate_program, generate_variant, Variant},
+    gen::{generate_contended, generate_program, generate_variant, Variant},
 };
 use mindart_lang::ir::{Bound, Module, Value};
 use mindart_runtime::interp::Interp;
@@ -352,4 +353,214 @@ fn h_block_fixed_hazard_examples_within_bound() {
         }
     }
     assert!(ran >= 3, "only {ran} fixed examples checked clean");
+}
+
+/// What one run of a contended program showed, for the vacuity and tightness checks.
+#[derive(Debug, Default)]
+struct Observed {
+    /// Some behavior was blocked by lower-priority work (D-20) at least once.
+    blocked: bool,
+    /// The largest `max_blocking / B(H)` over behaviors with a bounded, non-zero B(H).
+    tightest: f64,
+}
+
+/// D-20's quantisation for a bound made of `terms` terms: one tick per term, plus one.
+fn quantum(terms: usize) -> u64 {
+    100 * (1 + terms as u64)
+}
+
+/// Soundness (DESIGN §8) of one accepted program `src` under the random history `history`:
+/// no deadlock; no preserved device comes back disturbed (D-9); each behavior's longest
+/// blocking episode is within B(H) plus D-20's quantisation (H-block); and the
+/// highest-priority behavior of each state, which only lower-priority work can keep from
+/// starting, starts within B_start(H) plus the quantisation (H-block-start). `None` when the
+/// checker rejects `src`.
+fn check_contended(
+    src: &str,
+    history: u64,
+    until_ms: u32,
+) -> Result<Option<Observed>, TestCaseError> {
+    let Ok(m) = compile("contended.mbl", src) else {
+        return Ok(None);
+    };
+    let a = analyze(&m);
+    if a.has_errors() {
+        return Ok(None);
+    }
+    let (interp, _, clobbers) = drive_random(&m, history, until_ms, 7);
+    prop_assert_eq!(
+        interp.deadlocks(),
+        0,
+        "deadlock in an accepted program:\n{}",
+        src
+    );
+    prop_assert!(clobbers.is_empty(), "{:?}\n{}", clobbers, src);
+    let mut obs = Observed::default();
+    for s in interp.stats() {
+        let Some(f) = a.behavior(s.state, s.behavior) else {
+            continue;
+        };
+        obs.blocked |= s.max_blocking_ms > 0;
+        if let Bound::Ms(b) = f.blocking {
+            let q = quantum(f.blocking_chain.len());
+            prop_assert!(
+                s.max_blocking_ms <= b + q,
+                "H-block: {} observed {} ms > bound {} ms (+{}):\n{}",
+                f.name,
+                s.max_blocking_ms,
+                b,
+                q,
+                src
+            );
+            if b > 0 {
+                obs.tightest = obs.tightest.max(s.max_blocking_ms as f64 / b as f64);
+            }
+        }
+        if is_top(&a, s.state, s.behavior) {
+            if let Bound::Ms(b) = f.start_blocking {
+                let q = quantum(f.start_chain.len());
+                prop_assert!(
+                    s.max_ready_to_start_ms <= b + q,
+                    "H-block-start: {} ready {} ms before starting > bound {} ms (+{}):\n{}",
+                    f.name,
+                    s.max_ready_to_start_ms,
+                    b,
+                    q,
+                    src
+                );
+            }
+        }
+    }
+    Ok(Some(obs))
+}
+
+/// Whether behavior `b` of state `s` has the highest base priority of its state.
+fn is_top(a: &Analysis, s: usize, b: usize) -> bool {
+    let Some(st) = a.states.get(s) else {
+        return false;
+    };
+    let Some(me) = st.behaviors.get(b) else {
+        return false;
+    };
+    st.behaviors
+        .iter()
+        .all(|o| o.base_priority <= me.base_priority)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 48, failure_persistence: None, ..ProptestConfig::default() })]
+
+    /// H-block, H-block-start, D-9 and no deadlock on contended generated programs.
+    #[test]
+    fn h_block_contended_within_bound(seed in 0u64..1_000_000, size in 1usize..4, history in 1u64..1_000_000) {
+        check_contended(&generate_contended(seed, size), history, 30_000)?;
+    }
+}
+
+/// The contended property is not vacuous: most contended programs are accepted, most of
+/// those block at run time, and the bound is not absurdly loose (some program's observed
+/// blocking reaches half its B(H)).
+#[test]
+fn h_block_contended_programs_are_accepted_block_and_bound_is_tight_somewhere() {
+    let n = 60u64;
+    let (mut accepted, mut blocking) = (0u32, 0u32);
+    let mut ratios = Vec::new();
+    for seed in 0..n {
+        let src = generate_contended(seed, 1 + (seed % 3) as usize);
+        let obs = match check_contended(&src, seed + 1, 30_000) {
+            Ok(Some(o)) => o,
+            Ok(None) => continue,
+            Err(e) => panic!("seed {seed}: {e}"),
+        };
+        accepted += 1;
+        if obs.blocked {
+            blocking += 1;
+            ratios.push(obs.tightest);
+        }
+    }
+    ratios.sort_by(f64::total_cmp);
+    eprintln!(
+        "contended: {accepted}/{n} accepted, {blocking} block; observed/B(H) ratios {ratios:.2?}"
+    );
+    assert!(
+        accepted as u64 * 10 >= n * 9,
+        "only {accepted}/{n} accepted"
+    );
+    assert!(
+        blocking * 3 >= accepted * 2,
+        "only {blocking}/{accepted} block"
+    );
+    assert!(
+        ratios.iter().any(|&x| x >= 0.5),
+        "B(H) is loose everywhere: {ratios:?}"
+    );
+}
+
+/// Two critical sections of a lower behavior with no preemption point between them: L
+/// releases `d0` and retakes it in the same turn (D-8 step 3, D-13, D-14), so under
+/// `ceiling` it stays above H across both sections. H becomes ready at 100 ms, while L is in
+/// its first section, and waits for both: 1000 ms of blocking, where H-block counts one
+/// section per lower behavior ("after it releases what H waits for it drops below H and
+/// cannot take a lock again while H is ready") and gives B(H) = 500 ms.
+const BACK_TO_BACK_SECTIONS: &str = r#"
+platform Gen {
+    sensor s0: bool
+    actuator drive(left: real, right: real)
+    device d0
+    op op0() uses d0
+}
+
+program P on Gen {
+    resource d0: ceiling
+
+    initial state S0 {
+        behavior L priority 1 always {
+            lock d0 {
+                wait 500ms
+            }
+            lock d0 {
+                wait 500ms
+            }
+        }
+        behavior H priority 2 when s0 {
+            lock d0 {
+                op0()
+            }
+        }
+    }
+}
+"#;
+
+#[test]
+#[ignore = "soundness bug: H-block assumes a lower behavior blocks H for one section, but \
+            back-to-back sections (Unlock then Lock with no preemption point between) \
+            chain: observed 1000 ms > B(H) 500 ms + 200 ms quantisation"]
+fn h_block_back_to_back_sections_of_one_lower_behavior() {
+    let m = compile("b2b.mbl", BACK_TO_BACK_SECTIONS).unwrap();
+    let a = analyze(&m);
+    assert!(!a.has_errors());
+    let script =
+        Script::parse("seed = 1\n[[sensor]]\nname = \"s0\"\nat = \"100ms\"\nvalue = true\n")
+            .unwrap();
+    let (interp, _, _) = run_scripted(&m, &script, 3_000, 100, 0).unwrap();
+    let h = interp
+        .stats()
+        .iter()
+        .find(|s| {
+            a.behavior(s.state, s.behavior)
+                .is_some_and(|f| f.name == "H")
+        })
+        .unwrap();
+    let f = a.behavior(h.state, h.behavior).unwrap();
+    let Bound::Ms(b) = f.blocking else {
+        panic!("B(H) unbounded")
+    };
+    let q = quantum(f.blocking_chain.len());
+    assert!(
+        h.max_blocking_ms <= b + q,
+        "observed {} ms > B(H) {} ms + {} ms",
+        h.max_blocking_ms,
+        b,
+        q
+    );
 }

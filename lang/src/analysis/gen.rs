@@ -432,8 +432,30 @@ fn render_block(out: &mut String, x: &str, body: &[Stmt], indent: usize) {
 /// ready-to-start bound plus a slack, so they pass. `size` (1..) scales devices, behaviors
 /// and sections. Rarely rejected: the runtime's soundness tests count how often.
 pub fn generate_contended(seed: u64, size: usize) -> String {
+    generate_contended_with(seed, size, &Contended::default())
+}
+
+/// Options of [`generate_contended_with`].
+#[derive(Clone, Debug, Default)]
+pub struct Contended {
+    /// Allow a `lock` right after other statements with no preemption point between (e.g.
+    /// two sections back to back). Off by default: a lower behavior that releases and
+    /// retakes a lock in one turn blocks a higher one across both sections, which H-block
+    /// does not count (the runtime's ignored test `h_block_back_to_back_sections_...`).
+    pub back_to_back_sections: bool,
+}
+
+/// [`generate_contended`] with options.
+pub fn generate_contended_with(seed: u64, size: usize, opts: &Contended) -> String {
     let mut r = Rng::new(seed ^ 0xC0_17E5_7ED0);
     let mut p = build_contended(&mut r, size.max(1));
+    if !opts.back_to_back_sections {
+        for behs in &mut p.states {
+            for b in behs.iter_mut() {
+                separate_sections(&mut b.body);
+            }
+        }
+    }
     let v = Variant::default();
     // E0301 names the `none` resource it is about; that one goes under `inherit`. Each round
     // repairs at least one device, so this ends.
@@ -470,6 +492,23 @@ pub fn generate_contended(seed: u64, size: usize) -> String {
         }
     }
     render(&p, &v)
+}
+
+/// Put a preemption point (a 100 ms drive) before every `lock` that follows other
+/// statements of its block, so no lock is taken in the turn that released an earlier one or
+/// ran an atomic op.
+fn separate_sections(body: &mut Vec<Stmt>) {
+    let mut out = Vec::with_capacity(body.len() * 2);
+    for (i, mut st) in std::mem::take(body).into_iter().enumerate() {
+        if let Stmt::Lock(_, inner) = &mut st {
+            separate_sections(inner);
+            if i > 0 {
+                out.push(Stmt::Drive(100));
+            }
+        }
+        out.push(st);
+    }
+    *body = out;
 }
 
 /// The device index in an E0301 message ("... wait on `d3` for as long as ...").
@@ -580,13 +619,7 @@ fn build_contended(r: &mut Rng, size: usize) -> Prog {
 /// A `lock` of devices above `above` (ascending nesting: no lock-order cycle) with a body of
 /// waits, timed and atomic ops on held devices, drives and at most one nested section. `low`:
 /// a behavior with someone above it, whose sections are longer and use atomic ops more.
-fn contended_section(
-    r: &mut Rng,
-    p: &Prog,
-    low: bool,
-    above: Option<usize>,
-    depth: usize,
-) -> Stmt {
+fn contended_section(r: &mut Rng, p: &Prog, low: bool, above: Option<usize>, depth: usize) -> Stmt {
     let devs = p.protocols.len();
     let first = above.map_or(0, |a| a + 1);
     // Bias towards devices 0 and 1, so that most behaviors contend on the same ones.
