@@ -462,7 +462,10 @@ proptest! {
 /// blocking reaches half its B(H)).
 #[test]
 fn h_block_contended_programs_are_accepted_block_and_bound_is_tight_somewhere() {
-    let n = 60u64;
+    let n: u64 = std::env::var("SOUND_N")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(60);
     let (mut accepted, mut blocking) = (0u32, 0u32);
     let mut ratios = Vec::new();
     for seed in 0..n {
@@ -562,5 +565,81 @@ fn h_block_back_to_back_sections_of_one_lower_behavior() {
         h.max_blocking_ms,
         b,
         q
+    );
+}
+
+/// A non-atomic op inside the section H waits on is aborted whenever a higher-priority
+/// behavior preempts its holder, and starts again from the beginning (D-7, D-15). L holds
+/// `d0` (under `inherit`) through a 500 ms op; H blocks on `d0` and L runs the op at H's
+/// priority; M, above H, preempts L near the op's end and blocks on `d0` too, and L runs the
+/// whole op again. The ticks L spent on the aborted attempt count against H, and so does the
+/// restart: H-block's `wcet(s)` counts the op once.
+const RESTARTED_OP_IN_SECTION: &str = r#"
+platform Gen {
+    sensor s0: bool
+    sensor s1: bool
+    actuator drive(left: real, right: real)
+    device d0
+    op slow() uses d0 takes 500ms
+    op fast() uses d0
+}
+
+program P on Gen {
+    resource d0: inherit
+
+    initial state S0 {
+        behavior L priority 1 always {
+            lock d0 {
+                slow()
+            }
+        }
+        behavior H priority 2 when s0 {
+            lock d0 {
+                fast()
+            }
+        }
+        behavior M priority 3 when s1 {
+            lock d0 {
+                fast()
+            }
+        }
+    }
+}
+"#;
+
+#[test]
+#[ignore = "soundness bug: H-block counts a section's non-atomic op once, but a preemption \
+            of the holder by a higher behavior aborts the op and it restarts (D-15), so the \
+            blocked behavior waits for the lost attempt too"]
+fn h_block_restarted_op_in_a_section_counts_twice() {
+    let m = compile("restart.mbl", RESTARTED_OP_IN_SECTION).unwrap();
+    let a = analyze(&m);
+    assert!(!a.has_errors());
+    let script = Script::parse(
+        "seed = 1\n[[sensor]]\nname = \"s0\"\nat = \"100ms\"\nvalue = true\n\
+         [[sensor]]\nname = \"s1\"\nat = \"600ms\"\nvalue = true\n",
+    )
+    .unwrap();
+    let (interp, _, tr) = run_scripted(&m, &script, 3_000, 100, 0).unwrap();
+    let h = interp
+        .stats()
+        .iter()
+        .find(|s| {
+            a.behavior(s.state, s.behavior)
+                .is_some_and(|f| f.name == "H")
+        })
+        .unwrap();
+    let f = a.behavior(h.state, h.behavior).unwrap();
+    let Bound::Ms(b) = f.blocking else {
+        panic!("B(H) unbounded")
+    };
+    let q = quantum(f.blocking_chain.len());
+    assert!(
+        h.max_blocking_ms <= b + q,
+        "observed {} ms > B(H) {} ms + {} ms\n{}",
+        h.max_blocking_ms,
+        b,
+        q,
+        tr.to_jsonl()
     );
 }

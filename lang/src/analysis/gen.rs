@@ -443,12 +443,17 @@ pub struct Contended {
     /// retakes a lock in one turn blocks a higher one across both sections, which H-block
     /// does not count (the runtime's ignored test `h_block_back_to_back_sections_...`).
     pub back_to_back_sections: bool,
+    /// Allow non-atomic timed ops inside critical sections. Off by default: a higher
+    /// behavior that preempts the holder aborts the op, which restarts (D-15), so a
+    /// behavior blocked on the section waits for the lost attempt too, which H-block's
+    /// `wcet(s)` does not count (the runtime's ignored test `h_block_restarted_op_...`).
+    pub restartable_ops_in_sections: bool,
 }
 
 /// [`generate_contended`] with options.
 pub fn generate_contended_with(seed: u64, size: usize, opts: &Contended) -> String {
     let mut r = Rng::new(seed ^ 0xC0_17E5_7ED0);
-    let mut p = build_contended(&mut r, size.max(1));
+    let mut p = build_contended(&mut r, size.max(1), opts);
     if !opts.back_to_back_sections {
         for behs in &mut p.states {
             for b in behs.iter_mut() {
@@ -518,7 +523,7 @@ fn inversion_device(msg: &str) -> Option<usize> {
     rest[..end].parse().ok()
 }
 
-fn build_contended(r: &mut Rng, size: usize) -> Prog {
+fn build_contended(r: &mut Rng, size: usize, opts: &Contended) -> Prog {
     let sensors = 2 + r.below(2);
     let devices = 2 + r.below(size.min(3));
     let stateful: Vec<bool> = (0..devices).map(|_| r.chance(40)).collect();
@@ -588,7 +593,7 @@ fn build_contended(r: &mut Rng, size: usize) -> Prog {
             let items = 1 + r.below(size.min(3));
             for _ in 0..items {
                 if r.chance(80) {
-                    body.push(contended_section(r, &p, low, None, 0));
+                    body.push(contended_section(r, &p, opts, low, None, 0));
                 } else if r.chance(50) {
                     body.push(Stmt::Drive([100, 300][r.below(2)]));
                 } else {
@@ -617,9 +622,16 @@ fn build_contended(r: &mut Rng, size: usize) -> Prog {
 }
 
 /// A `lock` of devices above `above` (ascending nesting: no lock-order cycle) with a body of
-/// waits, timed and atomic ops on held devices, drives and at most one nested section. `low`:
+/// waits, atomic (and, with `opts`, restartable) ops on held devices, drives and nested sections. `low`:
 /// a behavior with someone above it, whose sections are longer and use atomic ops more.
-fn contended_section(r: &mut Rng, p: &Prog, low: bool, above: Option<usize>, depth: usize) -> Stmt {
+fn contended_section(
+    r: &mut Rng,
+    p: &Prog,
+    opts: &Contended,
+    low: bool,
+    above: Option<usize>,
+    depth: usize,
+) -> Stmt {
     let devs = p.protocols.len();
     let first = above.map_or(0, |a| a + 1);
     // Bias towards devices 0 and 1, so that most behaviors contend on the same ones.
@@ -632,6 +644,7 @@ fn contended_section(r: &mut Rng, p: &Prog, low: bool, above: Option<usize>, dep
     }
     let callable: Vec<usize> = (0..p.ops.len())
         .filter(|&o| p.ops[o].uses.iter().all(|d| ds.contains(d)))
+        .filter(|&o| opts.restartable_ops_in_sections || p.ops[o].atomic || p.ops[o].takes == 0)
         .collect();
     let mut body = Vec::new();
     let n = 1 + r.below(3);
@@ -656,7 +669,7 @@ fn contended_section(r: &mut Rng, p: &Prog, low: bool, above: Option<usize>, dep
                 }
             }
             7 if depth == 0 && ds.iter().max().is_some_and(|&m| m + 1 < devs) => {
-                contended_section(r, p, low, ds.iter().max().copied(), depth + 1)
+                contended_section(r, p, opts, low, ds.iter().max().copied(), depth + 1)
             }
             _ => Stmt::Drive([100, 200][r.below(2)]),
         };
