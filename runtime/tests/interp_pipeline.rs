@@ -7,7 +7,10 @@ use interp_support::*;
 use mindart_lang::analysis::Analysis;
 use mindart_lang::analysis::{
     analyze,
-    gen::{generate_contended, generate_program, generate_variant, Variant},
+    gen::{
+        generate_contended, generate_contended_with, generate_program, generate_variant, Contended,
+        Variant,
+    },
 };
 use mindart_lang::ir::{Bound, Module, Value};
 use mindart_runtime::interp::Interp;
@@ -250,7 +253,7 @@ fn e0304_rejected_programs_can_deadlock() {
                 return;
             }
         }
-        if rejected >= 30 {
+        if rejected >= 80 {
             break;
         }
     }
@@ -454,6 +457,14 @@ proptest! {
     #[test]
     fn h_block_contended_within_bound(seed in 0u64..1_000_000, size in 1usize..4, history in 1u64..1_000_000) {
         check_contended(&generate_contended(seed, size), history, 30_000)?;
+    }
+
+    /// The same with the two shapes H-block miscounts; finds both bugs pinned below.
+    #[test]
+    #[ignore = "soundness bugs: back-to-back sections and restarted ops in sections (see below)"]
+    fn h_block_contended_all_shapes_within_bound(seed in 0u64..1_000_000, size in 1usize..4, history in 1u64..1_000_000) {
+        let opts = Contended { back_to_back_sections: true, restartable_ops_in_sections: true };
+        check_contended(&generate_contended_with(seed, size, &opts), history, 30_000)?;
     }
 }
 
