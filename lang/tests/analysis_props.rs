@@ -2,7 +2,7 @@
 //! never panics and accepts what the generator writes; verdicts are invariant under renaming
 //! and reordering declarations; `ceiling` everywhere rules out deadlock (rule H-deadlock);
 //! adding `preserves` or raising deadlines never adds an error (rules H-reentrancy,
-//! H-deadline are monotone).
+//! H-deadline are monotone); the contended generator is accepted and diverse.
 
 use mindart_lang::analysis::gen::{generate_variant, Variant};
 use mindart_lang::analysis::{self};
@@ -94,4 +94,65 @@ proptest! {
         let more = errors(&verdict(&generate_variant(seed, size, &Variant { deadline_extra_ms: extra, ..Variant::default() })));
         prop_assert!(sub_multiset(&more, &base), "{:?} vs {:?}", more, base);
     }
+}
+
+/// `generate_contended` is what the runtime's soundness property feeds on, so it must be
+/// accepted (no error of any stage: E0301 repaired, deadlines from B_start pass H-deadline)
+/// and cover what H-block has to bound: all three protocols, deadlines, atomic ops inside
+/// sections (by default the only timed ops there), nested sections, and devices locked by
+/// several behaviors of a state.
+#[test]
+fn h_block_contended_generator_is_accepted_and_diverse() {
+    use mindart_lang::analysis::gen::generate_contended;
+    use mindart_lang::pipeline::compile_str;
+    let (mut none, mut inherit, mut ceiling, mut deadlines, mut nested) = (0, 0, 0, 0, 0);
+    let (mut shared, mut atomic_calls) = (0, 0);
+    for seed in 0..80u64 {
+        let src = generate_contended(seed, 1 + (seed % 3) as usize);
+        let c = compile_str("contended.mbl", &src, &[]);
+        let errs: Vec<&str> = c
+            .diagnostics
+            .iter()
+            .filter(|d| d.is_error())
+            .map(|d| d.code)
+            .collect();
+        assert!(errs.is_empty(), "seed {seed}: {errs:?}\n{src}");
+        let atomic_ops: Vec<String> = src
+            .lines()
+            .filter(|l| l.trim_start().starts_with("op ") && l.ends_with(" atomic"))
+            .filter_map(|l| l.trim_start().strip_prefix("op ")?.split('(').next())
+            .map(|n| format!("{n}()"))
+            .collect();
+        atomic_calls += src
+            .lines()
+            .filter(|l| atomic_ops.iter().any(|n| l.trim() == n))
+            .count();
+        none += src.matches(": none").count();
+        inherit += src.matches(": inherit").count();
+        ceiling += src.matches(": ceiling").count();
+        deadlines += src.matches(" deadline ").count();
+        // a behavior's body is indented 12 spaces, so a deeper `lock` is nested in another
+        nested += src
+            .lines()
+            .filter(|l| l.starts_with("                ") && l.trim_start().starts_with("lock "))
+            .count();
+        let Some(a) = c.analysis.as_ref() else {
+            panic!("seed {seed}: no analysis")
+        };
+        for st in &a.states {
+            let locked = |d: usize| st.behaviors.iter().filter(|b| b.locks.contains(&d)).count();
+            if (0..st.ceilings.len()).any(|d| locked(d) >= 2) {
+                shared += 1;
+            }
+        }
+    }
+    eprintln!("protocols none {none} inherit {inherit} ceiling {ceiling}; deadlines {deadlines}; nested {nested}; atomic calls {atomic_calls}; shared {shared}/80");
+    assert!(atomic_calls > 20, "{atomic_calls}");
+    assert!(
+        none > 0 && inherit > 10 && ceiling > 10,
+        "{none} {inherit} {ceiling}"
+    );
+    assert!(deadlines > 40, "{deadlines}");
+    assert!(nested > 10, "{nested}");
+    assert!(shared >= 70, "{shared} of 80 programs share a lock");
 }

@@ -1,5 +1,7 @@
 //! The interpreter on programs from MBL source (parse, check, lower): the forager's golden
-//! trace, and the soundness of the checker against the runtime on generated programs.
+//! trace, and the soundness of the checker against the runtime on generated programs
+//! (`generate_program`, and `generate_contended`'s accepted programs with real lock
+//! contention), with two soundness bugs of H-block pinned by ignored tests.
 
 mod interp_support;
 
