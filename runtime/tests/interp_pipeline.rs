@@ -465,14 +465,14 @@ proptest! {
     #[test]
     #[ignore = "soundness bugs: back-to-back sections and restarted ops in sections (see below)"]
     fn h_block_contended_all_shapes_within_bound(seed in 0u64..1_000_000, size in 1usize..4, history in 1u64..1_000_000) {
-        let opts = Contended { back_to_back_sections: true, restartable_ops_in_sections: true };
+        let opts = Contended { back_to_back_sections: true, restartable_ops_in_sections: true, tail_after_sections: true, restore_steps: true };
         check_contended(&generate_contended_with(seed, size, &opts), history, 30_000)?;
     }
 }
 
 /// The contended property is not vacuous: most contended programs are accepted, most of
 /// those block at run time, and the bound is not absurdly loose (some program's observed
-/// blocking reaches half its B(H)).
+/// blocking reaches half its B(H)). `SOUND_N=2000` runs more seeds (about 45 s in debug).
 #[test]
 fn h_block_contended_programs_are_accepted_block_and_bound_is_tight_somewhere() {
     let n: u64 = std::env::var("SOUND_N")
@@ -654,5 +654,124 @@ fn h_block_restarted_op_in_a_section_counts_twice() {
         b,
         q,
         tr.to_jsonl()
+    );
+}
+
+/// Behavior `name`'s measured blocking and its static bound plus D-20's quantisation.
+fn blocking_of(m: &Module, a: &Analysis, script: &str, until_ms: u32, name: &str) -> (u64, u64) {
+    let script = Script::parse(script).unwrap();
+    let (interp, _, _) = run_scripted(m, &script, until_ms, 100, 0).unwrap();
+    let s = interp
+        .stats()
+        .iter()
+        .find(|s| {
+            a.behavior(s.state, s.behavior)
+                .is_some_and(|f| f.name == name)
+        })
+        .unwrap();
+    let f = a.behavior(s.state, s.behavior).unwrap();
+    let Bound::Ms(b) = f.blocking else {
+        panic!("B({name}) unbounded")
+    };
+    (s.max_blocking_ms, b + quantum(f.blocking_chain.len()))
+}
+
+/// After releasing `d0`, L goes straight on to an atomic op (no preemption point between the
+/// `Unlock` and the call), so H, which was blocked on `d0` under `inherit`, waits for the
+/// section and the atomic op. H-block adds what follows a section only to `first(L)` and
+/// only for `ceiling` sections; `item(L, s, R)` is `wcet(s)` alone, and B(H) takes the
+/// larger of the two instead of their sum.
+const ATOMIC_RUN_AFTER_SECTION: &str = r#"
+platform Gen {
+    sensor s0: bool
+    actuator drive(left: real, right: real)
+    device d0
+    device d1
+    op fast() uses d0
+    op hold() uses d1 takes 1000ms atomic
+}
+
+program P on Gen {
+    resource d0: inherit
+
+    initial state S0 {
+        behavior L priority 1 always {
+            lock d0 {
+                wait 500ms
+            }
+            hold()
+        }
+        behavior H priority 2 when s0 {
+            lock d0 {
+                fast()
+            }
+        }
+    }
+}
+"#;
+
+#[test]
+#[ignore = "soundness bug: H-block's item(L, s, R) for an inherit/none section omits the \
+            non-preemptible run that follows the section's Unlock (an atomic op right after \
+            it): observed 1400 ms > B(H) 1000 ms + 200 ms"]
+fn h_block_atomic_run_after_a_section_is_not_counted() {
+    let m = compile("tail.mbl", ATOMIC_RUN_AFTER_SECTION).unwrap();
+    let a = analyze(&m);
+    assert!(!a.has_errors());
+    let script = "seed = 1\n[[sensor]]\nname = \"s0\"\nat = \"100ms\"\nvalue = true\n";
+    let (observed, bound) = blocking_of(&m, &a, script, 3_000, "H");
+    assert!(
+        observed <= bound,
+        "observed {observed} ms > bound + quantisation {bound} ms"
+    );
+}
+
+/// L holds `d1` (under `ceiling`) and `preserves` it; M, above the ceiling, preempts L every
+/// 300 ms for a 100 ms drive. Each time L resumes it spends its turn on the 100 ms restore
+/// step (D-9) and is preempted again before it gets further: H, blocked behind L's section,
+/// accumulates those restore ticks for as long as the pattern lasts. H-block's `wcet(s)`
+/// has no restore time in it, and the number of restores is bounded only by how often
+/// higher behaviors preempt.
+const RESTORE_STEPS_IN_SECTION: &str = r#"
+platform Gen {
+    actuator drive(left: real, right: real)
+    device d1 stateful restore 100ms
+    op put() uses d1 takes 300ms atomic
+}
+
+program P on Gen {
+    resource d1: ceiling
+
+    initial state S0 {
+        behavior L priority 3 every 1000ms preserves d1 {
+            lock d1 {
+                wait 500ms
+                put()
+            }
+        }
+        behavior H priority 4 every 700ms preserves d1 {
+            lock d1 {
+                put()
+            }
+        }
+        behavior M priority 5 every 300ms {
+            drive(0.5, 0.5) for 100ms
+        }
+    }
+}
+"#;
+
+#[test]
+#[ignore = "soundness bug: D-9 restore steps of a preempted holder count as blocking of the \
+            behaviors waiting on its section, without bound, and H-block counts none of them: \
+            observed 6300 ms in 20 s > B(H) 800 ms + 200 ms"]
+fn h_block_restore_steps_of_a_preempted_holder_are_not_counted() {
+    let m = compile("restore.mbl", RESTORE_STEPS_IN_SECTION).unwrap();
+    let a = analyze(&m);
+    assert!(!a.has_errors());
+    let (observed, bound) = blocking_of(&m, &a, "seed = 1\n", 20_000, "H");
+    assert!(
+        observed <= bound,
+        "observed {observed} ms > bound + quantisation {bound} ms"
     );
 }

@@ -83,6 +83,8 @@ struct Prog {
     /// 0 none, 1 inherit, 2 ceiling; per device.
     protocols: Vec<u8>,
     states: Vec<Vec<Beh>>,
+    /// The `restore` time of every stateful device (0: none written).
+    restore_ms: u32,
 }
 
 /// How to render a generated program (the identity by default).
@@ -138,6 +140,7 @@ fn build(seed: u64, size: usize) -> Prog {
         ops,
         protocols,
         states: Vec::new(),
+        restore_ms: 100,
     };
     for s in 0..nstates {
         let nb = 1 + r.below(size.min(4) + 1);
@@ -262,7 +265,11 @@ fn render(p: &Prog, v: &Variant) -> String {
     for (d, st) in p.stateful.iter().enumerate() {
         members.push(format!(
             "    device {x}d{d}{}",
-            if *st { " stateful restore 100ms" } else { "" }
+            match (*st, p.restore_ms) {
+                (false, _) => String::new(),
+                (true, 0) => " stateful".to_string(),
+                (true, ms) => format!(" stateful restore {ms}ms"),
+            }
         ));
     }
     for (i, o) in p.ops.iter().enumerate() {
@@ -448,19 +455,33 @@ pub struct Contended {
     /// behavior blocked on the section waits for the lost attempt too, which H-block's
     /// `wcet(s)` does not count (the runtime's ignored test `h_block_restarted_op_...`).
     pub restartable_ops_in_sections: bool,
+    /// Allow other statements (e.g. an atomic op) right after a `lock` block with no
+    /// preemption point between. Off by default: the holder keeps the robot past the
+    /// `Unlock` until its next preemption point, which H-block adds only for `ceiling`
+    /// sections (`first(L)`), not to `item(L, s, R)` (the runtime's ignored test
+    /// `h_block_atomic_run_after_a_section_...`).
+    pub tail_after_sections: bool,
+    /// Give stateful devices a 100 ms restore step (D-9). Off by default (no `restore`): a
+    /// holder that `preserves` a device and is preempted again and again spends each resume
+    /// on the restore step, which counts against the behavior it blocks and is not in
+    /// `wcet(s)` (the runtime's ignored test `h_block_restore_steps_...`).
+    pub restore_steps: bool,
 }
 
 /// [`generate_contended`] with options.
 pub fn generate_contended_with(seed: u64, size: usize, opts: &Contended) -> String {
     let mut r = Rng::new(seed ^ 0xC0_17E5_7ED0);
     let mut p = build_contended(&mut r, size.max(1), opts);
-    if !opts.back_to_back_sections {
-        for behs in &mut p.states {
-            for b in behs.iter_mut() {
-                separate_sections(&mut b.body);
-            }
+    for behs in &mut p.states {
+        for b in behs.iter_mut() {
+            separate_sections(
+                &mut b.body,
+                !opts.back_to_back_sections,
+                !opts.tail_after_sections,
+            );
         }
     }
+    p.restore_ms = if opts.restore_steps { 100 } else { 0 };
     let v = Variant::default();
     // E0301 names the `none` resource it is about; that one goes under `inherit`. Each round
     // repairs at least one device, so this ends.
@@ -499,19 +520,29 @@ pub fn generate_contended_with(seed: u64, size: usize, opts: &Contended) -> Stri
     render(&p, &v)
 }
 
-/// Put a preemption point (a 100 ms drive) before every `lock` that follows other
-/// statements of its block, so no lock is taken in the turn that released an earlier one or
-/// ran an atomic op.
-fn separate_sections(body: &mut Vec<Stmt>) {
-    let mut out = Vec::with_capacity(body.len() * 2);
-    for (i, mut st) in std::mem::take(body).into_iter().enumerate() {
-        if let Stmt::Lock(_, inner) = &mut st {
-            separate_sections(inner);
-            if i > 0 {
-                out.push(Stmt::Drive(100));
-            }
+/// Put a preemption point (a 100 ms drive) `before` every `lock` that follows other
+/// statements of its block (so no lock is taken in the turn that released an earlier one or
+/// ran an atomic op) and `after` every `lock` that other statements follow (so the holder
+/// yields right after releasing).
+fn separate_sections(body: &mut Vec<Stmt>, before: bool, after: bool) {
+    let old = std::mem::take(body);
+    let n = old.len();
+    let mut out = Vec::with_capacity(n * 3);
+    for (i, mut st) in old.into_iter().enumerate() {
+        let is_lock = if let Stmt::Lock(_, inner) = &mut st {
+            separate_sections(inner, before, after);
+            true
+        } else {
+            false
+        };
+        let prev_drive = matches!(out.last(), Some(Stmt::Drive(_)));
+        if is_lock && before && i > 0 && !prev_drive {
+            out.push(Stmt::Drive(100));
         }
         out.push(st);
+        if is_lock && after && i + 1 < n {
+            out.push(Stmt::Drive(100));
+        }
     }
     *body = out;
 }
@@ -566,6 +597,7 @@ fn build_contended(r: &mut Rng, size: usize, opts: &Contended) -> Prog {
         ops,
         protocols,
         states: Vec::new(),
+        restore_ms: 100,
     };
     for s in 0..nstates {
         let nb = 2 + r.below(size.min(3) + 1);
