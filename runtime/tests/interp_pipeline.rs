@@ -471,8 +471,8 @@ proptest! {
 }
 
 /// The contended property is not vacuous: most contended programs are accepted, most of
-/// those block at run time, and the bound is not absurdly loose (some program's observed
-/// blocking reaches half its B(H)). `SOUND_N=2000` runs more seeds (about 45 s in debug).
+/// those block at run time, and the bound is not loose (for at least half of the blocking
+/// programs, some behavior's observed blocking reaches half its B(H)). `SOUND_N=2000` runs more seeds (about 45 s in debug).
 #[test]
 fn h_block_contended_programs_are_accepted_block_and_bound_is_tight_somewhere() {
     let n: u64 = std::env::var("SOUND_N")
@@ -506,9 +506,13 @@ fn h_block_contended_programs_are_accepted_block_and_bound_is_tight_somewhere() 
         blocking * 3 >= accepted * 2,
         "only {blocking}/{accepted} block"
     );
+    // Measured at 600 seeds: median 0.88, and about 40% of blocking programs reach their
+    // bound exactly; ask for half reaching 50% so that a loosened B(H) fails here.
+    let tight = ratios.iter().filter(|&&x| x >= 0.5).count();
     assert!(
-        ratios.iter().any(|&x| x >= 0.5),
-        "B(H) is loose everywhere: {ratios:?}"
+        tight * 2 >= ratios.len(),
+        "B(H) is loose: only {tight} of {} reach half their bound: {ratios:?}",
+        ratios.len()
     );
 }
 
