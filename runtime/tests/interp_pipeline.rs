@@ -1,12 +1,18 @@
 //! The interpreter on programs from MBL source (parse, check, lower): the forager's golden
-//! trace, and the soundness of the checker against the runtime on generated programs.
+//! trace, and the soundness of the checker against the runtime on generated programs
+//! (`generate_program`, and `generate_contended`'s accepted programs with real lock
+//! contention), with two soundness bugs of H-block pinned by ignored tests.
 
 mod interp_support;
 
 use interp_support::*;
+use mindart_lang::analysis::Analysis;
 use mindart_lang::analysis::{
     analyze,
-    gen::{generate_program, generate_variant, Variant},
+    gen::{
+        generate_contended, generate_contended_with, generate_program, generate_variant, Contended,
+        Variant,
+    },
 };
 use mindart_lang::ir::{Bound, Module, Value};
 use mindart_runtime::interp::Interp;
@@ -249,7 +255,7 @@ fn e0304_rejected_programs_can_deadlock() {
                 return;
             }
         }
-        if rejected >= 30 {
+        if rejected >= 80 {
             break;
         }
     }
@@ -352,4 +358,424 @@ fn h_block_fixed_hazard_examples_within_bound() {
         }
     }
     assert!(ran >= 3, "only {ran} fixed examples checked clean");
+}
+
+/// What one run of a contended program showed, for the vacuity and tightness checks.
+#[derive(Debug, Default)]
+struct Observed {
+    /// Some behavior was blocked by lower-priority work (D-20) at least once.
+    blocked: bool,
+    /// The largest `max_blocking / B(H)` over behaviors with a bounded, non-zero B(H).
+    tightest: f64,
+}
+
+/// D-20's quantisation for a bound made of `terms` terms: one tick per term, plus one.
+fn quantum(terms: usize) -> u64 {
+    100 * (1 + terms as u64)
+}
+
+/// Soundness (DESIGN §8) of one accepted program `src` under the random history `history`:
+/// no deadlock; no preserved device comes back disturbed (D-9); each behavior's longest
+/// blocking episode is within B(H) plus D-20's quantisation (H-block); and the
+/// highest-priority behavior of each state, which only lower-priority work can keep from
+/// starting, starts within B_start(H) plus the quantisation (H-block-start). `None` when the
+/// checker rejects `src`.
+fn check_contended(
+    src: &str,
+    history: u64,
+    until_ms: u32,
+) -> Result<Option<Observed>, TestCaseError> {
+    let Ok(m) = compile("contended.mbl", src) else {
+        return Ok(None);
+    };
+    let a = analyze(&m);
+    if a.has_errors() {
+        return Ok(None);
+    }
+    let (interp, _, clobbers) = drive_random(&m, history, until_ms, 7);
+    prop_assert_eq!(
+        interp.deadlocks(),
+        0,
+        "deadlock in an accepted program:\n{}",
+        src
+    );
+    prop_assert!(clobbers.is_empty(), "{:?}\n{}", clobbers, src);
+    let mut obs = Observed::default();
+    for s in interp.stats() {
+        let Some(f) = a.behavior(s.state, s.behavior) else {
+            continue;
+        };
+        obs.blocked |= s.max_blocking_ms > 0;
+        if let Bound::Ms(b) = f.blocking {
+            let q = quantum(f.blocking_chain.len());
+            prop_assert!(
+                s.max_blocking_ms <= b + q,
+                "H-block: {} observed {} ms > bound {} ms (+{}):\n{}",
+                f.name,
+                s.max_blocking_ms,
+                b,
+                q,
+                src
+            );
+            if b > 0 {
+                obs.tightest = obs.tightest.max(s.max_blocking_ms as f64 / b as f64);
+            }
+        }
+        if is_top(&a, s.state, s.behavior) {
+            if let Bound::Ms(b) = f.start_blocking {
+                let q = quantum(f.start_chain.len());
+                prop_assert!(
+                    s.max_ready_to_start_ms <= b + q,
+                    "H-block-start: {} ready {} ms before starting > bound {} ms (+{}):\n{}",
+                    f.name,
+                    s.max_ready_to_start_ms,
+                    b,
+                    q,
+                    src
+                );
+            }
+        }
+    }
+    Ok(Some(obs))
+}
+
+/// Whether behavior `b` of state `s` has the highest base priority of its state.
+fn is_top(a: &Analysis, s: usize, b: usize) -> bool {
+    let Some(st) = a.states.get(s) else {
+        return false;
+    };
+    let Some(me) = st.behaviors.get(b) else {
+        return false;
+    };
+    st.behaviors
+        .iter()
+        .all(|o| o.base_priority <= me.base_priority)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 48, failure_persistence: None, ..ProptestConfig::default() })]
+
+    /// H-block, H-block-start, D-9 and no deadlock on contended generated programs.
+    #[test]
+    fn h_block_contended_within_bound(seed in 0u64..1_000_000, size in 1usize..4, history in 1u64..1_000_000) {
+        check_contended(&generate_contended(seed, size), history, 30_000)?;
+    }
+
+    /// The same with the two shapes H-block miscounts; finds both bugs pinned below.
+    #[test]
+    #[ignore = "soundness bugs: back-to-back sections and restarted ops in sections (see below)"]
+    fn h_block_contended_all_shapes_within_bound(seed in 0u64..1_000_000, size in 1usize..4, history in 1u64..1_000_000) {
+        let opts = Contended { back_to_back_sections: true, restartable_ops_in_sections: true, tail_after_sections: true, restore_steps: true };
+        check_contended(&generate_contended_with(seed, size, &opts), history, 30_000)?;
+    }
+}
+
+/// The contended property is not vacuous: most contended programs are accepted, most of
+/// those block at run time, and the bound is not loose (for at least half of the blocking
+/// programs, some behavior's observed blocking reaches half its B(H)). `SOUND_N=2000` runs more seeds (about 45 s in debug).
+#[test]
+fn h_block_contended_programs_are_accepted_block_and_bound_is_tight_somewhere() {
+    let n: u64 = std::env::var("SOUND_N")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(60);
+    let (mut accepted, mut blocking) = (0u32, 0u32);
+    let mut ratios = Vec::new();
+    for seed in 0..n {
+        let src = generate_contended(seed, 1 + (seed % 3) as usize);
+        let obs = match check_contended(&src, seed + 1, 30_000) {
+            Ok(Some(o)) => o,
+            Ok(None) => continue,
+            Err(e) => panic!("seed {seed}: {e}"),
+        };
+        accepted += 1;
+        if obs.blocked {
+            blocking += 1;
+            ratios.push(obs.tightest);
+        }
+    }
+    ratios.sort_by(f64::total_cmp);
+    eprintln!(
+        "contended: {accepted}/{n} accepted, {blocking} block; observed/B(H) ratios {ratios:.2?}"
+    );
+    assert!(
+        accepted as u64 * 10 >= n * 9,
+        "only {accepted}/{n} accepted"
+    );
+    assert!(
+        blocking * 3 >= accepted * 2,
+        "only {blocking}/{accepted} block"
+    );
+    // Measured at 600 seeds: median 0.88, and about 40% of blocking programs reach their
+    // bound exactly; ask for half reaching 50% so that a loosened B(H) fails here.
+    let tight = ratios.iter().filter(|&&x| x >= 0.5).count();
+    assert!(
+        tight * 2 >= ratios.len(),
+        "B(H) is loose: only {tight} of {} reach half their bound: {ratios:?}",
+        ratios.len()
+    );
+}
+
+/// Two critical sections of a lower behavior with no preemption point between them: L
+/// releases `d0` and retakes it in the same turn (D-8 step 3, D-13, D-14), so under
+/// `ceiling` it stays above H across both sections. H becomes ready at 100 ms, while L is in
+/// its first section, and waits for both: 1000 ms of blocking, where H-block counts one
+/// section per lower behavior ("after it releases what H waits for it drops below H and
+/// cannot take a lock again while H is ready") and gives B(H) = 500 ms.
+const BACK_TO_BACK_SECTIONS: &str = r#"
+platform Gen {
+    sensor s0: bool
+    actuator drive(left: real, right: real)
+    device d0
+    op op0() uses d0
+}
+
+program P on Gen {
+    resource d0: ceiling
+
+    initial state S0 {
+        behavior L priority 1 always {
+            lock d0 {
+                wait 500ms
+            }
+            lock d0 {
+                wait 500ms
+            }
+        }
+        behavior H priority 2 when s0 {
+            lock d0 {
+                op0()
+            }
+        }
+    }
+}
+"#;
+
+#[test]
+#[ignore = "soundness bug: H-block assumes a lower behavior blocks H for one section, but \
+            back-to-back sections (Unlock then Lock with no preemption point between) \
+            chain: observed 1000 ms > B(H) 500 ms + 200 ms quantisation"]
+fn h_block_back_to_back_sections_of_one_lower_behavior() {
+    let m = compile("b2b.mbl", BACK_TO_BACK_SECTIONS).unwrap();
+    let a = analyze(&m);
+    assert!(!a.has_errors());
+    let script =
+        Script::parse("seed = 1\n[[sensor]]\nname = \"s0\"\nat = \"100ms\"\nvalue = true\n")
+            .unwrap();
+    let (interp, _, _) = run_scripted(&m, &script, 3_000, 100, 0).unwrap();
+    let h = interp
+        .stats()
+        .iter()
+        .find(|s| {
+            a.behavior(s.state, s.behavior)
+                .is_some_and(|f| f.name == "H")
+        })
+        .unwrap();
+    let f = a.behavior(h.state, h.behavior).unwrap();
+    let Bound::Ms(b) = f.blocking else {
+        panic!("B(H) unbounded")
+    };
+    let q = quantum(f.blocking_chain.len());
+    assert!(
+        h.max_blocking_ms <= b + q,
+        "observed {} ms > B(H) {} ms + {} ms",
+        h.max_blocking_ms,
+        b,
+        q
+    );
+}
+
+/// A non-atomic op inside the section H waits on is aborted whenever a higher-priority
+/// behavior preempts its holder, and starts again from the beginning (D-7, D-15). L holds
+/// `d0` (under `inherit`) through a 500 ms op; H blocks on `d0` and L runs the op at H's
+/// priority; M, above H, preempts L near the op's end and blocks on `d0` too, and L runs the
+/// whole op again. The ticks L spent on the aborted attempt count against H, and so does the
+/// restart: H-block's `wcet(s)` counts the op once.
+const RESTARTED_OP_IN_SECTION: &str = r#"
+platform Gen {
+    sensor s0: bool
+    sensor s1: bool
+    actuator drive(left: real, right: real)
+    device d0
+    op slow() uses d0 takes 500ms
+    op fast() uses d0
+}
+
+program P on Gen {
+    resource d0: inherit
+
+    initial state S0 {
+        behavior L priority 1 always {
+            lock d0 {
+                slow()
+            }
+        }
+        behavior H priority 2 when s0 {
+            lock d0 {
+                fast()
+            }
+        }
+        behavior M priority 3 when s1 {
+            lock d0 {
+                fast()
+            }
+        }
+    }
+}
+"#;
+
+#[test]
+#[ignore = "soundness bug: H-block counts a section's non-atomic op once, but a preemption \
+            of the holder by a higher behavior aborts the op and it restarts (D-15), so the \
+            blocked behavior waits for the lost attempt too"]
+fn h_block_restarted_op_in_a_section_counts_twice() {
+    let m = compile("restart.mbl", RESTARTED_OP_IN_SECTION).unwrap();
+    let a = analyze(&m);
+    assert!(!a.has_errors());
+    let script = Script::parse(
+        "seed = 1\n[[sensor]]\nname = \"s0\"\nat = \"100ms\"\nvalue = true\n\
+         [[sensor]]\nname = \"s1\"\nat = \"600ms\"\nvalue = true\n",
+    )
+    .unwrap();
+    let (interp, _, tr) = run_scripted(&m, &script, 3_000, 100, 0).unwrap();
+    let h = interp
+        .stats()
+        .iter()
+        .find(|s| {
+            a.behavior(s.state, s.behavior)
+                .is_some_and(|f| f.name == "H")
+        })
+        .unwrap();
+    let f = a.behavior(h.state, h.behavior).unwrap();
+    let Bound::Ms(b) = f.blocking else {
+        panic!("B(H) unbounded")
+    };
+    let q = quantum(f.blocking_chain.len());
+    assert!(
+        h.max_blocking_ms <= b + q,
+        "observed {} ms > B(H) {} ms + {} ms\n{}",
+        h.max_blocking_ms,
+        b,
+        q,
+        tr.to_jsonl()
+    );
+}
+
+/// Behavior `name`'s measured blocking and its static bound plus D-20's quantisation.
+fn blocking_of(m: &Module, a: &Analysis, script: &str, until_ms: u32, name: &str) -> (u64, u64) {
+    let script = Script::parse(script).unwrap();
+    let (interp, _, _) = run_scripted(m, &script, until_ms, 100, 0).unwrap();
+    let s = interp
+        .stats()
+        .iter()
+        .find(|s| {
+            a.behavior(s.state, s.behavior)
+                .is_some_and(|f| f.name == name)
+        })
+        .unwrap();
+    let f = a.behavior(s.state, s.behavior).unwrap();
+    let Bound::Ms(b) = f.blocking else {
+        panic!("B({name}) unbounded")
+    };
+    (s.max_blocking_ms, b + quantum(f.blocking_chain.len()))
+}
+
+/// After releasing `d0`, L goes straight on to an atomic op (no preemption point between the
+/// `Unlock` and the call), so H, which was blocked on `d0` under `inherit`, waits for the
+/// section and the atomic op. H-block adds what follows a section only to `first(L)` and
+/// only for `ceiling` sections; `item(L, s, R)` is `wcet(s)` alone, and B(H) takes the
+/// larger of the two instead of their sum.
+const ATOMIC_RUN_AFTER_SECTION: &str = r#"
+platform Gen {
+    sensor s0: bool
+    actuator drive(left: real, right: real)
+    device d0
+    device d1
+    op fast() uses d0
+    op hold() uses d1 takes 1000ms atomic
+}
+
+program P on Gen {
+    resource d0: inherit
+
+    initial state S0 {
+        behavior L priority 1 always {
+            lock d0 {
+                wait 500ms
+            }
+            hold()
+        }
+        behavior H priority 2 when s0 {
+            lock d0 {
+                fast()
+            }
+        }
+    }
+}
+"#;
+
+#[test]
+#[ignore = "soundness bug: H-block's item(L, s, R) for an inherit/none section omits the \
+            non-preemptible run that follows the section's Unlock (an atomic op right after \
+            it): observed 1400 ms > B(H) 1000 ms + 200 ms"]
+fn h_block_atomic_run_after_a_section_is_not_counted() {
+    let m = compile("tail.mbl", ATOMIC_RUN_AFTER_SECTION).unwrap();
+    let a = analyze(&m);
+    assert!(!a.has_errors());
+    let script = "seed = 1\n[[sensor]]\nname = \"s0\"\nat = \"100ms\"\nvalue = true\n";
+    let (observed, bound) = blocking_of(&m, &a, script, 3_000, "H");
+    assert!(
+        observed <= bound,
+        "observed {observed} ms > bound + quantisation {bound} ms"
+    );
+}
+
+/// L holds `d1` (under `ceiling`) and `preserves` it; M, above the ceiling, preempts L every
+/// 300 ms for a 100 ms drive. Each time L resumes it spends its turn on the 100 ms restore
+/// step (D-9) and is preempted again before it gets further: H, blocked behind L's section,
+/// accumulates those restore ticks for as long as the pattern lasts. H-block's `wcet(s)`
+/// has no restore time in it, and the number of restores is bounded only by how often
+/// higher behaviors preempt.
+const RESTORE_STEPS_IN_SECTION: &str = r#"
+platform Gen {
+    actuator drive(left: real, right: real)
+    device d1 stateful restore 100ms
+    op put() uses d1 takes 300ms atomic
+}
+
+program P on Gen {
+    resource d1: ceiling
+
+    initial state S0 {
+        behavior L priority 3 every 1000ms preserves d1 {
+            lock d1 {
+                wait 500ms
+                put()
+            }
+        }
+        behavior H priority 4 every 700ms preserves d1 {
+            lock d1 {
+                put()
+            }
+        }
+        behavior M priority 5 every 300ms {
+            drive(0.5, 0.5) for 100ms
+        }
+    }
+}
+"#;
+
+#[test]
+#[ignore = "soundness bug: D-9 restore steps of a preempted holder count as blocking of the \
+            behaviors waiting on its section, without bound, and H-block counts none of them: \
+            observed 6300 ms in 20 s > B(H) 800 ms + 200 ms"]
+fn h_block_restore_steps_of_a_preempted_holder_are_not_counted() {
+    let m = compile("restore.mbl", RESTORE_STEPS_IN_SECTION).unwrap();
+    let a = analyze(&m);
+    assert!(!a.has_errors());
+    let (observed, bound) = blocking_of(&m, &a, "seed = 1\n", 20_000, "H");
+    assert!(
+        observed <= bound,
+        "observed {observed} ms > bound + quantisation {bound} ms"
+    );
 }
