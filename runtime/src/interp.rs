@@ -1014,16 +1014,42 @@ impl<'m> Interp<'m> {
                 Some(t) if t.is_numeric() => Value::Num(i as f32),
                 Some(_) => v,
             },
+            // A pose stored where a pos is declared keeps its position (T-rule pose-as-pos),
+            // as the firmware's typed field does.
+            Value::Pose(x, y, _) => match self.place_type(place, bi) {
+                Some(Type::Pos) | Some(Type::Option(_)) if self.place_is_pos(place, bi) => {
+                    Value::Pos(x, y)
+                }
+                _ => v,
+            },
             _ => v,
         };
         let (var, s) = self.slot(place, bi);
         self.write_slot(var, s, v);
     }
 
+    /// Whether a place holds a `pos` or an `option<pos>`.
+    fn place_is_pos(&self, place: Place, bi: usize) -> bool {
+        match self.place_type(place, bi) {
+            Some(Type::Pos) => true,
+            Some(Type::Option(inner)) => **inner == Type::Pos,
+            _ => false,
+        }
+    }
+
     fn push(&mut self, place: Place, bi: usize, v: Value) {
         let (cap, _) = self
             .place_type(place, bi)
             .map_or((0, Value::Unit), stack_shape);
+        // Elements take the stack's declared element representation, as the firmware's
+        // typed array does (int widened to real, pose kept as its position).
+        let v = match (v, self.place_type(place, bi)) {
+            (Value::Int(i), Some(Type::Stack(e, _))) if e.is_numeric() && **e != Type::Int => {
+                Value::Num(i as f32)
+            }
+            (Value::Pose(x, y, _), Some(Type::Stack(e, _))) if **e == Type::Pos => Value::Pos(x, y),
+            _ => v,
+        };
         let (var, s) = self.slot(place, bi);
         let len = self.read_slot(var, s).as_i32().max(0) as u32;
         if len < cap {
