@@ -221,15 +221,13 @@ impl RobotPort for SimPort<'_> {
         if w.targets_dirty {
             w.rebuild_target_grid();
         }
-        let ir = &w.sc.ir;
-        let (front, smin, smax) = (ir.front_half_angle, ir.side_min, ir.side_max);
         let v = match s {
-            SimSensor::IrFront => w.ir_sees(i, -front, front),
-            SimSensor::IrLeft => w.ir_sees(i, smin, smax),
-            SimSensor::IrRight => w.ir_sees(i, -smax, -smin),
+            SimSensor::IrFront => w.target_sense(i).ir_front,
+            SimSensor::IrLeft => w.target_sense(i).ir_left,
+            SimSensor::IrRight => w.target_sense(i).ir_right,
             SimSensor::BumpFront => w.robots[i].bump_front,
             SimSensor::BumpRear => w.robots[i].bump_rear,
-            SimSensor::InGripper => w.target_in_jaws(i).is_some(),
+            SimSensor::InGripper => w.target_sense(i).in_jaws,
             SimSensor::Holding => w.robots[i].holding.is_some(),
         };
         // A dropout loses the reading: the sensor reports false.

@@ -59,23 +59,44 @@ impl Grid {
         (fx.min(self.nx - 1), fy.min(self.ny - 1))
     }
 
+    /// The cell an item at `p` belongs to; `None` items get the one-past-the-end cell.
+    fn cell_index(&self, p: Option<(f64, f64)>) -> usize {
+        match p {
+            Some(p) => {
+                let (x, y) = self.coords(p);
+                y * self.nx + x
+            }
+            None => self.nx * self.ny,
+        }
+    }
+
     /// Re-bucket all items (`positions[i]` is item i; `None` items are left out).
     pub fn rebuild<I>(&mut self, positions: I)
     where
         I: Iterator<Item = Option<(f64, f64)>> + Clone,
     {
+        let n_cells = self.nx * self.ny;
+        // Most ticks no item changes cell (robots move centimetres, cells are a metre): then
+        // the buckets are already what a rebuild would make, and only the slack resets.
+        let mut k = 0;
+        let unchanged = positions.clone().all(|p| {
+            let same = self
+                .cell_of_item
+                .get(k)
+                .is_some_and(|&c| c as usize == self.cell_index(p));
+            k += 1;
+            same
+        }) && k == self.cell_of_item.len()
+            && !self.cell_of_item.is_empty();
+        if unchanged {
+            self.slack = 0.0;
+            return;
+        }
         self.start.iter_mut().for_each(|s| *s = 0);
         self.slack = 0.0;
         self.cell_of_item.clear();
-        let n_cells = self.nx * self.ny;
         for p in positions.clone() {
-            let c = match p {
-                Some(p) => {
-                    let (x, y) = self.coords(p);
-                    y * self.nx + x
-                }
-                None => n_cells,
-            };
+            let c = self.cell_index(p);
             self.cell_of_item.push(c as u32);
             if c < n_cells {
                 self.start[c + 1] += 1;
@@ -198,5 +219,35 @@ mod tests {
         g.rebuild(pts.iter().copied());
         assert!(g.any_along((0.0, 5.0), (10.0, 5.0), 0.2, |i| i == 0));
         assert!(!g.any_along((0.0, 0.0), (10.0, 0.0), 0.2, |i| i == 0));
+    }
+
+    fn listing(g: &Grid) -> Vec<usize> {
+        let mut v = Vec::new();
+        g.for_each_near((5.0, 5.0), 20.0, |i| v.push(i));
+        v
+    }
+
+    /// Skipping a rebuild when no item changed cell leaves the buckets (and their order)
+    /// exactly as a fresh rebuild makes them; a change of cell is re-bucketed.
+    #[test]
+    fn unchanged_cells_keep_the_fresh_buckets() {
+        let a = [Some((0.5, 0.5)), Some((5.2, 5.1)), None, Some((5.9, 4.2))];
+        let b = [Some((0.6, 0.4)), Some((5.3, 5.0)), None, Some((5.8, 4.3))];
+        let c = [Some((0.6, 0.4)), Some((6.3, 5.0)), None, Some((5.8, 4.3))];
+        let mut g = Grid::new((0.0, 0.0), (10.0, 10.0), 1.0, 1000);
+        g.rebuild(a.iter().copied());
+        g.add_slack(0.5);
+        g.rebuild(b.iter().copied());
+        let mut fresh = Grid::new((0.0, 0.0), (10.0, 10.0), 1.0, 1000);
+        fresh.rebuild(b.iter().copied());
+        assert_eq!(listing(&g), listing(&fresh));
+        assert_eq!(g.slack, 0.0);
+        g.rebuild(c.iter().copied());
+        let mut seen = Vec::new();
+        g.for_each_near((6.5, 5.5), 0.3, |i| seen.push(i));
+        assert_eq!(seen, vec![1]);
+        // Fewer items than before is a change too.
+        g.rebuild(c[..2].iter().copied());
+        assert_eq!(listing(&g).len(), 2);
     }
 }

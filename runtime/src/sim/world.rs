@@ -193,6 +193,19 @@ pub(crate) struct RobotRng {
     pub program: ChaCha8Rng,
 }
 
+/// What one robot's target sensors (three IR sectors and the jaws) read, answered from one
+/// grid query and kept until the world next changes: the interpreter reads each of them at
+/// least once per tick, and four queries over the same cells would find the same targets.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct TargetSense {
+    /// The world's epoch this reading belongs to (0: never read).
+    epoch: u64,
+    pub ir_front: bool,
+    pub ir_left: bool,
+    pub ir_right: bool,
+    pub in_jaws: bool,
+}
+
 /// The simulated MinDART world.
 pub struct World {
     pub(crate) sc: Scenario,
@@ -207,6 +220,10 @@ pub struct World {
     pub(crate) robot_grid: Grid,
     pub(crate) target_grid: Grid,
     pub(crate) targets_dirty: bool,
+    /// Bumped whenever robots or targets may have moved; a [`TargetSense`] from an older epoch
+    /// is stale.
+    sense_epoch: u64,
+    sense: Vec<TargetSense>,
     /// Robot pairs in contact at the end of the last step, sorted.
     contacts: Vec<(u32, u32)>,
     scratch_contacts: Vec<(u32, u32)>,
@@ -233,7 +250,10 @@ impl World {
         for (s, l) in home_snapshot.iter_mut().zip(&landmarks) {
             *s = (l.1 - sc.home.position.1).atan2(l.0 - sc.home.position.0);
         }
-        let max_cells = (4 * n).max(256);
+        // About 16 cells per robot: the scaled arenas give each robot 16 m², so cells stay
+        // near 1 m at any team size and a sensor query visits the same area at 10,000 robots
+        // as at 100.
+        let max_cells = (16 * n).max(256);
         let size = (sc.arena.width, sc.arena.height);
         let robot_grid = Grid::new(bounds.min, size, 1.0, max_cells);
         let target_grid = Grid::new(bounds.min, size, 1.0, max_cells);
@@ -292,6 +312,8 @@ impl World {
             robot_grid,
             target_grid,
             targets_dirty: true,
+            sense_epoch: 1,
+            sense: vec![TargetSense::default(); n],
             contacts: Vec::new(),
             scratch_contacts: Vec::new(),
             events: Vec::new(),
@@ -382,6 +404,7 @@ impl World {
             r.bump_rear = false;
             r.last_path_point = (x, y);
         }
+        self.sense_epoch += 1;
         self.rebuild_robot_grid();
     }
 
@@ -410,6 +433,7 @@ impl World {
                 _ => None,
             }));
         self.targets_dirty = false;
+        self.sense_epoch += 1;
     }
 
     /// Whether the disc at `c` overlaps a wall or an obstacle.
@@ -457,6 +481,7 @@ impl World {
     /// drive (or the running `turn`), the turret servo, wall and obstacle contacts, robot-robot
     /// contacts, and carry held targets.
     pub fn step(&mut self, now_ms: u32, dt_ms: u32) {
+        self.sense_epoch += 1;
         let dt = dt_ms as f64 / 1000.0;
         for i in 0..self.robots.len() {
             if now_ms >= self.robots[i].death_ms {
@@ -774,8 +799,58 @@ impl World {
         best.map(|(_, t)| t)
     }
 
+    /// Robot `i`'s IR sectors and jaws, from the cache when nothing moved since they were read.
+    pub(crate) fn target_sense(&mut self, i: usize) -> TargetSense {
+        if let Some(s) = self.sense.get(i) {
+            if s.epoch == self.sense_epoch {
+                return *s;
+            }
+        }
+        let s = self.sense_targets(i);
+        if let Some(slot) = self.sense.get_mut(i) {
+            *slot = s;
+        }
+        s
+    }
+
+    /// One grid query answering what [`World::ir_sees`] reports for the three sectors and
+    /// whether [`World::target_in_jaws`] finds a target: the same distance and bearing tests,
+    /// each bearing computed once.
+    fn sense_targets(&self, i: usize) -> TargetSense {
+        let r = &self.robots[i];
+        let p = (r.pose.x, r.pose.y);
+        let ir = &self.sc.ir;
+        let (front, smin, smax) = (ir.front_half_angle, ir.side_min, ir.side_max);
+        let ir_d = self.sc.robots.radius + ir.range;
+        let jaw_d = self.sc.robots.radius + self.sc.gripper.reach;
+        let half = self.sc.gripper.half_angle;
+        let mut s = TargetSense {
+            epoch: self.sense_epoch,
+            ..TargetSense::default()
+        };
+        self.target_grid.for_each_near(p, ir_d.max(jaw_d), |t| {
+            let tg = &self.targets[t];
+            if tg.state != TargetState::Free {
+                return;
+            }
+            let d = dist(p, tg.pos);
+            if d > ir_d && d > jaw_d {
+                return;
+            }
+            let rel = wrap((tg.pos.1 - p.1).atan2(tg.pos.0 - p.0) - r.pose.theta);
+            if d <= ir_d {
+                s.ir_front |= rel >= -front && rel <= front;
+                s.ir_left |= rel >= smin && rel <= smax;
+                s.ir_right |= rel >= -smax && rel <= -smin;
+            }
+            s.in_jaws |= d <= jaw_d && rel.abs() <= half;
+        });
+        s
+    }
+
     /// Whether a free target is within IR range (from the robot's edge) in the sector
     /// `[lo, hi]` of bearings relative to the heading.
+    #[cfg(test)]
     pub(crate) fn ir_sees(&self, i: usize, lo: f64, hi: f64) -> bool {
         let r = &self.robots[i];
         let p = (r.pose.x, r.pose.y);
@@ -1181,6 +1256,48 @@ fn place_robots(sc: &Scenario, n: usize, seed: u64) -> Vec<Pose> {
                     }
                 })
                 .collect()
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+
+        /// The cached one-query sensing reads what the four separate queries read, and a
+        /// moved robot or target is seen afresh (the cache never outlives a change).
+        #[test]
+        fn target_sense_agrees_with_the_separate_queries(
+            seed in 0u64..1_000,
+            moves in proptest::collection::vec((0.0f64..8.0, 0.0f64..8.0, -3.2f64..3.2), 1..12),
+        ) {
+            let sc = Scenario::default_scenario();
+            let mut w = World::new(&sc, 4, Layout::Clumped, seed);
+            let ir = w.sc.ir.clone();
+            let (f, lo, hi) = (ir.front_half_angle, ir.side_min, ir.side_max);
+            for (k, &(x, y, th)) in moves.iter().enumerate() {
+                let i = k % w.robots();
+                let b = w.sc.arena.bounds();
+                w.place_robot(i, b.min.0 + x, b.min.1 + y, th);
+                if k % 3 == 0 {
+                    let t = k % w.targets.len().max(1);
+                    // Put a target just ahead, so the jaws and sectors see something.
+                    let p = w.front_point(i, 0.03 * (k % 4) as f64);
+                    w.place_target(t, p.0, p.1);
+                }
+                for j in 0..w.robots() {
+                    let s = w.target_sense(j);
+                    prop_assert_eq!(s.ir_front, w.ir_sees(j, -f, f));
+                    prop_assert_eq!(s.ir_left, w.ir_sees(j, lo, hi));
+                    prop_assert_eq!(s.ir_right, w.ir_sees(j, -hi, -lo));
+                    prop_assert_eq!(s.in_jaws, w.target_in_jaws(j).is_some());
+                }
+                w.step(k as u32 * 100, 100);
+            }
         }
     }
 }
