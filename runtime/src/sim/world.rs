@@ -250,13 +250,13 @@ impl World {
         for (s, l) in home_snapshot.iter_mut().zip(&landmarks) {
             *s = (l.1 - sc.home.position.1).atan2(l.0 - sc.home.position.0);
         }
-        // About 16 cells per robot: the scaled arenas give each robot 16 m², so cells stay
-        // near 1 m at any team size and a sensor query visits the same area at 10,000 robots
-        // as at 100.
-        let max_cells = (16 * n).max(256);
+        // Targets get about 16 cells per robot: the scaled arenas give each robot 16 m², so
+        // target cells stay near 1 m at any team size and an IR query visits the same area at
+        // 10,000 robots as at 100. The robot grid is rebuilt every step, at a cost that grows
+        // with its cells, and holds a robot per 16 m²: 4 cells per robot are enough there.
         let size = (sc.arena.width, sc.arena.height);
-        let robot_grid = Grid::new(bounds.min, size, 1.0, max_cells);
-        let target_grid = Grid::new(bounds.min, size, 1.0, max_cells);
+        let robot_grid = Grid::new(bounds.min, size, 1.0, (4 * n).max(256));
+        let target_grid = Grid::new(bounds.min, size, 1.0, (16 * n).max(256));
 
         let targets = place_targets(&sc, layout, seed);
         let poses = place_robots(&sc, n, seed);
@@ -724,8 +724,9 @@ impl World {
         if close {
             if !self.robots[i].gripper_closed && self.robots[i].holding.is_none() {
                 if let Some(t) = self.target_in_jaws(i) {
+                    // No re-bucketing: every target-grid query skips targets that are not
+                    // free, so a held target may stay listed where it was grabbed.
                     self.targets[t].state = TargetState::Held(i);
-                    self.targets_dirty = true;
                     self.robots[i].holding = Some(t);
                     self.metrics.grabs += 1;
                     if let Some(at) = self.robots[i].last_return_ms.take() {
@@ -767,10 +768,11 @@ impl World {
                             t_ms: now_ms,
                         });
                     } else {
+                        // Free again at a new place: only now must the grid list it there.
                         tg.state = TargetState::Free;
+                        self.targets_dirty = true;
                     }
                 }
-                self.targets_dirty = true;
             }
         }
     }
@@ -1265,11 +1267,32 @@ mod tests {
     use super::*;
     use proptest::prelude::*;
 
+    /// The target sensors by scanning every target (no grid, no cache).
+    fn brute_sense(w: &World, i: usize) -> (bool, bool, bool, bool) {
+        let r = &w.robots[i];
+        let p = (r.pose.x, r.pose.y);
+        let ir = &w.sc.ir;
+        let ir_d = w.sc.robots.radius + ir.range;
+        let jaw_d = w.sc.robots.radius + w.sc.gripper.reach;
+        let mut s = (false, false, false, false);
+        for tg in w.targets.iter().filter(|t| t.state == TargetState::Free) {
+            let d = dist(p, tg.pos);
+            let rel = wrap((tg.pos.1 - p.1).atan2(tg.pos.0 - p.0) - r.pose.theta);
+            let inside = |lo: f64, hi: f64| d <= ir_d && rel >= lo && rel <= hi;
+            s.0 |= inside(-ir.front_half_angle, ir.front_half_angle);
+            s.1 |= inside(ir.side_min, ir.side_max);
+            s.2 |= inside(-ir.side_max, -ir.side_min);
+            s.3 |= d <= jaw_d && rel.abs() <= w.sc.gripper.half_angle;
+        }
+        s
+    }
+
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(64))]
 
-        /// The cached one-query sensing reads what the four separate queries read, and a
-        /// moved robot or target is seen afresh (the cache never outlives a change).
+        /// The cached one-query sensing reads what the four separate queries read and what a
+        /// scan of every free target reads (grabs leave held targets listed in the grid), and
+        /// a moved robot or target is seen afresh (the cache never outlives a change).
         #[test]
         fn target_sense_agrees_with_the_separate_queries(
             seed in 0u64..1_000,
@@ -1289,8 +1312,12 @@ mod tests {
                     let p = w.front_point(i, 0.03 * (k % 4) as f64);
                     w.place_target(t, p.0, p.1);
                 }
+                if k % 4 == 1 {
+                    w.robots[i].gripper_cmd = Some(k % 8 == 1);
+                }
                 for j in 0..w.robots() {
                     let s = w.target_sense(j);
+                    prop_assert_eq!((s.ir_front, s.ir_left, s.ir_right, s.in_jaws), brute_sense(&w, j));
                     prop_assert_eq!(s.ir_front, w.ir_sees(j, -f, f));
                     prop_assert_eq!(s.ir_left, w.ir_sees(j, lo, hi));
                     prop_assert_eq!(s.ir_right, w.ir_sees(j, -hi, -lo));
