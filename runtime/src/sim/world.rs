@@ -1327,4 +1327,45 @@ mod tests {
             }
         }
     }
+
+    /// A grab leaves the target grid as it was, yet the grabbed target is no longer sensed; a
+    /// drop away from home lists it again where it fell, and the sensors see it there.
+    #[test]
+    fn grab_and_drop_keep_the_sensors_exact() {
+        let sc = Scenario::default_scenario();
+        let mut w = World::new(&sc, 2, Layout::Uniform, 7);
+        let b = w.sc.arena.bounds();
+        let (cx, cy) = ((b.min.0 + b.max.0) / 2.0, (b.min.1 + b.max.1) / 2.0);
+        // The arena's middle is away from home: the assertion on the dropped target's state
+        // checks that the drop leaves it free rather than returned.
+        w.place_robot(0, cx, cy, 0.0);
+        w.place_robot(1, cx + 2.0, cy + 2.0, std::f64::consts::PI);
+        let p = w.front_point(0, 0.02);
+        w.place_target(0, p.0, p.1);
+        assert!(w.target_sense(0).in_jaws);
+        assert!(w.target_sense(0).ir_front);
+        w.robots[0].gripper_cmd = Some(true);
+        w.step(0, 100);
+        assert_eq!(w.targets[0].state, TargetState::Held(0));
+        assert!(!w.targets_dirty, "a grab must not force a rebuild");
+        let s = w.target_sense(0);
+        assert_eq!(
+            (s.ir_front, s.ir_left, s.ir_right, s.in_jaws),
+            brute_sense(&w, 0)
+        );
+        assert!(!s.in_jaws);
+        w.place_robot(0, cx + 1.0, cy + 2.0, 0.0);
+        w.robots[0].gripper_cmd = Some(false);
+        w.step(100, 100);
+        assert_eq!(w.targets[0].state, TargetState::Free);
+        // The dropped target lies just ahead of robot 0, which must see it again.
+        for i in 0..2 {
+            let s = w.target_sense(i);
+            assert_eq!(
+                (s.ir_front, s.ir_left, s.ir_right, s.in_jaws),
+                brute_sense(&w, i)
+            );
+        }
+        assert!(w.target_sense(0).ir_front);
+    }
 }
