@@ -193,6 +193,19 @@ pub(crate) struct RobotRng {
     pub program: ChaCha8Rng,
 }
 
+/// What one robot's target sensors (three IR sectors and the jaws) read, answered from one
+/// grid query and kept until the world next changes: the interpreter reads each of them at
+/// least once per tick, and four queries over the same cells would find the same targets.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct TargetSense {
+    /// The world's epoch this reading belongs to (0: never read).
+    epoch: u64,
+    pub ir_front: bool,
+    pub ir_left: bool,
+    pub ir_right: bool,
+    pub in_jaws: bool,
+}
+
 /// The simulated MinDART world.
 pub struct World {
     pub(crate) sc: Scenario,
@@ -207,6 +220,10 @@ pub struct World {
     pub(crate) robot_grid: Grid,
     pub(crate) target_grid: Grid,
     pub(crate) targets_dirty: bool,
+    /// Bumped whenever robots or targets may have moved; a [`TargetSense`] from an older epoch
+    /// is stale.
+    sense_epoch: u64,
+    sense: Vec<TargetSense>,
     /// Robot pairs in contact at the end of the last step, sorted.
     contacts: Vec<(u32, u32)>,
     scratch_contacts: Vec<(u32, u32)>,
@@ -233,10 +250,13 @@ impl World {
         for (s, l) in home_snapshot.iter_mut().zip(&landmarks) {
             *s = (l.1 - sc.home.position.1).atan2(l.0 - sc.home.position.0);
         }
-        let max_cells = (4 * n).max(256);
+        // Targets get about 16 cells per robot: the scaled arenas give each robot 16 m², so
+        // target cells stay near 1 m at any team size and an IR query visits the same area at
+        // 10,000 robots as at 100. The robot grid is rebuilt every step, at a cost that grows
+        // with its cells, and holds a robot per 16 m²: 4 cells per robot are enough there.
         let size = (sc.arena.width, sc.arena.height);
-        let robot_grid = Grid::new(bounds.min, size, 1.0, max_cells);
-        let target_grid = Grid::new(bounds.min, size, 1.0, max_cells);
+        let robot_grid = Grid::new(bounds.min, size, 1.0, (4 * n).max(256));
+        let target_grid = Grid::new(bounds.min, size, 1.0, (16 * n).max(256));
 
         let targets = place_targets(&sc, layout, seed);
         let poses = place_robots(&sc, n, seed);
@@ -292,6 +312,8 @@ impl World {
             robot_grid,
             target_grid,
             targets_dirty: true,
+            sense_epoch: 1,
+            sense: vec![TargetSense::default(); n],
             contacts: Vec::new(),
             scratch_contacts: Vec::new(),
             events: Vec::new(),
@@ -382,6 +404,7 @@ impl World {
             r.bump_rear = false;
             r.last_path_point = (x, y);
         }
+        self.sense_epoch += 1;
         self.rebuild_robot_grid();
     }
 
@@ -410,6 +433,7 @@ impl World {
                 _ => None,
             }));
         self.targets_dirty = false;
+        self.sense_epoch += 1;
     }
 
     /// Whether the disc at `c` overlaps a wall or an obstacle.
@@ -457,6 +481,7 @@ impl World {
     /// drive (or the running `turn`), the turret servo, wall and obstacle contacts, robot-robot
     /// contacts, and carry held targets.
     pub fn step(&mut self, now_ms: u32, dt_ms: u32) {
+        self.sense_epoch += 1;
         let dt = dt_ms as f64 / 1000.0;
         for i in 0..self.robots.len() {
             if now_ms >= self.robots[i].death_ms {
@@ -699,8 +724,9 @@ impl World {
         if close {
             if !self.robots[i].gripper_closed && self.robots[i].holding.is_none() {
                 if let Some(t) = self.target_in_jaws(i) {
+                    // No re-bucketing: every target-grid query skips targets that are not
+                    // free, so a held target may stay listed where it was grabbed.
                     self.targets[t].state = TargetState::Held(i);
-                    self.targets_dirty = true;
                     self.robots[i].holding = Some(t);
                     self.metrics.grabs += 1;
                     if let Some(at) = self.robots[i].last_return_ms.take() {
@@ -742,10 +768,11 @@ impl World {
                             t_ms: now_ms,
                         });
                     } else {
+                        // Free again at a new place: only now must the grid list it there.
                         tg.state = TargetState::Free;
+                        self.targets_dirty = true;
                     }
                 }
-                self.targets_dirty = true;
             }
         }
     }
@@ -774,8 +801,58 @@ impl World {
         best.map(|(_, t)| t)
     }
 
+    /// Robot `i`'s IR sectors and jaws, from the cache when nothing moved since they were read.
+    pub(crate) fn target_sense(&mut self, i: usize) -> TargetSense {
+        if let Some(s) = self.sense.get(i) {
+            if s.epoch == self.sense_epoch {
+                return *s;
+            }
+        }
+        let s = self.sense_targets(i);
+        if let Some(slot) = self.sense.get_mut(i) {
+            *slot = s;
+        }
+        s
+    }
+
+    /// One grid query answering what [`World::ir_sees`] reports for the three sectors and
+    /// whether [`World::target_in_jaws`] finds a target: the same distance and bearing tests,
+    /// each bearing computed once.
+    fn sense_targets(&self, i: usize) -> TargetSense {
+        let r = &self.robots[i];
+        let p = (r.pose.x, r.pose.y);
+        let ir = &self.sc.ir;
+        let (front, smin, smax) = (ir.front_half_angle, ir.side_min, ir.side_max);
+        let ir_d = self.sc.robots.radius + ir.range;
+        let jaw_d = self.sc.robots.radius + self.sc.gripper.reach;
+        let half = self.sc.gripper.half_angle;
+        let mut s = TargetSense {
+            epoch: self.sense_epoch,
+            ..TargetSense::default()
+        };
+        self.target_grid.for_each_near(p, ir_d.max(jaw_d), |t| {
+            let tg = &self.targets[t];
+            if tg.state != TargetState::Free {
+                return;
+            }
+            let d = dist(p, tg.pos);
+            if d > ir_d && d > jaw_d {
+                return;
+            }
+            let rel = wrap((tg.pos.1 - p.1).atan2(tg.pos.0 - p.0) - r.pose.theta);
+            if d <= ir_d {
+                s.ir_front |= rel >= -front && rel <= front;
+                s.ir_left |= rel >= smin && rel <= smax;
+                s.ir_right |= rel >= -smax && rel <= -smin;
+            }
+            s.in_jaws |= d <= jaw_d && rel.abs() <= half;
+        });
+        s
+    }
+
     /// Whether a free target is within IR range (from the robot's edge) in the sector
     /// `[lo, hi]` of bearings relative to the heading.
+    #[cfg(test)]
     pub(crate) fn ir_sees(&self, i: usize, lo: f64, hi: f64) -> bool {
         let r = &self.robots[i];
         let p = (r.pose.x, r.pose.y);
@@ -1182,5 +1259,113 @@ fn place_robots(sc: &Scenario, n: usize, seed: u64) -> Vec<Pose> {
                 })
                 .collect()
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// The target sensors by scanning every target (no grid, no cache).
+    fn brute_sense(w: &World, i: usize) -> (bool, bool, bool, bool) {
+        let r = &w.robots[i];
+        let p = (r.pose.x, r.pose.y);
+        let ir = &w.sc.ir;
+        let ir_d = w.sc.robots.radius + ir.range;
+        let jaw_d = w.sc.robots.radius + w.sc.gripper.reach;
+        let mut s = (false, false, false, false);
+        for tg in w.targets.iter().filter(|t| t.state == TargetState::Free) {
+            let d = dist(p, tg.pos);
+            let rel = wrap((tg.pos.1 - p.1).atan2(tg.pos.0 - p.0) - r.pose.theta);
+            let inside = |lo: f64, hi: f64| d <= ir_d && rel >= lo && rel <= hi;
+            s.0 |= inside(-ir.front_half_angle, ir.front_half_angle);
+            s.1 |= inside(ir.side_min, ir.side_max);
+            s.2 |= inside(-ir.side_max, -ir.side_min);
+            s.3 |= d <= jaw_d && rel.abs() <= w.sc.gripper.half_angle;
+        }
+        s
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+
+        /// The cached one-query sensing reads what the four separate queries read and what a
+        /// scan of every free target reads (grabs leave held targets listed in the grid), and
+        /// a moved robot or target is seen afresh (the cache never outlives a change).
+        #[test]
+        fn target_sense_agrees_with_the_separate_queries(
+            seed in 0u64..1_000,
+            moves in proptest::collection::vec((0.0f64..8.0, 0.0f64..8.0, -3.2f64..3.2), 1..12),
+        ) {
+            let sc = Scenario::default_scenario();
+            let mut w = World::new(&sc, 4, Layout::Clumped, seed);
+            let ir = w.sc.ir.clone();
+            let (f, lo, hi) = (ir.front_half_angle, ir.side_min, ir.side_max);
+            for (k, &(x, y, th)) in moves.iter().enumerate() {
+                let i = k % w.robots();
+                let b = w.sc.arena.bounds();
+                w.place_robot(i, b.min.0 + x, b.min.1 + y, th);
+                if k % 3 == 0 {
+                    let t = k % w.targets.len().max(1);
+                    // Put a target just ahead, so the jaws and sectors see something.
+                    let p = w.front_point(i, 0.03 * (k % 4) as f64);
+                    w.place_target(t, p.0, p.1);
+                }
+                if k % 4 == 1 {
+                    w.robots[i].gripper_cmd = Some(k % 8 == 1);
+                }
+                for j in 0..w.robots() {
+                    let s = w.target_sense(j);
+                    prop_assert_eq!((s.ir_front, s.ir_left, s.ir_right, s.in_jaws), brute_sense(&w, j));
+                    prop_assert_eq!(s.ir_front, w.ir_sees(j, -f, f));
+                    prop_assert_eq!(s.ir_left, w.ir_sees(j, lo, hi));
+                    prop_assert_eq!(s.ir_right, w.ir_sees(j, -hi, -lo));
+                    prop_assert_eq!(s.in_jaws, w.target_in_jaws(j).is_some());
+                }
+                w.step(k as u32 * 100, 100);
+            }
+        }
+    }
+
+    /// A grab leaves the target grid as it was, yet the grabbed target is no longer sensed; a
+    /// drop away from home lists it again where it fell, and the sensors see it there.
+    #[test]
+    fn grab_and_drop_keep_the_sensors_exact() {
+        let sc = Scenario::default_scenario();
+        let mut w = World::new(&sc, 2, Layout::Uniform, 7);
+        let b = w.sc.arena.bounds();
+        let (cx, cy) = ((b.min.0 + b.max.0) / 2.0, (b.min.1 + b.max.1) / 2.0);
+        // The arena's middle is away from home: the assertion on the dropped target's state
+        // checks that the drop leaves it free rather than returned.
+        w.place_robot(0, cx, cy, 0.0);
+        w.place_robot(1, cx + 2.0, cy + 2.0, std::f64::consts::PI);
+        let p = w.front_point(0, 0.02);
+        w.place_target(0, p.0, p.1);
+        assert!(w.target_sense(0).in_jaws);
+        assert!(w.target_sense(0).ir_front);
+        w.robots[0].gripper_cmd = Some(true);
+        w.step(0, 100);
+        assert_eq!(w.targets[0].state, TargetState::Held(0));
+        assert!(!w.targets_dirty, "a grab must not force a rebuild");
+        let s = w.target_sense(0);
+        assert_eq!(
+            (s.ir_front, s.ir_left, s.ir_right, s.in_jaws),
+            brute_sense(&w, 0)
+        );
+        assert!(!s.in_jaws);
+        w.place_robot(0, cx + 1.0, cy + 2.0, 0.0);
+        w.robots[0].gripper_cmd = Some(false);
+        w.step(100, 100);
+        assert_eq!(w.targets[0].state, TargetState::Free);
+        // The dropped target lies just ahead of robot 0, which must see it again.
+        for i in 0..2 {
+            let s = w.target_sense(i);
+            assert_eq!(
+                (s.ir_front, s.ir_left, s.ir_right, s.in_jaws),
+                brute_sense(&w, i)
+            );
+        }
+        assert!(w.target_sense(0).ir_front);
     }
 }
