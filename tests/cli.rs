@@ -247,7 +247,12 @@ fn run_refuses_a_program_that_fails_check() {
 fn run_reports_a_bad_scenario_with_its_location() {
     let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
     let p = temp_file(dir.path(), "s.toml", "[robots]\nspeed = \"3kph\"\n");
-    let o = mindartc(&["run", "examples/forager.mbl", "--scenario", &p.to_string_lossy()]);
+    let o = mindartc(&[
+        "run",
+        "examples/forager.mbl",
+        "--scenario",
+        &p.to_string_lossy(),
+    ]);
     assert_eq!(o.status.code(), Some(2));
     let err = stderr(&o);
     assert!(err.contains("s.toml:2:"), "{err}");
@@ -259,7 +264,14 @@ fn build_writes_a_crate_and_protects_foreign_directories() {
     let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
     let out = dir.path().join("fw");
     let out_s = out.to_string_lossy().into_owned();
-    let o = mindartc(&["build", "examples/forager.mbl", "--emit", "rust", "-o", &out_s]);
+    let o = mindartc(&[
+        "build",
+        "examples/forager.mbl",
+        "--emit",
+        "rust",
+        "-o",
+        &out_s,
+    ]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     assert!(stdout(&o).contains("bytes of static RAM"));
     let lib = std::fs::read_to_string(out.join("src/lib.rs")).unwrap_or_default();
@@ -272,7 +284,12 @@ fn build_writes_a_crate_and_protects_foreign_directories() {
     let foreign = dir.path().join("mine");
     std::fs::create_dir_all(&foreign).unwrap_or_else(|e| panic!("{e}"));
     std::fs::write(foreign.join("notes.txt"), "keep me").unwrap_or_else(|e| panic!("{e}"));
-    let o = mindartc(&["build", "examples/forager.mbl", "-o", &foreign.to_string_lossy()]);
+    let o = mindartc(&[
+        "build",
+        "examples/forager.mbl",
+        "-o",
+        &foreign.to_string_lossy(),
+    ]);
     assert_eq!(o.status.code(), Some(2));
     assert_eq!(
         std::fs::read_to_string(foreign.join("notes.txt")).unwrap_or_default(),
@@ -293,7 +310,13 @@ fn experiment_small_plan_and_shards_merge_to_the_same_tables() {
     );
     let plan_s = plan.to_string_lossy().into_owned();
     let full = dir.path().join("full");
-    let o = mindartc(&["experiment", &plan_s, "--quiet", "--out", &full.to_string_lossy()]);
+    let o = mindartc(&[
+        "experiment",
+        &plan_s,
+        "--quiet",
+        "--out",
+        &full.to_string_lossy(),
+    ]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     assert!(stdout(&o).contains("Table 1"), "{}", stdout(&o));
     let mut shard_dirs = Vec::new();

@@ -1,6 +1,6 @@
 //! Per-tick cost of the forager: the interpreter vs the emitted firmware, on the same scripted
 //! port and sensor pattern (DESIGN §8: the interpreter within 3x of the firmware). Results in
-//! `docs/benchmarks-firmware.md`.
+//! `docs/benchmarks.md`.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use firmware_tests::ex_forager::{adapter::PortHal, program};

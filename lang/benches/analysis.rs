@@ -1,5 +1,5 @@
 //! Lowering + hazard analysis of a large program: 50 states x 16 behaviors x 8 devices
-//! (target < 50 ms; `docs/benchmarks-analysis.md`).
+//! (target < 50 ms; `docs/benchmarks.md`).
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use mindart_lang::{analysis, check, ir};

@@ -1,6 +1,6 @@
 //! Every diagnostic the checker emits (E0201-E0225, W0401-W0403): a small failing program with
 //! an insta snapshot of its human and JSON rendering, and the fixed variant checking clean.
-//! Test names carry the rule of `docs/spec/typing.md` they pin.
+//! Test names carry the rule of `docs/spec.md` they pin.
 
 use mindart_lang::check::{check_path, check_str, Compilation};
 use mindart_lang::diag;

@@ -1,5 +1,5 @@
 //! Interpreter speed: forager robot-ticks per second on the scripted port, trace off (the
-//! simulator's bar is 1,000,000 robot-ticks/s on one core). Results: docs/benchmarks-interp.md.
+//! simulator's bar is 1,000,000 robot-ticks/s on one core). Results: docs/benchmarks.md.
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use mindart_lang::ir::{Module, Value};

@@ -1,7 +1,7 @@
 //! Team runs with the forager (interpreter + simulator together): robot-ticks per second for
 //! a 4-robot team, cost per robot-tick at 100, 1,000 and 10,000 robots in an arena scaled to
 //! keep the lab's density, and the full default sweep (24 conditions x 20 runs) on 2 threads.
-//! Results and commands: docs/benchmarks-team.md.
+//! Results and commands: docs/benchmarks.md.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use mindart_lang::ir::Module;

@@ -1,6 +1,6 @@
 //! Simulator cost per robot-tick: `World::step` for 100, 1,000 and 10,000 robots with a fixed
 //! drive command, in an arena scaled so each 8 m x 8 m holds 4 robots (the paper's largest
-//! team in the lab arena). Results: docs/benchmarks-sim.md.
+//! team in the lab arena). Results: docs/benchmarks.md.
 
 use criterion::{black_box, criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use mindart_lang::ir::Value;

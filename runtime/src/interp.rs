@@ -1,5 +1,5 @@
 //! The interpreter of the IR: one robot's program, one tick at a time, exactly rules D-1..D-21
-//! of `docs/spec/dynamic.md` (the emitted firmware implements the same rules and must produce
+//! of `docs/spec.md` (the emitted firmware implements the same rules and must produce
 //! the same trace).
 //!
 //! Owns the per-robot program state: the current state, each behavior's status, pc, timers, op

@@ -1,5 +1,5 @@
 //! Team runs: N robots, each running its own [`Interp`] of one lowered module on its own body
-//! in one simulated [`World`], tick by tick (rules TEAM-1..TEAM-8 of `docs/spec/team.md`), and
+//! in one simulated [`World`], tick by tick (rules TEAM-1..TEAM-8 of `docs/spec.md`), and
 //! the report `mindartc run` prints: the paper's metrics plus the blocking each behavior saw.
 //!
 //! Owns the order of a tick across robots, the merge of world events into the trace, the stop

@@ -1,6 +1,6 @@
 //! The experiment harness against a deterministic fake team run: the grid, seeds, sharding,
 //! merging, thread-count independence, censoring, the Welch test, the tables, the CSV and the
-//! output directory. Rule names (EXP-n) are those of `docs/spec/experiment.md`.
+//! output directory. Rule names (EXP-n) are those of `docs/spec.md`.
 
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};

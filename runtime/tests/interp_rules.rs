@@ -1,4 +1,4 @@
-//! Golden traces of small hand-built programs, one per dynamic-semantics rule (docs/spec/dynamic.md).
+//! Golden traces of small hand-built programs, one per dynamic-semantics rule (docs/spec.md).
 //! Each snapshot is the JSONL trace the emitted firmware must reproduce; each test also asserts
 //! the rule's point directly.
 

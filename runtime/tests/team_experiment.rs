@@ -1,4 +1,4 @@
-//! The experiment's real runner (docs/spec/team.md, TEAM-9..TEAM-11) and the programs of the
+//! The experiment's real runner (docs/spec.md, TEAM-9..TEAM-11) and the programs of the
 //! replication: a small plan through `SimRunner`, the forager checking clean, the faithful
 //! paper forager rejected for the paper's priority inversion.
 

@@ -1,4 +1,4 @@
-//! Team runs (docs/spec/team.md, TEAM-1..TEAM-8): the order of a tick across robots, world
+//! Team runs (docs/spec.md, TEAM-1..TEAM-8): the order of a tick across robots, world
 //! events in the trace, the stop rule, determinism, the report, and the forager as the
 //! paper's replication needs it.
 

@@ -1,5 +1,5 @@
 //! Ceilings, effective priorities and the worst-case blocking bound B(H) of every behavior of
-//! a state (rules H-ceiling, H-eff, H-run, H-block in `docs/spec/hazards.md`).
+//! a state (rules H-ceiling, H-eff, H-run, H-block in `docs/spec.md`).
 //!
 //! Knows the IR only. The bound is the one the runtime's soundness tests compare with the
 //! blocked time they observe, so every term here must be an upper bound on what the scheduler

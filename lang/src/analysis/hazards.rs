@@ -1,6 +1,6 @@
 //! The hazards of DESIGN §5, per state: E0301 unbounded priority inversion, E0302 blocking
 //! past a deadline, E0303 re-entrancy, E0304 deadlock, E0305 device race, E0306 re-entrant
-//! lock (rules H-inversion ... H-relock in `docs/spec/hazards.md`).
+//! lock (rules H-inversion ... H-relock in `docs/spec.md`).
 //!
 //! Knows the IR and the facts of [`super::blocking`]; must not know the AST or the runtime.
 //! Every diagnostic names the parties in the paper's words and points at the statements.

@@ -1,4 +1,4 @@
-//! Lints (warnings W0410-W0414, rules H-shadow and H-unused in `docs/spec/hazards.md`):
+//! Lints (warnings W0410-W0414, rules H-shadow and H-unused in `docs/spec.md`):
 //! behaviors that can never win, and declarations nothing uses.
 //!
 //! Knows the IR only. Platform members (sensors, devices, platform params) are linted only

@@ -2,7 +2,7 @@
 //! hazards E0301-E0306 and lints W0410+. Reads only [`crate::ir`]; produces plain data
 //! ([`Analysis`]) that `check --report`, the interpreter's soundness tests and the emitter read.
 //!
-//! Owns rules H-n of `docs/spec/hazards.md`. Must not know the AST, the checker's tables, the
+//! Owns rules H-n of `docs/spec.md`. Must not know the AST, the checker's tables, the
 //! interpreter or the simulator: everything it needs is in the [`Module`].
 //!
 //! Sub-modules: [`blocking`] (ceilings, effective priorities, B(H)), [`hazards`] (E0301-E0306),

@@ -1,6 +1,6 @@
 //! Firmware emitter: IR + analysis in, a `#![no_std]` Rust crate out (`mindartc build --emit
 //! rust`). The crate behaves exactly like the interpreter, tick for tick (rules F-n of
-//! `docs/spec/firmware.md`, on top of D-n of `docs/spec/dynamic.md`), against a `Hal` trait
+//! `docs/spec.md`, on top of D-n of `docs/spec.md`), against a `Hal` trait
 //! generated from the platform.
 //!
 //! Reads only [`crate::ir`] (and the analysis' plain data); must not know the AST, the checker

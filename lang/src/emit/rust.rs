@@ -1,6 +1,6 @@
 //! The program part of an emitted crate: tables, state struct, and one resumable state machine
 //! per behavior (a `match pc` with one arm per IR instruction), following rules D-1..D-21 of
-//! `docs/spec/dynamic.md` exactly as the interpreter does; rules F-n of `docs/spec/firmware.md`.
+//! `docs/spec.md` exactly as the interpreter does; rules F-n of `docs/spec.md`.
 //!
 //! Knows the IR and Rust syntax; must not know the AST, the checker or the interpreter's code.
 

@@ -1,5 +1,5 @@
 //! The experiment's real [`Runner`]: one condition of the grid as a team run on the simulator
-//! (rules TEAM-9..TEAM-11 of `docs/spec/team.md`).
+//! (rules TEAM-9..TEAM-11 of `docs/spec.md`).
 //!
 //! Owns the mapping from a [`Condition`] to a team run: which lowered module (one per
 //! localization strategy), which layout, how many robots, the cap, and how the world's

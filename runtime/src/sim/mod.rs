@@ -1,6 +1,6 @@
 //! The simulated MinDART world: arena, targets, landmarks, robots, sensors, physics,
 //! localization and homing (DESIGN §6; every figure in the scenario TOML, documented in
-//! `docs/spec/simulator.md`).
+//! `docs/spec.md`).
 //!
 //! The team runner builds a [`World`] from a [`Scenario`], binds the platform once
 //! ([`World::bind`]), then each tick hands every live robot's program a [`SimPort`]

@@ -451,13 +451,13 @@ fn hint_for_serde(message: &str) -> Option<String> {
         if let Some(i) = message.find("expected") {
             return Some(message[i..].to_string());
         }
-        Some("remove the key; docs/spec/simulator.md lists every key".into())
+        Some("remove the key; docs/spec.md lists every key".into())
     } else if message.contains("expected a string") {
         Some("write quantities as strings with a unit, e.g. \"0.7m\", \"5s\", \"90deg\"".into())
     } else if message.contains("invalid length") || message.contains("expected an array") {
         Some("write a position as [\"x\", \"y\"] with units, e.g. [\"1.5m\", \"0m\"]".into())
     } else if message.contains("invalid type") {
-        Some("see docs/spec/simulator.md for the key's type".into())
+        Some("see docs/spec.md for the key's type".into())
     } else {
         None
     }
@@ -873,7 +873,7 @@ fn missing_in(src: &Src, key: &str) -> ScenarioError {
         line: None,
         column: None,
         key: key.into(),
-        hint: Some("docs/spec/simulator.md lists every key".into()),
+        hint: Some("docs/spec.md lists every key".into()),
     }
 }
 
