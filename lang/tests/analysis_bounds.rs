@@ -138,6 +138,67 @@ fn h_run_back_to_back_atomic_ops_add() {
     assert_eq!(codes(&a), vec!["E0302"]);
 }
 
+/// H-hold, ceiling: L releases `a` and retakes it with no preemption point between (the
+/// same turn), so once H is ready during the first section it waits through both: 300 ms +
+/// 400 ms = 700 ms, not the longer section alone.
+#[test]
+fn h_hold_back_to_back_sections_chain() {
+    let (_, a) = analyze(
+        r#"program P on Bench {
+    resource a: ceiling
+    initial state S {
+        behavior H priority 2 when s1 { lock a { grab_a() } }
+        behavior L priority 1 when s2 {
+            lock a { grab_a() wait 300ms }
+            lock a { grab_a() wait 400ms }
+        }
+    }
+}"#,
+    );
+    assert_eq!(facts(&a, "H").blocking, Bound::Ms(700));
+    assert!(codes(&a).is_empty());
+}
+
+/// H-hold, ceiling: a preemption point between the sections ends the chain: L drops to its
+/// base priority at the `wait` and H runs there, so B(H) is the longer section, 400 ms.
+#[test]
+fn h_hold_a_wait_between_sections_breaks_the_chain() {
+    let (_, a) = analyze(
+        r#"program P on Bench {
+    resource a: ceiling
+    initial state S {
+        behavior H priority 2 when s1 { lock a { grab_a() } }
+        behavior L priority 1 when s2 {
+            lock a { grab_a() wait 300ms }
+            wait 10ms
+            lock a { grab_a() wait 400ms }
+        }
+    }
+}"#,
+    );
+    assert_eq!(facts(&a, "H").blocking, Bound::Ms(400));
+}
+
+/// H-hold, inherit: the atomic 5 s survey right after L's 300 ms section runs before H gets
+/// the robot back (no preemption point after the `Unlock`), so the item is the sum, 5300 ms,
+/// not the larger of the two.
+#[test]
+fn h_hold_atomic_op_after_an_inherit_section_adds() {
+    let (_, a) = analyze(
+        r#"program P on Bench {
+    resource a: inherit
+    initial state S {
+        behavior H priority 2 when s1 { lock a { grab_a() } }
+        behavior L priority 1 when s2 {
+            lock a { grab_a() wait 300ms }
+            survey()
+        }
+    }
+}"#,
+    );
+    assert_eq!(facts(&a, "H").blocking, Bound::Ms(5300));
+}
+
 /// Inherit: H locks `a` and later `b`; L1 holds `a` for 300 ms, L2 holds `b` for 500 ms. H can
 /// wait once on each (each lower behavior blocks once): B(H) = 800 ms. None of it can fall
 /// before H starts (H waits on no lock before it runs), so the deadline sees 0.

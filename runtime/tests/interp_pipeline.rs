@@ -552,9 +552,6 @@ program P on Gen {
 "#;
 
 #[test]
-#[ignore = "soundness bug: H-block assumes a lower behavior blocks H for one section, but \
-            back-to-back sections (Unlock then Lock with no preemption point between) \
-            chain: observed 1000 ms > B(H) 500 ms + 200 ms quantisation"]
 fn h_block_back_to_back_sections_of_one_lower_behavior() {
     let m = compile("b2b.mbl", BACK_TO_BACK_SECTIONS).unwrap();
     let a = analyze(&m);
@@ -715,9 +712,6 @@ program P on Gen {
 "#;
 
 #[test]
-#[ignore = "soundness bug: H-block's item(L, s, R) for an inherit/none section omits the \
-            non-preemptible run that follows the section's Unlock (an atomic op right after \
-            it): observed 1400 ms > B(H) 1000 ms + 200 ms"]
 fn h_block_atomic_run_after_a_section_is_not_counted() {
     let m = compile("tail.mbl", ATOMIC_RUN_AFTER_SECTION).unwrap();
     let a = analyze(&m);

@@ -193,11 +193,52 @@ pub(crate) fn held_floor(
         .fold(b.priority, u32::max)
 }
 
-/// A section's duration as blocking: its wcet plus any non-preemptible run that carries on
-/// after its `Unlock`.
-fn section_block(cont: &[Bound], s: &CriticalSection) -> Bound {
-    let tail = cont.get(s.end + 1).copied().unwrap_or(Bound::ZERO);
+/// A section's duration as blocking: its wcet plus what carries on after its `Unlock`
+/// without H getting the robot back (`hold`, rule H-hold).
+fn section_block(hold: &[Bound], s: &CriticalSection) -> Bound {
+    let tail = hold.get(s.end + 1).copied().unwrap_or(Bound::ZERO);
     s.wcet.add(tail)
+}
+
+/// `hold[pc]`: the longest time the behavior keeps H out from `pc` on until it reaches a
+/// preemption point at which it holds nothing that keeps H out (rule H-hold). Like the
+/// non-preemptible run of H-run, but a `Lock` of a section that keeps H out (`keeps_out`:
+/// a resource H's waits reach, or a ceiling at or above H) chains: the holder releases and
+/// retakes in the same turn, so H waits through the next section's wcet and what follows it.
+fn hold_runs(
+    module: &Module,
+    b: &BehaviorIr,
+    keeps_out: impl Fn(&CriticalSection) -> bool,
+) -> Vec<Bound> {
+    let n = b.code.len();
+    let mut hold = vec![Bound::ZERO; n + 1];
+    for pc in (0..n).rev() {
+        let ins = &b.code[pc];
+        let chained = match ins {
+            Instr::Lock { .. } => b
+                .sections
+                .iter()
+                .find(|s| s.start == pc && s.end > pc)
+                .filter(|s| keeps_out(s)),
+            _ => None,
+        };
+        hold[pc] = if let Some(s) = chained {
+            let after = hold.get(s.end + 1).copied().unwrap_or(Bound::ZERO);
+            s.wcet.add(after).max(flow_max(&hold, ins, pc, n))
+        } else if is_atomic_call(module, ins) {
+            let takes = match ins {
+                Instr::Call { op, .. } => module.platform.ops.get(*op).map_or(0, |o| o.takes_ms),
+                _ => 0,
+            };
+            Bound::Ms(u64::from(takes)).add(flow_max(&hold, ins, pc, n))
+        } else if is_preemption_point(module, ins) && !matches!(ins, Instr::Lock { .. }) {
+            Bound::ZERO
+        } else {
+            flow_max(&hold, ins, pc, n)
+        };
+    }
+    hold.truncate(n);
+    hold
 }
 
 /// Sections of `b` nested inside `outer` (strictly).
@@ -221,18 +262,13 @@ pub fn state_facts(module: &Module, sid: usize) -> StateFacts {
     };
     let ceil = ceilings(module, state);
     let eff = effective_priorities(module, state, &ceil);
-    let conts: Vec<Vec<Bound>> = state
-        .behaviors
-        .iter()
-        .map(|b| nonpreemptible_runs(module, b))
-        .collect();
     let behaviors = state
         .behaviors
         .iter()
         .enumerate()
         .map(|(h, b)| {
-            let (blocking, chain) = blocking_of(module, state, &ceil, &conts, h, false);
-            let (start_blocking, start_chain) = blocking_of(module, state, &ceil, &conts, h, true);
+            let (blocking, chain) = blocking_of(module, state, &ceil, h, false);
+            let (start_blocking, start_chain) = blocking_of(module, state, &ceil, h, true);
             let slack_ms = match (b.deadline_ms, start_blocking) {
                 (Some(d), Bound::Ms(bl)) => Some(i64::from(d) - bl.min(i64::MAX as u64) as i64),
                 _ => None,
@@ -378,7 +414,6 @@ fn blocking_of(
     module: &Module,
     state: &StateIr,
     ceil: &[Option<u32>],
-    conts: &[Vec<Bound>],
     h: usize,
     before_start: bool,
 ) -> (Bound, Vec<BlockingTerm>) {
@@ -391,7 +426,15 @@ fn blocking_of(
     let mut chains: Vec<Vec<Item>> = Vec::new();
     for &l in &lower {
         let b = &state.behaviors[l];
-        let cont = &conts[l];
+        let keeps_out = |s: &CriticalSection| {
+            s.resources.iter().any(|&d| {
+                reached.contains(&d)
+                    || (protocol(module, d) == Protocol::Ceiling
+                        && ceil.get(d).copied().flatten().is_some_and(|c| c >= hp))
+            })
+        };
+        let hold = hold_runs(module, b, keeps_out);
+        let cont = &hold;
         let mut first: Option<Cand> = None;
         let mut consider = |t: Cand| {
             if first.as_ref().is_none_or(|f| t.duration > f.duration) {
@@ -454,7 +497,7 @@ fn blocking_of(
                         _ => Cand {
                             behavior: l,
                             what: What::Section(si),
-                            duration: s.wcet,
+                            duration: section_block(cont, s),
                             span: s.span,
                         },
                     };
