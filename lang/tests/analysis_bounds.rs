@@ -23,8 +23,11 @@ platform Bench {
 "#;
 
 fn analyze(program: &str) -> (Module, Analysis) {
-    let src = format!("{PLATFORM}\n{program}");
-    let c = check::check_str("bounds.mbl", &src);
+    analyze_src(&format!("{PLATFORM}\n{program}"))
+}
+
+fn analyze_src(src: &str) -> (Module, Analysis) {
+    let c = check::check_str("bounds.mbl", src);
     let mut sources = c.sources;
     let Some(checked) = c.checked else {
         let msgs: Vec<String> = c
@@ -197,6 +200,42 @@ fn h_hold_atomic_op_after_an_inherit_section_adds() {
 }"#,
     );
     assert_eq!(facts(&a, "H").blocking, Bound::Ms(5300));
+}
+
+/// H-restart: L's section holds `a` through a 500 ms non-atomic op; M, above H, can preempt
+/// L there and abort the op any number of times (D-15), so B(H) is unbounded. Without M the
+/// op runs once: B(H) = 500 ms.
+#[test]
+fn h_restart_restartable_op_under_a_higher_behavior_is_unbounded() {
+    let prog = |with_m: bool| {
+        format!(
+            r#"platform R {{
+    sensor s1: bool
+    sensor s2: bool
+    actuator drive(left: real, right: real)
+    device a
+    op slow() uses a takes 500ms
+    op fast() uses a
+}}
+program P on R {{
+    resource a: inherit
+    initial state S {{
+        behavior L priority 1 always {{ lock a {{ slow() }} }}
+        behavior H priority 2 when s1 {{ lock a {{ fast() }} }}
+        {}
+    }}
+}}"#,
+            if with_m {
+                "behavior M priority 3 when s2 { drive(0, 0) for 100ms }"
+            } else {
+                ""
+            }
+        )
+    };
+    let (_, a) = analyze_src(&prog(true));
+    assert_eq!(facts(&a, "H").blocking, Bound::Unbounded);
+    let (_, a) = analyze_src(&prog(false));
+    assert_eq!(facts(&a, "H").blocking, Bound::Ms(500));
 }
 
 /// Inherit: H locks `a` and later `b`; L1 holds `a` for 300 ms, L2 holds `b` for 500 ms. H can

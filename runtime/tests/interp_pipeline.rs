@@ -622,10 +622,7 @@ program P on Gen {
 "#;
 
 #[test]
-#[ignore = "soundness bug: H-block counts a section's non-atomic op once, but a preemption \
-            of the holder by a higher behavior aborts the op and it restarts (D-15), so the \
-            blocked behavior waits for the lost attempt too"]
-fn h_block_restarted_op_in_a_section_counts_twice() {
+fn h_block_h_restart_restarted_op_in_a_section_is_unbounded() {
     let m = compile("restart.mbl", RESTARTED_OP_IN_SECTION).unwrap();
     let a = analyze(&m);
     assert!(!a.has_errors());
@@ -644,8 +641,10 @@ fn h_block_restarted_op_in_a_section_counts_twice() {
         })
         .unwrap();
     let f = a.behavior(h.state, h.behavior).unwrap();
+    // H-restart: M can abort L's op any number of times, so no finite B(H) is claimed.
     let Bound::Ms(b) = f.blocking else {
-        panic!("B(H) unbounded")
+        assert!(h.max_blocking_ms > 500, "the op was not restarted");
+        return;
     };
     let q = quantum(f.blocking_chain.len());
     assert!(

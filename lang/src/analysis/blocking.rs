@@ -241,6 +241,40 @@ fn hold_runs(
     hold
 }
 
+/// A behavior that can preempt `b` inside section `s` while H waits on it and so abort a
+/// non-atomic timed op of the section, which restarts (D-7, D-15): one above both H and the
+/// least priority the holder runs at there (rule H-restart). How often it does so is bounded
+/// only by its triggers, so such a section's item is unbounded.
+fn restarter(
+    module: &Module,
+    state: &StateIr,
+    ceil: &[Option<u32>],
+    b: &BehaviorIr,
+    s: &CriticalSection,
+    hp: u32,
+) -> Option<usize> {
+    let restartable = b
+        .code
+        .get(s.start + 1..s.end)
+        .is_some_and(|c| c.iter().any(|i| is_restartable(module, i)));
+    if !restartable {
+        return None;
+    }
+    let f = held_floor(module, ceil, b, s).max(hp);
+    state
+        .behaviors
+        .iter()
+        .enumerate()
+        .filter(|(_, m)| m.priority > f)
+        .max_by_key(|(_, m)| m.priority)
+        .map(|(i, _)| i)
+}
+
+/// A call of a non-atomic op that takes time: aborted by a preemption, it starts again.
+fn is_restartable(module: &Module, ins: &Instr) -> bool {
+    matches!(ins, Instr::Call { op, .. } if module.platform.ops.get(*op).is_some_and(|o| !o.atomic && o.takes_ms > 0))
+}
+
 /// Sections of `b` nested inside `outer` (strictly).
 fn nested<'a>(
     b: &'a BehaviorIr,
@@ -474,21 +508,23 @@ fn blocking_of(
                     Protocol::Inherit => None,
                     Protocol::None | Protocol::Ceiling => Some(held_floor(module, ceil, b, s)),
                 };
-                let preempter = floor.and_then(|f| {
-                    state
-                        .behaviors
-                        .iter()
-                        .enumerate()
-                        .filter(|(_, m)| m.priority > f && m.priority < hp)
-                        .max_by_key(|(_, m)| m.priority)
-                        .map(|(i, _)| i)
-                });
+                let preempter = floor
+                    .and_then(|f| {
+                        state
+                            .behaviors
+                            .iter()
+                            .enumerate()
+                            .filter(|(_, m)| m.priority > f && m.priority < hp)
+                            .max_by_key(|(_, m)| m.priority)
+                            .map(|(i, _)| i)
+                    })
+                    .or_else(|| restarter(module, state, ceil, b, s, hp));
                 // A section with no preemption point is never seen held by a waiter: its
                 // holder keeps the robot from `Lock` to `Unlock` (that is `first`).
                 let pre = preemptible(module, b, s);
                 if pre {
                     let t = match preempter {
-                        Some(m) if p != Protocol::Inherit => Cand {
+                        Some(m) => Cand {
                             behavior: l,
                             what: What::Preempted(si, m),
                             duration: Bound::Unbounded,
