@@ -238,6 +238,39 @@ program P on R {{
     assert_eq!(facts(&a, "H").blocking, Bound::Ms(500));
 }
 
+/// H-restore: L preserves `d`, whose restore step takes 100 ms, and can be preempted inside
+/// its `ceiling` section (the wait) by M above the ceiling: every resume adds a restore step
+/// while H waits, as often as M is triggered, so B(H) is unbounded. Without M: 500 ms.
+#[test]
+fn h_restore_steps_under_a_higher_behavior_are_unbounded() {
+    let prog = |with_m: bool| {
+        format!(
+            r#"platform R {{
+    actuator drive(left: real, right: real)
+    device d stateful restore 100ms
+    op put() uses d
+}}
+program P on R {{
+    resource d: ceiling
+    initial state S {{
+        behavior L priority 1 every 1000ms preserves d {{ lock d {{ wait 500ms put() }} }}
+        behavior H priority 2 every 700ms preserves d {{ lock d {{ put() }} }}
+        {}
+    }}
+}}"#,
+            if with_m {
+                "behavior M priority 3 every 300ms { drive(0.5, 0.5) for 100ms }"
+            } else {
+                ""
+            }
+        )
+    };
+    let (_, a) = analyze_src(&prog(true));
+    assert_eq!(facts(&a, "H").blocking, Bound::Unbounded);
+    let (_, a) = analyze_src(&prog(false));
+    assert_eq!(facts(&a, "H").blocking, Bound::Ms(500));
+}
+
 /// Inherit: H locks `a` and later `b`; L1 holds `a` for 300 ms, L2 holds `b` for 500 ms. H can
 /// wait once on each (each lower behavior blocks once): B(H) = 800 ms. None of it can fall
 /// before H starts (H waits on no lock before it runs), so the deadline sees 0.

@@ -1,7 +1,7 @@
 //! The interpreter on programs from MBL source (parse, check, lower): the forager's golden
 //! trace, and the soundness of the checker against the runtime on generated programs
 //! (`generate_program`, and `generate_contended`'s accepted programs with real lock
-//! contention), with two soundness bugs of H-block pinned by ignored tests.
+//! contention), with the four former soundness bugs of H-block pinned by tests.
 
 mod interp_support;
 
@@ -461,9 +461,9 @@ proptest! {
         check_contended(&generate_contended(seed, size), history, 30_000)?;
     }
 
-    /// The same with the two shapes H-block miscounts; finds both bugs pinned below.
+    /// The same with the shapes H-block used to miscount (back-to-back sections, restarted
+    /// ops, tails after sections, restore steps: H-hold, H-restart, H-restore).
     #[test]
-    #[ignore = "soundness bugs: back-to-back sections and restarted ops in sections (see below)"]
     fn h_block_contended_all_shapes_within_bound(seed in 0u64..1_000_000, size in 1usize..4, history in 1u64..1_000_000) {
         let opts = Contended { back_to_back_sections: true, restartable_ops_in_sections: true, tail_after_sections: true, restore_steps: true };
         check_contended(&generate_contended_with(seed, size, &opts), history, 30_000)?;
@@ -759,13 +759,34 @@ program P on Gen {
 "#;
 
 #[test]
-#[ignore = "soundness bug: D-9 restore steps of a preempted holder count as blocking of the \
-            behaviors waiting on its section, without bound, and H-block counts none of them: \
-            observed 6300 ms in 20 s > B(H) 800 ms + 200 ms"]
-fn h_block_restore_steps_of_a_preempted_holder_are_not_counted() {
+fn h_block_h_restore_steps_of_a_preempted_holder_make_it_unbounded() {
     let m = compile("restore.mbl", RESTORE_STEPS_IN_SECTION).unwrap();
     let a = analyze(&m);
     assert!(!a.has_errors());
+    // H-restore: M can preempt L inside its section any number of times, each resume costs
+    // a restore step, so no finite B(H) is claimed; the run shows why.
+    let h = a.states[0]
+        .behaviors
+        .iter()
+        .find(|f| f.name == "H")
+        .unwrap();
+    if h.blocking == Bound::Unbounded {
+        let script = Script::parse("seed = 1\n").unwrap();
+        let (interp, _, _) = run_scripted(&m, &script, 20_000, 100, 0).unwrap();
+        let s = interp
+            .stats()
+            .iter()
+            .find(|s| {
+                a.behavior(s.state, s.behavior)
+                    .is_some_and(|f| f.name == "H")
+            })
+            .unwrap();
+        assert!(
+            s.max_blocking_ms > 1_000,
+            "restore steps did not accumulate"
+        );
+        return;
+    }
     let (observed, bound) = blocking_of(&m, &a, "seed = 1\n", 20_000, "H");
     assert!(
         observed <= bound,

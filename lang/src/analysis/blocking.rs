@@ -243,8 +243,9 @@ fn hold_runs(
 
 /// A behavior that can preempt `b` inside section `s` while H waits on it and so abort a
 /// non-atomic timed op of the section, which restarts (D-7, D-15): one above both H and the
-/// least priority the holder runs at there (rule H-restart). How often it does so is bounded
-/// only by its triggers, so such a section's item is unbounded.
+/// least priority the holder runs at there (rule H-restart); or one that preempts it there
+/// when it preserves a device with a restore step, which each resume repeats (H-restore).
+/// How often it does so is bounded only by its triggers, so such a section is unbounded.
 fn restarter(
     module: &Module,
     state: &StateIr,
@@ -257,7 +258,16 @@ fn restarter(
         .code
         .get(s.start + 1..s.end)
         .is_some_and(|c| c.iter().any(|i| is_restartable(module, i)));
-    if !restartable {
+    // Each resume inside the section costs the restore step of D-9 (rule H-restore).
+    let restores = preemptible(module, b, s)
+        && b.preserves.iter().any(|&d| {
+            module
+                .platform
+                .devices
+                .get(d)
+                .is_some_and(|dev| dev.restore_ms > 0)
+        });
+    if !restartable && !restores {
         return None;
     }
     let f = held_floor(module, ceil, b, s).max(hp);
@@ -493,11 +503,19 @@ fn blocking_of(
                     && ceil.get(d).copied().flatten().is_some_and(|c| c >= hp)
             });
             if counts_ceiling {
-                consider(Cand {
-                    behavior: l,
-                    what: What::Section(si),
-                    duration: section_block(cont, s),
-                    span: s.span,
+                consider(match restarter(module, state, ceil, b, s, hp) {
+                    Some(m) => Cand {
+                        behavior: l,
+                        what: What::Preempted(si, m),
+                        duration: Bound::Unbounded,
+                        span: s.span,
+                    },
+                    None => Cand {
+                        behavior: l,
+                        what: What::Section(si),
+                        duration: section_block(cont, s),
+                        span: s.span,
+                    },
                 });
             }
             for &d in s.resources.iter().filter(|d| reached.contains(d)) {
