@@ -23,8 +23,11 @@ platform Bench {
 "#;
 
 fn analyze(program: &str) -> (Module, Analysis) {
-    let src = format!("{PLATFORM}\n{program}");
-    let c = check::check_str("bounds.mbl", &src);
+    analyze_src(&format!("{PLATFORM}\n{program}"))
+}
+
+fn analyze_src(src: &str) -> (Module, Analysis) {
+    let c = check::check_str("bounds.mbl", src);
     let mut sources = c.sources;
     let Some(checked) = c.checked else {
         let msgs: Vec<String> = c
@@ -136,6 +139,136 @@ fn h_run_back_to_back_atomic_ops_add() {
     );
     assert_eq!(facts(&a, "H").blocking, Bound::Ms(10_000));
     assert_eq!(codes(&a), vec!["E0302"]);
+}
+
+/// H-hold, ceiling: L releases `a` and retakes it with no preemption point between (the
+/// same turn), so once H is ready during the first section it waits through both: 300 ms +
+/// 400 ms = 700 ms, not the longer section alone.
+#[test]
+fn h_hold_back_to_back_sections_chain() {
+    let (_, a) = analyze(
+        r#"program P on Bench {
+    resource a: ceiling
+    initial state S {
+        behavior H priority 2 when s1 { lock a { grab_a() } }
+        behavior L priority 1 when s2 {
+            lock a { grab_a() wait 300ms }
+            lock a { grab_a() wait 400ms }
+        }
+    }
+}"#,
+    );
+    assert_eq!(facts(&a, "H").blocking, Bound::Ms(700));
+    assert!(codes(&a).is_empty());
+}
+
+/// H-hold, ceiling: a preemption point between the sections ends the chain: L drops to its
+/// base priority at the `wait` and H runs there, so B(H) is the longer section, 400 ms.
+#[test]
+fn h_hold_a_wait_between_sections_breaks_the_chain() {
+    let (_, a) = analyze(
+        r#"program P on Bench {
+    resource a: ceiling
+    initial state S {
+        behavior H priority 2 when s1 { lock a { grab_a() } }
+        behavior L priority 1 when s2 {
+            lock a { grab_a() wait 300ms }
+            wait 10ms
+            lock a { grab_a() wait 400ms }
+        }
+    }
+}"#,
+    );
+    assert_eq!(facts(&a, "H").blocking, Bound::Ms(400));
+}
+
+/// H-hold, inherit: the atomic 5 s survey right after L's 300 ms section runs before H gets
+/// the robot back (no preemption point after the `Unlock`), so the item is the sum, 5300 ms,
+/// not the larger of the two.
+#[test]
+fn h_hold_atomic_op_after_an_inherit_section_adds() {
+    let (_, a) = analyze(
+        r#"program P on Bench {
+    resource a: inherit
+    initial state S {
+        behavior H priority 2 when s1 { lock a { grab_a() } }
+        behavior L priority 1 when s2 {
+            lock a { grab_a() wait 300ms }
+            survey()
+        }
+    }
+}"#,
+    );
+    assert_eq!(facts(&a, "H").blocking, Bound::Ms(5300));
+}
+
+/// H-restart: L's section holds `a` through a 500 ms non-atomic op; M, above H, can preempt
+/// L there and abort the op any number of times (D-15), so B(H) is unbounded. Without M the
+/// op runs once: B(H) = 500 ms.
+#[test]
+fn h_restart_restartable_op_under_a_higher_behavior_is_unbounded() {
+    let prog = |with_m: bool| {
+        format!(
+            r#"platform R {{
+    sensor s1: bool
+    sensor s2: bool
+    actuator drive(left: real, right: real)
+    device a
+    op slow() uses a takes 500ms
+    op fast() uses a
+}}
+program P on R {{
+    resource a: inherit
+    initial state S {{
+        behavior L priority 1 always {{ lock a {{ slow() }} }}
+        behavior H priority 2 when s1 {{ lock a {{ fast() }} }}
+        {}
+    }}
+}}"#,
+            if with_m {
+                "behavior M priority 3 when s2 { drive(0, 0) for 100ms }"
+            } else {
+                ""
+            }
+        )
+    };
+    let (_, a) = analyze_src(&prog(true));
+    assert_eq!(facts(&a, "H").blocking, Bound::Unbounded);
+    let (_, a) = analyze_src(&prog(false));
+    assert_eq!(facts(&a, "H").blocking, Bound::Ms(500));
+}
+
+/// H-restore: L preserves `d`, whose restore step takes 100 ms, and can be preempted inside
+/// its `ceiling` section (the wait) by M above the ceiling: every resume adds a restore step
+/// while H waits, as often as M is triggered, so B(H) is unbounded. Without M: 500 ms.
+#[test]
+fn h_restore_steps_under_a_higher_behavior_are_unbounded() {
+    let prog = |with_m: bool| {
+        format!(
+            r#"platform R {{
+    actuator drive(left: real, right: real)
+    device d stateful restore 100ms
+    op put() uses d
+}}
+program P on R {{
+    resource d: ceiling
+    initial state S {{
+        behavior L priority 1 every 1000ms preserves d {{ lock d {{ wait 500ms put() }} }}
+        behavior H priority 2 every 700ms preserves d {{ lock d {{ put() }} }}
+        {}
+    }}
+}}"#,
+            if with_m {
+                "behavior M priority 3 every 300ms { drive(0.5, 0.5) for 100ms }"
+            } else {
+                ""
+            }
+        )
+    };
+    let (_, a) = analyze_src(&prog(true));
+    assert_eq!(facts(&a, "H").blocking, Bound::Unbounded);
+    let (_, a) = analyze_src(&prog(false));
+    assert_eq!(facts(&a, "H").blocking, Bound::Ms(500));
 }
 
 /// Inherit: H locks `a` and later `b`; L1 holds `a` for 300 ms, L2 holds `b` for 500 ms. H can
