@@ -51,30 +51,44 @@ enum Status {
     Started,
 }
 
-/// The run-time state of one behavior (of any state; only the current state's are live).
-#[derive(Clone, Debug)]
+/// The run-time record of one behavior (of any state; only the current state's are live).
+/// Small and `Copy`: every behavior's record sits in one `Vec`, the fields read every tick
+/// (status, pc, blocking, priorities) first, so a tick over a state's behaviors touches a
+/// few adjacent cache lines instead of a heap block per behavior.
+#[derive(Clone, Copy, Debug)]
 struct Rt {
     status: Status,
-    pc: Pc,
     /// Paused by D-7 and not run since.
     paused: bool,
-    blocked_on: Option<DeviceId>,
+    op_active: bool,
+    blocked_on: Option<u32>,
+    pc: Pc,
+    /// Base priority (the IR's), copied here so the hot loops need not reach into the module.
+    prio: u32,
+    /// Effective priority (D-5); only meaningful while some lock is held.
+    eff: u32,
+    held_count: u32,
     /// Wake-up time of the `Wait`/`CommandFor` timed step at `pc`.
     wake: Option<u32>,
     /// Wake-up time of the restore step (D-9).
     restore_wake: Option<u32>,
-    op_active: bool,
     ready_since: u32,
     last_start: Option<u32>,
     activation_blocking: u64,
-    /// The latched arguments of the `CommandFor` in progress (re-latched on resume).
-    cmd_args: Vec<Value>,
-    /// Saved state per `preserves` entry.
-    saved: Vec<DeviceState>,
-    held_count: u32,
-    local_base: usize,
-    /// Index into `Interp::local_offs` of this behavior's first local.
-    offs_base: usize,
+    /// `(state, behavior)` of this record.
+    state: u32,
+    index: u32,
+    /// This behavior's locals: `Interp::vals[locals_off + local_base .. + local_len]`.
+    local_base: u32,
+    local_len: u32,
+    /// Index into the local-offset run of `Interp::idx` of this behavior's first local.
+    offs_base: u32,
+    /// The latched arguments of the `CommandFor` in progress (re-latched on resume), at
+    /// `Interp::vals[cmd_base ..][.. cmd_len]`.
+    cmd_base: u32,
+    cmd_len: u32,
+    /// Saved state per `preserves` entry, at `Interp::vals[saved_base ..]` as `Value::Num`.
+    saved_base: u32,
 }
 
 /// How a turn ended.
@@ -84,43 +98,47 @@ enum TurnEnd {
     Finished,
 }
 
+/// One device's lock: its holder (a flat behavior index) and its protocol.
+#[derive(Clone, Copy, Debug)]
+struct Dev {
+    holder: Option<u32>,
+    protocol: Protocol,
+}
+
 /// One robot's program state over an IR module.
+///
+/// Layout: a robot's state lives in five heap blocks (behavior records, measurements, one run
+/// of values, one run of indices, the lock table), not one per field and per behavior, so that
+/// a team of thousands of robots stays within a few cache lines per robot per tick.
 pub struct Interp<'m> {
     m: &'m Module,
     state: StateId,
     now: u32,
-    /// First flat index of each state's behaviors.
-    state_base: Vec<usize>,
-    /// `(state, behavior)` of each flat index.
-    owner: Vec<BehaviorRef>,
+    /// Flat behavior range `[lo, hi)` of the current state.
+    lo: usize,
+    hi: usize,
     rt: Vec<Rt>,
     stats: Vec<BehaviorStats>,
-    /// Effective priority per flat behavior (live for the current state).
-    eff: Vec<u32>,
-    snapshot: Vec<Value>,
-    params: Vec<Value>,
-    vars: Vec<Value>,
-    var_slot: Vec<usize>,
-    locals: Vec<Value>,
-    /// Zero image of `locals` (D-stack), copied in when a behavior starts.
-    locals_zero: Vec<Value>,
-    local_offs: Vec<usize>,
-    /// Holder (flat behavior index) of each device's lock.
-    holder: Vec<Option<usize>>,
+    /// Every value of the robot, in runs: sensor snapshot, params, vars, locals, the zero
+    /// image of the locals (D-stack, copied in when a behavior starts), each behavior's
+    /// latched `CommandFor` arguments, saved device states, and the argument scratch.
+    vals: Vec<Value>,
+    params_off: usize,
+    vars_off: usize,
+    locals_off: usize,
+    zero_off: usize,
+    scratch_off: usize,
+    /// Indices, in runs: the slot of each var, each local's offset in its behavior's locals,
+    /// and the first flat index of each state's behaviors.
+    idx: Vec<u32>,
+    offs_off: usize,
+    base_off: usize,
+    devs: Vec<Dev>,
     held_total: u32,
-    protocol: Vec<Protocol>,
     /// The behavior that ran most recently and has not been paused since (D-6, D-7).
     current: Option<usize>,
     pending_goto: Option<StateId>,
-    scratch: Vec<Value>,
     deadlocks: u64,
-}
-
-fn slots_for(ty: &Type) -> usize {
-    match ty {
-        Type::Stack(_, n) => 1 + *n as usize,
-        _ => 1,
-    }
 }
 
 fn zero_image(ty: &Type, out: &mut Vec<Value>) {
@@ -202,39 +220,60 @@ impl<'m> Interp<'m> {
             .chain(module.platform.ops.iter().map(|o| o.params.len()))
             .max()
             .unwrap_or(0);
-        let mut state_base = Vec::with_capacity(module.states.len());
-        let mut owner = Vec::new();
+        let n_sens = module.platform.sensors.len();
+        let mut vals: Vec<Value> = vec![Value::Unit; n_sens];
+        let params_off = vals.len();
+        vals.extend(module.params.iter().map(|p| p.value));
+        let vars_off = vals.len();
+        let mut idx: Vec<u32> = Vec::new();
+        let mut vars = Vec::new();
+        for v in &module.vars {
+            idx.push(vars.len() as u32);
+            match &v.ty {
+                Type::Stack(..) => zero_image(&v.ty, &mut vars),
+                _ => vars.push(v.init),
+            }
+        }
+        vals.extend_from_slice(&vars);
+        let offs_off = idx.len();
         let mut rt = Vec::new();
         let mut stats = Vec::new();
+        let mut state_base = Vec::with_capacity(module.states.len());
         let mut locals_zero = Vec::new();
-        let mut local_offs = Vec::new();
+        let mut n_saved = 0usize;
         for (s, st) in module.states.iter().enumerate() {
-            state_base.push(rt.len());
+            state_base.push(rt.len() as u32);
             for (b, beh) in st.behaviors.iter().enumerate() {
-                owner.push((s, b));
                 let local_base = locals_zero.len();
-                let offs_base = local_offs.len();
+                let offs_base = idx.len() - offs_off;
                 for l in &beh.locals {
-                    local_offs.push(locals_zero.len() - local_base);
+                    idx.push((locals_zero.len() - local_base) as u32);
                     zero_image(&l.ty, &mut locals_zero);
                 }
                 rt.push(Rt {
                     status: Status::Idle,
-                    pc: 0,
                     paused: false,
+                    op_active: false,
                     blocked_on: None,
+                    pc: 0,
+                    prio: beh.priority,
+                    eff: beh.priority,
+                    held_count: 0,
                     wake: None,
                     restore_wake: None,
-                    op_active: false,
                     ready_since: 0,
                     last_start: None,
                     activation_blocking: 0,
-                    cmd_args: Vec::with_capacity(max_arity),
-                    saved: vec![DeviceState::default(); beh.preserves.len()],
-                    held_count: 0,
-                    local_base,
-                    offs_base,
+                    state: s as u32,
+                    index: b as u32,
+                    local_base: local_base as u32,
+                    local_len: (locals_zero.len() - local_base) as u32,
+                    offs_base: offs_base as u32,
+                    cmd_base: 0,
+                    cmd_len: 0,
+                    saved_base: n_saved as u32,
                 });
+                n_saved += beh.preserves.len();
                 stats.push(BehaviorStats {
                     state: s,
                     behavior: b,
@@ -242,48 +281,60 @@ impl<'m> Interp<'m> {
                 });
             }
         }
-        let mut vars = Vec::new();
-        let mut var_slot = Vec::with_capacity(module.vars.len());
-        for v in &module.vars {
-            var_slot.push(vars.len());
-            match &v.ty {
-                Type::Stack(..) => zero_image(&v.ty, &mut vars),
-                _ => vars.push(v.init),
-            }
-            debug_assert_eq!(vars.len() - var_slot[var_slot.len() - 1], slots_for(&v.ty));
+        let base_off = idx.len();
+        idx.extend_from_slice(&state_base);
+        let locals_off = vals.len();
+        vals.extend_from_slice(&locals_zero);
+        let zero_off = vals.len();
+        vals.extend_from_slice(&locals_zero);
+        let cmd_off = vals.len();
+        vals.resize(cmd_off + rt.len() * max_arity, Value::Unit);
+        let saved_off = vals.len();
+        vals.resize(saved_off + n_saved, Value::Num(DeviceState::default().0));
+        for (k, r) in rt.iter_mut().enumerate() {
+            r.cmd_base = (cmd_off + k * max_arity) as u32;
+            r.saved_base += saved_off as u32;
         }
+        let scratch_off = vals.len();
+        vals.resize(scratch_off + max_arity, Value::Unit);
         let n_dev = module.platform.devices.len();
-        let mut protocol = vec![Protocol::None; n_dev];
+        let mut devs = vec![
+            Dev {
+                holder: None,
+                protocol: Protocol::None,
+            };
+            n_dev
+        ];
         for r in &module.resources {
-            if let Some(p) = protocol.get_mut(r.device) {
-                *p = r.protocol;
+            if let Some(d) = devs.get_mut(r.device) {
+                d.protocol = r.protocol;
             }
         }
-        let n = rt.len();
-        Interp {
+        let mut it = Interp {
             m: module,
             state: module.initial,
             now: 0,
-            state_base,
-            owner,
+            lo: 0,
+            hi: 0,
             rt,
             stats,
-            eff: vec![0; n],
-            snapshot: vec![Value::Unit; module.platform.sensors.len()],
-            params: module.params.iter().map(|p| p.value).collect(),
-            vars,
-            var_slot,
-            locals: locals_zero.clone(),
-            locals_zero,
-            local_offs,
-            holder: vec![None; n_dev],
+            vals,
+            params_off,
+            vars_off,
+            locals_off,
+            zero_off,
+            scratch_off,
+            idx,
+            offs_off,
+            base_off,
+            devs,
             held_total: 0,
-            protocol,
             current: None,
             pending_goto: None,
-            scratch: Vec::with_capacity(max_arity),
             deadlocks: 0,
-        }
+        };
+        (it.lo, it.hi) = it.range_of(it.state);
+        it
     }
 
     /// The current state.
@@ -303,22 +354,30 @@ impl<'m> Interp<'m> {
 
     /// The holder of each device's lock, as `(state, behavior)`.
     pub fn lock_holder(&self, device: DeviceId) -> Option<BehaviorRef> {
-        self.holder
-            .get(device)
-            .copied()
-            .flatten()
-            .map(|bi| self.bref(bi))
+        self.holder(device).map(|bi| self.bref(bi))
     }
 
     /// A var's value (a stack var gives its length as an int).
     pub fn var(&self, var: usize) -> Option<Value> {
-        self.var_slot
+        if var >= self.m.vars.len() {
+            return None;
+        }
+        self.idx
             .get(var)
-            .and_then(|&s| self.vars.get(s).copied())
+            .and_then(|&s| self.vals.get(self.vars_off + s as usize).copied())
+    }
+
+    fn holder(&self, device: DeviceId) -> Option<usize> {
+        self.devs
+            .get(device)
+            .and_then(|d| d.holder)
+            .map(|h| h as usize)
     }
 
     fn bref(&self, bi: usize) -> BehaviorRef {
-        self.owner.get(bi).copied().unwrap_or((0, 0))
+        self.rt
+            .get(bi)
+            .map_or((0, 0), |r| (r.state as usize, r.index as usize))
     }
 
     fn behavior(&self, bi: usize) -> &'m BehaviorIr {
@@ -332,13 +391,12 @@ impl<'m> Interp<'m> {
         m.platform.actuators.get(a).map_or(&[][..], |x| &x.params)
     }
 
-    fn range(&self) -> (usize, usize) {
-        let lo = self.state_base.get(self.state).copied().unwrap_or(0);
-        let n = self
-            .m
-            .states
-            .get(self.state)
-            .map_or(0, |s| s.behaviors.len());
+    fn range_of(&self, state: StateId) -> (usize, usize) {
+        let lo = self
+            .idx
+            .get(self.base_off + state)
+            .map_or(0, |&b| b as usize);
+        let n = self.m.states.get(state).map_or(0, |s| s.behaviors.len());
         (lo, lo + n)
     }
 
@@ -352,10 +410,11 @@ impl<'m> Interp<'m> {
     ) {
         self.now = now_ms;
         // D-2 sample
-        for (i, slot) in self.snapshot.iter_mut().enumerate() {
+        let n_sens = self.params_off;
+        for (i, slot) in self.vals[..n_sens].iter_mut().enumerate() {
             *slot = port.read_sensor(i);
         }
-        let (lo, hi) = self.range();
+        let (lo, hi) = (self.lo, self.hi);
         let base = lo;
         let state = self.state;
         // D-3 ready
@@ -392,15 +451,18 @@ impl<'m> Interp<'m> {
                         self.rt[bi].blocked_on = None;
                         trace_ev(trace, now_ms, || Event::Unblock {
                             b: (state, bi - base),
-                            resource: r,
+                            resource: r as DeviceId,
                         });
                     }
-                    Some(r2) => self.rt[bi].blocked_on = Some(r2),
+                    Some(r2) => self.rt[bi].blocked_on = Some(r2 as u32),
                 }
             }
         }
-        // D-5 effective priority
-        self.compute_eff(lo, hi);
+        // D-5 effective priority: with no lock held every behavior's is its base priority,
+        // which `pick_winner` reads directly.
+        if self.held_total > 0 {
+            self.compute_eff(lo, hi);
+        }
         // D-6 winner
         let winner = self.pick_winner(lo, hi);
         if let Some(w) = winner {
@@ -419,7 +481,7 @@ impl<'m> Interp<'m> {
             };
         }
         // D-20 measurement
-        let wprio = winner.map(|w| self.behavior(w).priority);
+        let wprio = winner.map(|w| self.rt[w].prio);
         for bi in lo..hi {
             if Some(bi) == winner || self.rt[bi].status == Status::Idle {
                 continue;
@@ -427,7 +489,7 @@ impl<'m> Interp<'m> {
             let stats = &mut self.stats[bi];
             stats.waiting_ms += dt_ms as u64;
             if let Some(wp) = wprio {
-                if wp < self.m.states[state].behaviors[bi - base].priority {
+                if wp < self.rt[bi].prio {
                     let r = &mut self.rt[bi];
                     r.activation_blocking += dt_ms as u64;
                     stats.blocked_ms += dt_ms as u64;
@@ -467,24 +529,23 @@ impl<'m> Interp<'m> {
             Some(Instr::Lock { resources }) => resources
                 .iter()
                 .copied()
-                .find(|&r| matches!(self.holder.get(r), Some(Some(h)) if *h != bi)),
+                .find(|&r| matches!(self.holder(r), Some(h) if h != bi)),
             _ => None,
         }
     }
 
+    /// D-5, only called while some lock is held.
     fn compute_eff(&mut self, lo: usize, hi: usize) {
         let st = &self.m.states[self.state];
-        for bi in lo..hi {
-            self.eff[bi] = st.behaviors[bi - lo].priority;
+        for r in &mut self.rt[lo..hi] {
+            r.eff = r.prio;
         }
-        if self.held_total == 0 {
-            return;
-        }
-        for (r, h) in self.holder.iter().enumerate() {
-            if let Some(h) = *h {
-                if self.protocol[r] == Protocol::Ceiling {
+        for (r, d) in self.devs.iter().enumerate() {
+            if let Some(h) = d.holder {
+                if d.protocol == Protocol::Ceiling {
                     if let Some(Some(c)) = st.ceilings.get(r) {
-                        self.eff[h] = self.eff[h].max(*c);
+                        let e = &mut self.rt[h as usize].eff;
+                        *e = (*e).max(*c);
                     }
                 }
             }
@@ -495,11 +556,15 @@ impl<'m> Interp<'m> {
             let mut changed = false;
             for w in lo..hi {
                 if let Some(r) = self.rt[w].blocked_on {
-                    if self.protocol.get(r) == Some(&Protocol::Inherit) {
-                        if let Some(Some(h)) = self.holder.get(r).copied() {
-                            if self.eff[h] < self.eff[w] {
-                                self.eff[h] = self.eff[w];
-                                changed = true;
+                    if let Some(d) = self.devs.get(r as usize) {
+                        if d.protocol == Protocol::Inherit {
+                            if let Some(h) = d.holder {
+                                let we = self.rt[w].eff;
+                                let he = &mut self.rt[h as usize].eff;
+                                if *he < we {
+                                    *he = we;
+                                    changed = true;
+                                }
                             }
                         }
                     }
@@ -528,10 +593,9 @@ impl<'m> Interp<'m> {
                 return Some(c);
             }
         }
-        let st = &self.m.states[self.state];
+        let locks = self.held_total > 0;
         let mut best: Option<(usize, (u32, bool, u32))> = None;
-        for bi in lo..hi {
-            let r = &self.rt[bi];
+        for (bi, r) in self.rt[lo..hi].iter().enumerate() {
             let eligible = match r.status {
                 Status::Ready => true,
                 Status::Started => r.blocked_on.is_none(),
@@ -540,14 +604,11 @@ impl<'m> Interp<'m> {
             if !eligible {
                 continue;
             }
-            let key = (
-                self.eff[bi],
-                r.held_count > 0,
-                st.behaviors[bi - lo].priority,
-            );
+            let eff = if locks { r.eff } else { r.prio };
+            let key = (eff, r.held_count > 0, r.prio);
             match best {
                 Some((_, k)) if key <= k => {}
-                _ => best = Some((bi, key)),
+                _ => best = Some((lo + bi, key)),
             }
         }
         best.map(|(bi, _)| bi)
@@ -577,7 +638,10 @@ impl<'m> Interp<'m> {
         if self.rt[p].restore_wake.is_none() {
             for (i, &d) in beh.preserves.iter().enumerate() {
                 let saved = port.save_device(d);
-                self.rt[p].saved[i] = saved;
+                let k = self.rt[p].saved_base as usize + i;
+                if let Some(x) = self.vals.get_mut(k) {
+                    *x = Value::Num(saved.0);
+                }
                 trace_ev(trace, now, || Event::Save { b: bp, device: d });
             }
         }
@@ -601,12 +665,10 @@ impl<'m> Interp<'m> {
             r.op_active = false;
             r.last_start = Some(now);
             let wait = now.saturating_sub(r.ready_since) as u64;
-            let start = r.local_base;
-            let end = self
-                .rt
-                .get(w + 1)
-                .map_or(self.locals.len(), |n| n.local_base);
-            self.locals[start..end].copy_from_slice(&self.locals_zero[start..end]);
+            let (base, len) = (r.local_base as usize, r.local_len as usize);
+            let zero = self.zero_off + base;
+            self.vals
+                .copy_within(zero..zero + len, self.locals_off + base);
             let s = &mut self.stats[w];
             s.starts += 1;
             s.max_ready_to_start_ms = s.max_ready_to_start_ms.max(wait);
@@ -618,7 +680,9 @@ impl<'m> Interp<'m> {
             trace_ev(trace, now, || Event::Resume { b: bw });
             let mut restore_ms: u32 = 0;
             for (i, &d) in beh.preserves.iter().enumerate() {
-                port.restore_device(d, self.rt[w].saved[i]);
+                let k = self.rt[w].saved_base as usize + i;
+                let saved = self.vals.get(k).map_or(0.0, |v| v.as_f32());
+                port.restore_device(d, DeviceState(saved));
                 trace_ev(trace, now, || Event::Restore { b: bw, device: d });
                 let ms = self.m.platform.devices.get(d).map_or(0, |x| x.restore_ms);
                 restore_ms = restore_ms.saturating_add(ms);
@@ -646,12 +710,14 @@ impl<'m> Interp<'m> {
         if let (Some(Instr::CommandFor { actuator, .. }), Some(wake)) = (beh.code.get(r.pc), r.wake)
         {
             if self.now < wake {
-                port.command(*actuator, &r.cmd_args);
+                let (cb, cl) = (r.cmd_base as usize, r.cmd_len as usize);
+                let args = self.vals.get(cb..cb + cl).unwrap_or(&[]);
+                port.command(*actuator, args);
                 let b = self.bref(w);
                 trace_ev(trace, self.now, || Event::Command {
                     b,
                     actuator: *actuator,
-                    args: r.cmd_args.clone(),
+                    args: args.to_vec(),
                 });
             }
         }
@@ -686,19 +752,16 @@ impl<'m> Interp<'m> {
                     self.rt[bi].pc = pc + 1;
                 }
                 Instr::Command { actuator, args } => {
-                    let mut buf = std::mem::take(&mut self.scratch);
-                    buf.clear();
                     let params = self.actuator_params(*actuator);
-                    for (k, a) in args.iter().enumerate() {
-                        buf.push(coerce(self.eval(a, bi, port), params.get(k)));
-                    }
-                    port.command(*actuator, &buf);
+                    let base = self.scratch_off;
+                    let n = self.eval_args(args, params, base, bi, port);
+                    let buf = &self.vals[base..base + n];
+                    port.command(*actuator, buf);
                     trace_ev(trace, now, || Event::Command {
                         b,
                         actuator: *actuator,
-                        args: buf.clone(),
+                        args: buf.to_vec(),
                     });
-                    self.scratch = buf;
                     self.rt[bi].pc = pc + 1;
                 }
                 Instr::CommandFor {
@@ -707,20 +770,18 @@ impl<'m> Interp<'m> {
                     duration,
                 } => {
                     if self.rt[bi].wake.is_none() {
-                        let mut buf = std::mem::take(&mut self.rt[bi].cmd_args);
-                        buf.clear();
                         let params = self.actuator_params(*actuator);
-                        for (k, a) in args.iter().enumerate() {
-                            buf.push(coerce(self.eval(a, bi, port), params.get(k)));
-                        }
+                        let base = self.rt[bi].cmd_base as usize;
+                        let n = self.eval_args(args, params, base, bi, port);
+                        self.rt[bi].cmd_len = n as u32;
                         let d = secs_to_ms(self.eval(duration, bi, port).as_f32());
-                        port.command(*actuator, &buf);
+                        let buf = &self.vals[base..base + n];
+                        port.command(*actuator, buf);
                         trace_ev(trace, now, || Event::Command {
                             b,
                             actuator: *actuator,
-                            args: buf.clone(),
+                            args: buf.to_vec(),
                         });
-                        self.rt[bi].cmd_args = buf;
                         self.rt[bi].wake = Some(now.saturating_add(d));
                     }
                     if !self.timed_step_done(bi) {
@@ -730,14 +791,11 @@ impl<'m> Interp<'m> {
                 Instr::Call { op, args, dest } => {
                     if !self.rt[bi].op_active {
                         let takes = self.m.platform.ops.get(*op).map_or(0, |o| o.takes_ms);
-                        let mut buf = std::mem::take(&mut self.scratch);
-                        buf.clear();
-                        let params = self.m.platform.ops.get(*op).map_or(&[][..], |o| &o.params);
-                        for (k, a) in args.iter().enumerate() {
-                            buf.push(coerce(self.eval(a, bi, port), params.get(k)));
-                        }
-                        port.op_start(*op, &buf, now, takes);
-                        self.scratch = buf;
+                        let m = self.m;
+                        let params = m.platform.ops.get(*op).map_or(&[][..], |o| &o.params);
+                        let base = self.scratch_off;
+                        let n = self.eval_args(args, params, base, bi, port);
+                        port.op_start(*op, &self.vals[base..base + n], now, takes);
                         trace_ev(trace, now, || Event::OpStart { b, op: *op });
                         self.rt[bi].op_active = true;
                         if takes > 0 {
@@ -810,7 +868,7 @@ impl<'m> Interp<'m> {
                 Instr::Lock { resources } => {
                     self.rt[bi].blocked_on = None;
                     if let Some(r) = self.first_foreign_held(bi) {
-                        self.rt[bi].blocked_on = Some(r);
+                        self.rt[bi].blocked_on = Some(r as u32);
                         trace_ev(trace, now, || Event::Block { b, resource: r });
                         if self.closes_cycle(bi, r) {
                             self.deadlocks += 1;
@@ -819,9 +877,9 @@ impl<'m> Interp<'m> {
                         return TurnEnd::Yield;
                     }
                     for &r in resources {
-                        if let Some(h) = self.holder.get_mut(r) {
-                            if h.is_none() {
-                                *h = Some(bi);
+                        if let Some(d) = self.devs.get_mut(r) {
+                            if d.holder.is_none() {
+                                d.holder = Some(bi as u32);
                                 self.rt[bi].held_count += 1;
                                 self.held_total += 1;
                             }
@@ -874,9 +932,9 @@ impl<'m> Interp<'m> {
     }
 
     fn release(&mut self, bi: usize, r: DeviceId) -> bool {
-        match self.holder.get_mut(r) {
-            Some(h) if *h == Some(bi) => {
-                *h = None;
+        match self.devs.get_mut(r) {
+            Some(d) if d.holder == Some(bi as u32) => {
+                d.holder = None;
                 self.rt[bi].held_count -= 1;
                 self.held_total -= 1;
                 true
@@ -890,7 +948,7 @@ impl<'m> Interp<'m> {
             return;
         }
         let mut released = trace.enabled().then(Vec::new);
-        for r in 0..self.holder.len() {
+        for r in 0..self.devs.len() {
             if self.release(bi, r) {
                 if let Some(v) = released.as_mut() {
                     v.push(r);
@@ -905,12 +963,12 @@ impl<'m> Interp<'m> {
 
     /// Following blocked-on → holder from `bi` (now blocked on `r`) leads back to `bi` (D-13).
     fn closes_cycle(&self, bi: usize, r: DeviceId) -> bool {
-        let mut h = self.holder.get(r).copied().flatten();
+        let mut h = self.holder(r);
         for _ in 0..self.rt.len() {
             match h {
                 Some(x) if x == bi => return true,
                 Some(x) => match self.rt[x].blocked_on {
-                    Some(r2) => h = self.holder.get(r2).copied().flatten(),
+                    Some(r2) => h = self.holder(r2 as usize),
                     None => return false,
                 },
                 None => return false,
@@ -939,7 +997,7 @@ impl<'m> Interp<'m> {
         let from = self.state;
         let to = if to < self.m.states.len() { to } else { from };
         trace_ev(trace, self.now, || Event::StateChange { from, to });
-        let (lo, hi) = self.range();
+        let (lo, hi) = (self.lo, self.hi);
         for bi in lo..hi {
             if self.rt[bi].status != Status::Started {
                 self.rt[bi].status = Status::Idle;
@@ -963,7 +1021,8 @@ impl<'m> Interp<'m> {
             r.op_active = false;
         }
         self.state = to;
-        let (lo, hi) = self.range();
+        let (lo, hi) = self.range_of(to);
+        (self.lo, self.hi) = (lo, hi);
         for r in &mut self.rt[lo..hi] {
             r.status = Status::Idle;
             r.last_start = None;
@@ -973,13 +1032,53 @@ impl<'m> Interp<'m> {
 
     // ---- storage (D-stack) ----
 
+    /// Evaluates `args` (coerced to `params`, D-11) into `vals[base..]`, returning how many
+    /// were stored. The run at `base` holds the platform's largest arity, which the checker
+    /// guarantees no call exceeds; extra arguments are still evaluated (for their random
+    /// draws) but not stored.
+    fn eval_args(
+        &mut self,
+        args: &[Expr],
+        params: &[(String, Type)],
+        base: usize,
+        bi: usize,
+        port: &mut impl RobotPort,
+    ) -> usize {
+        let room = self.room_at(base);
+        let mut n = 0;
+        for (k, a) in args.iter().enumerate() {
+            let v = coerce(self.eval(a, bi, port), params.get(k));
+            if k < room {
+                self.vals[base + k] = v;
+                n = k + 1;
+            }
+        }
+        n
+    }
+
+    /// The argument run starting at `base`: the scratch run or a behavior's latched run, each
+    /// the platform's largest arity long.
+    fn room_at(&self, base: usize) -> usize {
+        self.vals
+            .len()
+            .saturating_sub(self.scratch_off)
+            .min(self.vals.len().saturating_sub(base))
+    }
+
     fn slot(&self, place: Place, bi: usize) -> (bool, usize) {
         match place {
-            Place::Var(v) => (true, self.var_slot.get(v).copied().unwrap_or(usize::MAX)),
+            Place::Var(v) => {
+                let slot = self.idx[..self.offs_off].get(v).copied();
+                (true, slot.map_or(usize::MAX, |s| s as usize))
+            }
             Place::Local(l) => {
                 let r = &self.rt[bi];
-                let off = self.local_offs.get(r.offs_base + l).copied();
-                (false, off.map_or(usize::MAX, |o| r.local_base + o))
+                let offs = &self.idx[self.offs_off..self.base_off];
+                let off = offs.get((r.offs_base as usize).saturating_add(l)).copied();
+                (
+                    false,
+                    off.map_or(usize::MAX, |o| r.local_base as usize + o as usize),
+                )
             }
         }
     }
@@ -992,15 +1091,19 @@ impl<'m> Interp<'m> {
     }
 
     fn read_slot(&self, var: bool, s: usize) -> Value {
-        let store = if var { &self.vars } else { &self.locals };
+        let store = if var {
+            &self.vals[self.vars_off..self.locals_off]
+        } else {
+            &self.vals[self.locals_off..self.zero_off]
+        };
         store.get(s).copied().unwrap_or(Value::Unit)
     }
 
     fn write_slot(&mut self, var: bool, s: usize, v: Value) {
         let store = if var {
-            &mut self.vars
+            &mut self.vals[self.vars_off..self.locals_off]
         } else {
-            &mut self.locals
+            &mut self.vals[self.locals_off..self.zero_off]
         };
         if let Some(x) = store.get_mut(s) {
             *x = v;
@@ -1091,8 +1194,14 @@ impl<'m> Interp<'m> {
     fn eval(&self, e: &Expr, bi: usize, port: &mut impl RobotPort) -> Value {
         match &e.kind {
             ExprKind::Const(v) => *v,
-            ExprKind::Sensor(i) => self.snapshot.get(*i).copied().unwrap_or(Value::Unit),
-            ExprKind::Param(i) => self.params.get(*i).copied().unwrap_or(Value::Unit),
+            ExprKind::Sensor(i) => self.vals[..self.params_off]
+                .get(*i)
+                .copied()
+                .unwrap_or(Value::Unit),
+            ExprKind::Param(i) => self.vals[self.params_off..self.vars_off]
+                .get(*i)
+                .copied()
+                .unwrap_or(Value::Unit),
             ExprKind::Var(_) | ExprKind::Local(_) => {
                 let place = match e.kind {
                     ExprKind::Var(v) => Place::Var(v),
