@@ -15,3 +15,25 @@ pub fn crate_dir(name: &str) -> std::path::PathBuf {
         .join("crates")
         .join(name)
 }
+
+/// Where two traces first differ (the interpreter's first), or `None` when they are equal
+/// event for event: the comparison every differential test makes.
+pub fn first_difference(
+    interp: &[mindart_runtime::trace::TraceEvent],
+    firmware: &[mindart_runtime::trace::TraceEvent],
+) -> Option<String> {
+    let i = interp
+        .iter()
+        .zip(firmware)
+        .position(|(x, y)| x != y)
+        .unwrap_or(interp.len().min(firmware.len()));
+    (i < interp.len().max(firmware.len())).then(|| {
+        format!(
+            "event {i} of {}/{}:\n  interp:   {:?}\n  firmware: {:?}",
+            interp.len(),
+            firmware.len(),
+            interp.get(i).map(|e| e.to_json_line()),
+            firmware.get(i).map(|e| e.to_json_line())
+        )
+    })
+}

@@ -2,7 +2,7 @@
 //! interpreter's `RobotPort` (the scripted port), produces exactly the interpreter's event trace
 //! for the same scenario and seed; and a different program does not.
 
-use firmware_tests::{fixtures, mini, mini_altered};
+use firmware_tests::{first_difference, fixtures, mini, mini_altered};
 use mindart_lang::ir::{Module, Value};
 use mindart_runtime::interp::Interp;
 use mindart_runtime::scripted::ScriptedPort;
@@ -74,24 +74,6 @@ fn mini_firmware_trace(script: &str, history: &History, until: u32) -> Vec<Trace
     mini::adapter::run(&mut port, until, DT, 0, &mut |p, now| {
         apply(p, history, now)
     })
-}
-
-fn first_difference(a: &[TraceEvent], b: &[TraceEvent]) -> Option<String> {
-    let i = a
-        .iter()
-        .zip(b)
-        .position(|(x, y)| x != y)
-        .unwrap_or(a.len().min(b.len()));
-    if i == a.len() && i == b.len() {
-        return None;
-    }
-    Some(format!(
-        "traces differ at event {i} (lengths {} and {}):\n  interp:   {:?}\n  firmware: {:?}",
-        a.len(),
-        b.len(),
-        a.get(i),
-        b.get(i)
-    ))
 }
 
 #[test]

@@ -2,7 +2,7 @@
 //! generated programs and the fixtures, each driven by random sensor histories and seeds through
 //! the scripted port, must give the interpreter's trace event for event.
 
-use firmware_tests::{fixtures, run_firmware, PROGRAMS};
+use firmware_tests::{first_difference, fixtures, run_firmware, PROGRAMS};
 use mindart_lang::ir::{Module, Value};
 use mindart_lang::types::Type;
 use mindart_runtime::interp::Interp;
@@ -117,23 +117,6 @@ fn both(
     (trace.events, fw)
 }
 
-fn diff(a: &[TraceEvent], b: &[TraceEvent]) -> Option<String> {
-    let i = a
-        .iter()
-        .zip(b)
-        .position(|(x, y)| x != y)
-        .unwrap_or(a.len().min(b.len()));
-    (i < a.len().max(b.len())).then(|| {
-        format!(
-            "event {i} of {}/{}:\n  interp:   {:?}\n  firmware: {:?}",
-            a.len(),
-            b.len(),
-            a.get(i).map(TraceEvent::to_json_line),
-            b.get(i).map(TraceEvent::to_json_line)
-        )
-    })
-}
-
 #[test]
 fn f2_every_program_matches_the_interpreter() {
     let ms = modules();
@@ -142,7 +125,7 @@ fn f2_every_program_matches_the_interpreter() {
         for seed in [1, 2, 3] {
             let (want, got) = both(name, m, seed, seed * 77 + 5, 60_000);
             assert!(!want.is_empty(), "{name}: empty trace");
-            if let Some(d) = diff(&want, &got) {
+            if let Some(d) = first_difference(&want, &got) {
                 panic!("{name} (seed {seed}): {d}");
             }
         }
@@ -156,6 +139,6 @@ proptest! {
         let ms = modules();
         let (name, m) = &ms[pick % ms.len()];
         let (want, got) = both(name, m, seed, history, 30_000);
-        prop_assert!(diff(&want, &got).is_none(), "{}: {}", name, diff(&want, &got).unwrap_or_default());
+        prop_assert!(first_difference(&want, &got).is_none(), "{}: {}", name, first_difference(&want, &got).unwrap_or_default());
     }
 }

@@ -3,7 +3,7 @@
 //! scenario and seed — program events and the world's events alike — for a team of robots.
 //! And a different program on the same world does not match, so the comparison can fail.
 
-use firmware_tests::{ex_forager, fixtures};
+use firmware_tests::{ex_forager, first_difference, fixtures};
 use mindart_lang::ir::Module;
 use mindart_runtime::interp::Interp;
 use mindart_runtime::sim::{Layout, Scenario, World, WorldEvent};
@@ -80,23 +80,6 @@ fn firmware_on_world(module: &Module, robots: usize, layout: Layout, seed: u64, 
         now += DT;
     }
     (events, world_events)
-}
-
-fn first_difference(a: &[TraceEvent], b: &[TraceEvent]) -> Option<String> {
-    let i = a
-        .iter()
-        .zip(b)
-        .position(|(x, y)| x != y)
-        .unwrap_or(a.len().min(b.len()));
-    (i < a.len().max(b.len())).then(|| {
-        format!(
-            "event {i} of {}/{}:\n  interp:   {:?}\n  firmware: {:?}",
-            a.len(),
-            b.len(),
-            a.get(i).map(TraceEvent::to_json_line),
-            b.get(i).map(TraceEvent::to_json_line)
-        )
-    })
 }
 
 #[test]
