@@ -1,8 +1,8 @@
 //! Properties of the hazard analysis over generated programs (`analysis::gen`): the pipeline
 //! never panics and accepts what the generator writes; verdicts are invariant under renaming
 //! and reordering declarations; `ceiling` everywhere rules out deadlock (rule H-deadlock);
-//! adding `preserves` or raising deadlines never adds an error (rules H-reentrancy,
-//! H-deadline are monotone); the contended generator is accepted and diverse.
+//! adding `preserves` (without a restore cost) or raising deadlines never adds an error
+//! (rules H-reentrancy, H-deadline are monotone), and with a restore cost adds only E0302; the contended generator is accepted and diverse.
 
 use mindart_lang::analysis::gen::{generate_variant, Variant};
 use mindart_lang::analysis::{self};
@@ -80,11 +80,25 @@ proptest! {
         prop_assert!(!v.contains(&"E0301"), "{:?}", v);
     }
 
+    /// Without a restore cost, `preserves` only removes hazards.
     #[test]
     fn h_reentrancy_adding_preserves_never_adds_an_error(seed in any::<u64>(), size in 1usize..5) {
+        let free = Variant { no_restore_cost: true, ..Variant::default() };
+        let base = errors(&verdict(&generate_variant(seed, size, &free)));
+        let more = errors(&verdict(&generate_variant(seed, size, &Variant { add_preserves: true, ..free })));
+        prop_assert!(sub_multiset(&more, &base), "{:?} vs {:?}", more, base);
+        prop_assert!(!more.contains(&"E0303"), "{:?}", more);
+    }
+
+    /// With a restore cost, each resume of a preserving holder inside a critical section
+    /// repeats the restore step (H-restore), so `preserves` may add blocking past a deadline
+    /// (E0302), and nothing else.
+    #[test]
+    fn h_reentrancy_preserves_with_restore_cost_adds_only_blocking(seed in any::<u64>(), size in 1usize..5) {
         let base = errors(&verdict(&generate_variant(seed, size, &Variant::default())));
         let more = errors(&verdict(&generate_variant(seed, size, &Variant { add_preserves: true, ..Variant::default() })));
-        prop_assert!(sub_multiset(&more, &base), "{:?} vs {:?}", more, base);
+        let more_but_blocking: Vec<&str> = more.iter().copied().filter(|c| *c != "E0302").collect();
+        prop_assert!(sub_multiset(&more_but_blocking, &base), "{:?} vs {:?}", more, base);
         prop_assert!(!more.contains(&"E0303"), "{:?}", more);
     }
 

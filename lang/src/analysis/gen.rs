@@ -100,6 +100,8 @@ pub struct Variant {
     pub add_preserves: bool,
     /// Added to every deadline.
     pub deadline_extra_ms: u32,
+    /// Stateful devices without a `restore` time (no D-9 restore step on resume).
+    pub no_restore_cost: bool,
 }
 
 /// A well-typed program from `seed`; `size` (1..) scales the number of states, behaviors,
@@ -265,7 +267,7 @@ fn render(p: &Prog, v: &Variant) -> String {
     for (d, st) in p.stateful.iter().enumerate() {
         members.push(format!(
             "    device {x}d{d}{}",
-            match (*st, p.restore_ms) {
+            match (*st, if v.no_restore_cost { 0 } else { p.restore_ms }) {
                 (false, _) => String::new(),
                 (true, 0) => " stateful".to_string(),
                 (true, ms) => format!(" stateful restore {ms}ms"),
