@@ -20,6 +20,7 @@ use mindart_lang::ir::{
 use mindart_lang::mathf;
 use mindart_lang::syntax::ast::Protocol;
 use mindart_lang::types::Type;
+use std::sync::Arc;
 
 /// Instructions one turn may execute without reaching a yield point (D-17's guard).
 pub const TURN_FUEL: u32 = 10_000;
@@ -75,20 +76,52 @@ struct Rt {
     ready_since: u32,
     last_start: Option<u32>,
     activation_blocking: u64,
+    /// How many latched arguments of the `CommandFor` in progress are at
+    /// `Interp::vals[BehShape::cmd_base ..]` (re-latched on resume).
+    cmd_len: u32,
+}
+
+/// Where one behavior's storage is (the same for every robot running the module).
+#[derive(Clone, Copy, Debug)]
+struct BehShape {
     /// `(state, behavior)` of this record.
     state: u32,
     index: u32,
-    /// This behavior's locals: `Interp::vals[locals_off + local_base .. + local_len]`.
+    /// This behavior's locals: `Interp::vals[locals_off + local_base ..][.. local_len]`, and
+    /// their zero image at `Shape::zero[local_base ..][.. local_len]`.
     local_base: u32,
     local_len: u32,
-    /// Index into the local-offset run of `Interp::idx` of this behavior's first local.
+    /// Index into `Shape::local_offs` of this behavior's first local.
     offs_base: u32,
-    /// The latched arguments of the `CommandFor` in progress (re-latched on resume), at
-    /// `Interp::vals[cmd_base ..][.. cmd_len]`.
+    /// The latched `CommandFor` arguments: `Interp::vals[cmd_base ..]`.
     cmd_base: u32,
-    cmd_len: u32,
     /// Saved state per `preserves` entry, at `Interp::vals[saved_base ..]` as `Value::Num`.
     saved_base: u32,
+}
+
+/// The layout of a robot's storage for one module: what never changes while a program runs,
+/// kept once and shared by every robot of a team (cloned [`Interp`]s share it), so that only
+/// what a tick can change is per robot. With thousands of robots the per-robot records no
+/// longer fit in cache; the shared layout does.
+#[derive(Debug)]
+struct Shape {
+    /// Runs of `Interp::vals`: sensor snapshot `[..n_sens]`, vars `[vars_off..locals_off]`,
+    /// locals `[locals_off..locals_end]`, then the latched arguments, the saved device
+    /// states, and the argument scratch `[scratch_off..]`.
+    n_sens: usize,
+    vars_off: usize,
+    locals_off: usize,
+    locals_end: usize,
+    scratch_off: usize,
+    /// The slot of each var in the vars run.
+    var_slot: Vec<u32>,
+    /// Each local's offset in its behavior's locals.
+    local_offs: Vec<u32>,
+    /// The first flat behavior index of each state.
+    state_base: Vec<u32>,
+    beh: Vec<BehShape>,
+    /// The zero image of every behavior's locals (D-stack: copied in when a behavior starts).
+    zero: Vec<Value>,
 }
 
 /// How a turn ended.
@@ -107,11 +140,14 @@ struct Dev {
 
 /// One robot's program state over an IR module.
 ///
-/// Layout: a robot's state lives in five heap blocks (behavior records, measurements, one run
-/// of values, one run of indices, the lock table), not one per field and per behavior, so that
-/// a team of thousands of robots stays within a few cache lines per robot per tick.
+/// Layout: what a tick can change lives in four heap blocks (behavior records, measurements,
+/// one run of values, the lock table); where things are is in the shared [`Shape`]. A team
+/// of thousands of robots thus touches a few cache lines per robot per tick. Clone one
+/// `Interp` to start another robot on the same module: the clone shares the shape.
+#[derive(Clone)]
 pub struct Interp<'m> {
     m: &'m Module,
+    shape: Arc<Shape>,
     state: StateId,
     now: u32,
     /// Flat behavior range `[lo, hi)` of the current state.
@@ -119,20 +155,9 @@ pub struct Interp<'m> {
     hi: usize,
     rt: Vec<Rt>,
     stats: Vec<BehaviorStats>,
-    /// Every value of the robot, in runs: sensor snapshot, params, vars, locals, the zero
-    /// image of the locals (D-stack, copied in when a behavior starts), each behavior's
-    /// latched `CommandFor` arguments, saved device states, and the argument scratch.
+    /// Every value of the robot, in the runs [`Shape`] gives: sensor snapshot, vars, locals,
+    /// each behavior's latched `CommandFor` arguments, saved device states, argument scratch.
     vals: Vec<Value>,
-    params_off: usize,
-    vars_off: usize,
-    locals_off: usize,
-    zero_off: usize,
-    scratch_off: usize,
-    /// Indices, in runs: the slot of each var, each local's offset in its behavior's locals,
-    /// and the first flat index of each state's behaviors.
-    idx: Vec<u32>,
-    offs_off: usize,
-    base_off: usize,
     devs: Vec<Dev>,
     held_total: u32,
     /// The behavior that ran most recently and has not been paused since (D-6, D-7).
@@ -222,33 +247,32 @@ impl<'m> Interp<'m> {
             .unwrap_or(0);
         let n_sens = module.platform.sensors.len();
         let mut vals: Vec<Value> = vec![Value::Unit; n_sens];
-        let params_off = vals.len();
-        vals.extend(module.params.iter().map(|p| p.value));
+        // Params are not copied: they are the module's constants, read from it (shared by
+        // every robot, so they stay in cache however large the team).
         let vars_off = vals.len();
-        let mut idx: Vec<u32> = Vec::new();
-        let mut vars = Vec::new();
+        let mut var_slot = Vec::with_capacity(module.vars.len());
         for v in &module.vars {
-            idx.push(vars.len() as u32);
+            var_slot.push((vals.len() - vars_off) as u32);
             match &v.ty {
-                Type::Stack(..) => zero_image(&v.ty, &mut vars),
-                _ => vars.push(v.init),
+                Type::Stack(..) => zero_image(&v.ty, &mut vals),
+                _ => vals.push(v.init),
             }
         }
-        vals.extend_from_slice(&vars);
-        let offs_off = idx.len();
         let mut rt = Vec::new();
+        let mut beh_shape = Vec::new();
         let mut stats = Vec::new();
         let mut state_base = Vec::with_capacity(module.states.len());
-        let mut locals_zero = Vec::new();
+        let mut local_offs = Vec::new();
+        let mut zero = Vec::new();
         let mut n_saved = 0usize;
         for (s, st) in module.states.iter().enumerate() {
             state_base.push(rt.len() as u32);
             for (b, beh) in st.behaviors.iter().enumerate() {
-                let local_base = locals_zero.len();
-                let offs_base = idx.len() - offs_off;
+                let local_base = zero.len();
+                let offs_base = local_offs.len();
                 for l in &beh.locals {
-                    idx.push((locals_zero.len() - local_base) as u32);
-                    zero_image(&l.ty, &mut locals_zero);
+                    local_offs.push((zero.len() - local_base) as u32);
+                    zero_image(&l.ty, &mut zero);
                 }
                 rt.push(Rt {
                     status: Status::Idle,
@@ -264,13 +288,15 @@ impl<'m> Interp<'m> {
                     ready_since: 0,
                     last_start: None,
                     activation_blocking: 0,
+                    cmd_len: 0,
+                });
+                beh_shape.push(BehShape {
                     state: s as u32,
                     index: b as u32,
                     local_base: local_base as u32,
-                    local_len: (locals_zero.len() - local_base) as u32,
+                    local_len: (zero.len() - local_base) as u32,
                     offs_base: offs_base as u32,
                     cmd_base: 0,
-                    cmd_len: 0,
                     saved_base: n_saved as u32,
                 });
                 n_saved += beh.preserves.len();
@@ -281,19 +307,16 @@ impl<'m> Interp<'m> {
                 });
             }
         }
-        let base_off = idx.len();
-        idx.extend_from_slice(&state_base);
         let locals_off = vals.len();
-        vals.extend_from_slice(&locals_zero);
-        let zero_off = vals.len();
-        vals.extend_from_slice(&locals_zero);
+        vals.extend_from_slice(&zero);
+        let locals_end = vals.len();
         let cmd_off = vals.len();
         vals.resize(cmd_off + rt.len() * max_arity, Value::Unit);
         let saved_off = vals.len();
         vals.resize(saved_off + n_saved, Value::Num(DeviceState::default().0));
-        for (k, r) in rt.iter_mut().enumerate() {
-            r.cmd_base = (cmd_off + k * max_arity) as u32;
-            r.saved_base += saved_off as u32;
+        for (k, b) in beh_shape.iter_mut().enumerate() {
+            b.cmd_base = (cmd_off + k * max_arity) as u32;
+            b.saved_base += saved_off as u32;
         }
         let scratch_off = vals.len();
         vals.resize(scratch_off + max_arity, Value::Unit);
@@ -310,8 +333,21 @@ impl<'m> Interp<'m> {
                 d.protocol = r.protocol;
             }
         }
+        let shape = Shape {
+            n_sens,
+            vars_off,
+            locals_off,
+            locals_end,
+            scratch_off,
+            var_slot,
+            local_offs,
+            state_base,
+            beh: beh_shape,
+            zero,
+        };
         let mut it = Interp {
             m: module,
+            shape: Arc::new(shape),
             state: module.initial,
             now: 0,
             lo: 0,
@@ -319,14 +355,6 @@ impl<'m> Interp<'m> {
             rt,
             stats,
             vals,
-            params_off,
-            vars_off,
-            locals_off,
-            zero_off,
-            scratch_off,
-            idx,
-            offs_off,
-            base_off,
             devs,
             held_total: 0,
             current: None,
@@ -335,6 +363,33 @@ impl<'m> Interp<'m> {
         };
         (it.lo, it.hi) = it.range_of(it.state);
         it
+    }
+
+    /// A hint that this program ticks soon: asks the caches for the records a tick reads
+    /// (the sensor and var values, the current state's locals and behavior records, the lock
+    /// table). A team calls it for robot `r + 1` while robot `r` runs;
+    /// it changes nothing the program computes.
+    pub fn prefetch(&self) {
+        use crate::prefetch::prefetch_slice;
+        // Sensors and vars, then the current state's locals (behaviors' locals are laid out
+        // in behavior order, so the state's are one run).
+        // The measurements are left out: a tick writes only those of waiting behaviors.
+        let sh = &*self.shape;
+        prefetch_slice(self.vals.get(..sh.locals_off).unwrap_or(&[]));
+        let state_beh = sh.beh.get(self.lo..self.hi).unwrap_or(&[]);
+        if let (Some(first), Some(last)) = (state_beh.first(), state_beh.last()) {
+            let from = sh.locals_off + first.local_base as usize;
+            let to = sh.locals_off + (last.local_base + last.local_len) as usize;
+            prefetch_slice(self.vals.get(from..to).unwrap_or(&[]));
+        }
+        prefetch_slice(self.rt.get(self.lo..self.hi).unwrap_or(&[]));
+        prefetch_slice(&self.devs);
+    }
+
+    /// The first half of [`Interp::prefetch`], one robot earlier: the program's own record,
+    /// whose pointers `prefetch` follows.
+    pub fn prefetch_self(&self) {
+        crate::prefetch::prefetch_slice(std::slice::from_ref(self));
     }
 
     /// The current state.
@@ -362,9 +417,10 @@ impl<'m> Interp<'m> {
         if var >= self.m.vars.len() {
             return None;
         }
-        self.idx
+        let sh = &*self.shape;
+        sh.var_slot
             .get(var)
-            .and_then(|&s| self.vals.get(self.vars_off + s as usize).copied())
+            .and_then(|&s| self.vals.get(sh.vars_off + s as usize).copied())
     }
 
     fn holder(&self, device: DeviceId) -> Option<usize> {
@@ -375,7 +431,8 @@ impl<'m> Interp<'m> {
     }
 
     fn bref(&self, bi: usize) -> BehaviorRef {
-        self.rt
+        self.shape
+            .beh
             .get(bi)
             .map_or((0, 0), |r| (r.state as usize, r.index as usize))
     }
@@ -392,10 +449,7 @@ impl<'m> Interp<'m> {
     }
 
     fn range_of(&self, state: StateId) -> (usize, usize) {
-        let lo = self
-            .idx
-            .get(self.base_off + state)
-            .map_or(0, |&b| b as usize);
+        let lo = self.shape.state_base.get(state).map_or(0, |&b| b as usize);
         let n = self.m.states.get(state).map_or(0, |s| s.behaviors.len());
         (lo, lo + n)
     }
@@ -410,7 +464,7 @@ impl<'m> Interp<'m> {
     ) {
         self.now = now_ms;
         // D-2 sample
-        let n_sens = self.params_off;
+        let n_sens = self.shape.n_sens;
         for (i, slot) in self.vals[..n_sens].iter_mut().enumerate() {
             *slot = port.read_sensor(i);
         }
@@ -638,7 +692,7 @@ impl<'m> Interp<'m> {
         if self.rt[p].restore_wake.is_none() {
             for (i, &d) in beh.preserves.iter().enumerate() {
                 let saved = port.save_device(d);
-                let k = self.rt[p].saved_base as usize + i;
+                let k = self.shape.beh[p].saved_base as usize + i;
                 if let Some(x) = self.vals.get_mut(k) {
                     *x = Value::Num(saved.0);
                 }
@@ -665,10 +719,16 @@ impl<'m> Interp<'m> {
             r.op_active = false;
             r.last_start = Some(now);
             let wait = now.saturating_sub(r.ready_since) as u64;
-            let (base, len) = (r.local_base as usize, r.local_len as usize);
-            let zero = self.zero_off + base;
-            self.vals
-                .copy_within(zero..zero + len, self.locals_off + base);
+            let sh = &*self.shape;
+            let b = &sh.beh[w];
+            let (base, len) = (b.local_base as usize, b.local_len as usize);
+            let to = sh.locals_off + base;
+            if let (Some(dst), Some(src)) = (
+                self.vals.get_mut(to..to + len),
+                sh.zero.get(base..base + len),
+            ) {
+                dst.copy_from_slice(src);
+            }
             let s = &mut self.stats[w];
             s.starts += 1;
             s.max_ready_to_start_ms = s.max_ready_to_start_ms.max(wait);
@@ -680,7 +740,7 @@ impl<'m> Interp<'m> {
             trace_ev(trace, now, || Event::Resume { b: bw });
             let mut restore_ms: u32 = 0;
             for (i, &d) in beh.preserves.iter().enumerate() {
-                let k = self.rt[w].saved_base as usize + i;
+                let k = self.shape.beh[w].saved_base as usize + i;
                 let saved = self.vals.get(k).map_or(0.0, |v| v.as_f32());
                 port.restore_device(d, DeviceState(saved));
                 trace_ev(trace, now, || Event::Restore { b: bw, device: d });
@@ -710,7 +770,7 @@ impl<'m> Interp<'m> {
         if let (Some(Instr::CommandFor { actuator, .. }), Some(wake)) = (beh.code.get(r.pc), r.wake)
         {
             if self.now < wake {
-                let (cb, cl) = (r.cmd_base as usize, r.cmd_len as usize);
+                let (cb, cl) = (self.shape.beh[w].cmd_base as usize, r.cmd_len as usize);
                 let args = self.vals.get(cb..cb + cl).unwrap_or(&[]);
                 port.command(*actuator, args);
                 let b = self.bref(w);
@@ -753,7 +813,7 @@ impl<'m> Interp<'m> {
                 }
                 Instr::Command { actuator, args } => {
                     let params = self.actuator_params(*actuator);
-                    let base = self.scratch_off;
+                    let base = self.shape.scratch_off;
                     let n = self.eval_args(args, params, base, bi, port);
                     let buf = &self.vals[base..base + n];
                     port.command(*actuator, buf);
@@ -771,7 +831,7 @@ impl<'m> Interp<'m> {
                 } => {
                     if self.rt[bi].wake.is_none() {
                         let params = self.actuator_params(*actuator);
-                        let base = self.rt[bi].cmd_base as usize;
+                        let base = self.shape.beh[bi].cmd_base as usize;
                         let n = self.eval_args(args, params, base, bi, port);
                         self.rt[bi].cmd_len = n as u32;
                         let d = secs_to_ms(self.eval(duration, bi, port).as_f32());
@@ -793,7 +853,7 @@ impl<'m> Interp<'m> {
                         let takes = self.m.platform.ops.get(*op).map_or(0, |o| o.takes_ms);
                         let m = self.m;
                         let params = m.platform.ops.get(*op).map_or(&[][..], |o| &o.params);
-                        let base = self.scratch_off;
+                        let base = self.shape.scratch_off;
                         let n = self.eval_args(args, params, base, bi, port);
                         port.op_start(*op, &self.vals[base..base + n], now, takes);
                         trace_ev(trace, now, || Event::OpStart { b, op: *op });
@@ -1061,20 +1121,25 @@ impl<'m> Interp<'m> {
     fn room_at(&self, base: usize) -> usize {
         self.vals
             .len()
-            .saturating_sub(self.scratch_off)
+            .saturating_sub(self.shape.scratch_off)
             .min(self.vals.len().saturating_sub(base))
     }
 
     fn slot(&self, place: Place, bi: usize) -> (bool, usize) {
         match place {
             Place::Var(v) => {
-                let slot = self.idx[..self.offs_off].get(v).copied();
+                let slot = self.shape.var_slot.get(v).copied();
                 (true, slot.map_or(usize::MAX, |s| s as usize))
             }
             Place::Local(l) => {
-                let r = &self.rt[bi];
-                let offs = &self.idx[self.offs_off..self.base_off];
-                let off = offs.get((r.offs_base as usize).saturating_add(l)).copied();
+                let Some(r) = self.shape.beh.get(bi) else {
+                    return (false, usize::MAX);
+                };
+                let off = self
+                    .shape
+                    .local_offs
+                    .get((r.offs_base as usize).saturating_add(l))
+                    .copied();
                 (
                     false,
                     off.map_or(usize::MAX, |o| r.local_base as usize + o as usize),
@@ -1091,19 +1156,21 @@ impl<'m> Interp<'m> {
     }
 
     fn read_slot(&self, var: bool, s: usize) -> Value {
+        let sh = &*self.shape;
         let store = if var {
-            &self.vals[self.vars_off..self.locals_off]
+            &self.vals[sh.vars_off..sh.locals_off]
         } else {
-            &self.vals[self.locals_off..self.zero_off]
+            &self.vals[sh.locals_off..sh.locals_end]
         };
         store.get(s).copied().unwrap_or(Value::Unit)
     }
 
     fn write_slot(&mut self, var: bool, s: usize, v: Value) {
+        let sh = &*self.shape;
         let store = if var {
-            &mut self.vals[self.vars_off..self.locals_off]
+            &mut self.vals[sh.vars_off..sh.locals_off]
         } else {
-            &mut self.vals[self.locals_off..self.zero_off]
+            &mut self.vals[sh.locals_off..sh.locals_end]
         };
         if let Some(x) = store.get_mut(s) {
             *x = v;
@@ -1194,14 +1261,11 @@ impl<'m> Interp<'m> {
     fn eval(&self, e: &Expr, bi: usize, port: &mut impl RobotPort) -> Value {
         match &e.kind {
             ExprKind::Const(v) => *v,
-            ExprKind::Sensor(i) => self.vals[..self.params_off]
+            ExprKind::Sensor(i) => self.vals[..self.shape.n_sens]
                 .get(*i)
                 .copied()
                 .unwrap_or(Value::Unit),
-            ExprKind::Param(i) => self.vals[self.params_off..self.vars_off]
-                .get(*i)
-                .copied()
-                .unwrap_or(Value::Unit),
+            ExprKind::Param(i) => self.m.params.get(*i).map_or(Value::Unit, |p| p.value),
             ExprKind::Var(_) | ExprKind::Local(_) => {
                 let place = match e.kind {
                     ExprKind::Var(v) => Place::Var(v),

@@ -7,6 +7,7 @@
 pub mod experiment;
 pub mod interp;
 pub mod port;
+mod prefetch;
 pub mod scripted;
 pub mod sim;
 pub mod team;

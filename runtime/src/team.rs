@@ -127,7 +127,9 @@ impl<'m> Team<'m> {
         let binding = World::bind(&module.platform)?;
         let mut world = World::new(scenario, cfg.robots, cfg.layout, cfg.seed);
         world.set_path_recording(cfg.record_paths);
-        let programs = (0..world.robots()).map(|_| Interp::new(module)).collect();
+        // Clones of one program share its layout (what never changes), so a large team keeps
+        // one copy of it in cache.
+        let programs = vec![Interp::new(module); world.robots()];
         Ok(Team {
             module,
             cfg: cfg.clone(),
@@ -151,10 +153,22 @@ impl<'m> Team<'m> {
     /// on its own port, then the world steps, then the step's world events join the trace.
     pub fn tick(&mut self, trace: &mut impl TraceSink) {
         let now = self.now_ms;
-        for (r, program) in self.programs.iter_mut().enumerate() {
+        for r in 0..self.programs.len() {
+            // Ask for the next robot's records now: with thousands of robots they are no
+            // longer in cache, and the hint lets the misses overlap this robot's work.
+            if let Some(after) = self.programs.get(r + 2) {
+                after.prefetch_self();
+            }
+            if let Some(next) = self.programs.get(r + 1) {
+                next.prefetch();
+                self.world.prefetch_robot(r + 1);
+            }
             if !self.world.is_alive(r, now) {
                 continue;
             }
+            let Some(program) = self.programs.get_mut(r) else {
+                break;
+            };
             trace.set_robot(r as u32);
             let mut port = self.world.port(&self.binding, r, now);
             program.tick(&mut port, now, self.dt_ms, trace);

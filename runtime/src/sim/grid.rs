@@ -47,6 +47,11 @@ impl Grid {
         }
     }
 
+    /// Every bucketed item, cell by cell (row-major), ascending within a cell.
+    pub fn items_by_cell(&self) -> &[u32] {
+        &self.items
+    }
+
     pub fn cell_size(&self) -> f64 {
         self.cell
     }

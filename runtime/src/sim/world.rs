@@ -224,9 +224,13 @@ pub struct World {
     /// is stale.
     sense_epoch: u64,
     sense: Vec<TargetSense>,
+    /// Some program read its target sensors since the last step: the next step refreshes
+    /// every robot's [`TargetSense`] at once (see [`World::refresh_sense`]).
+    sense_used: bool,
     /// Robot pairs in contact at the end of the last step, sorted.
     contacts: Vec<(u32, u32)>,
     scratch_contacts: Vec<(u32, u32)>,
+    scratch_order: Vec<u32>,
     pub(crate) events: Vec<WorldEvent>,
     pub(crate) metrics: Metrics,
     record_paths: bool,
@@ -314,8 +318,10 @@ impl World {
             targets_dirty: true,
             sense_epoch: 1,
             sense: vec![TargetSense::default(); n],
+            sense_used: false,
             contacts: Vec::new(),
             scratch_contacts: Vec::new(),
+            scratch_order: Vec::new(),
             events: Vec::new(),
             metrics,
             record_paths: true,
@@ -341,6 +347,17 @@ impl World {
 
     pub fn is_alive(&self, robot: usize, now_ms: u32) -> bool {
         self.robots.get(robot).is_some_and(|r| now_ms < r.death_ms)
+    }
+
+    /// A hint that robot `robot`'s program ticks soon: asks the caches for its body and its
+    /// cached target sensing. Changes nothing.
+    pub fn prefetch_robot(&self, robot: usize) {
+        if let Some(r) = self.robots.get(robot) {
+            crate::prefetch::prefetch_slice(std::slice::from_ref(r));
+        }
+        if let Some(s) = self.sense.get(robot) {
+            crate::prefetch::prefetch_ref(s);
+        }
     }
 
     /// `(x, y, theta)` in the world frame.
@@ -561,6 +578,28 @@ impl World {
                 }
             }
         }
+        if std::mem::take(&mut self.sense_used) {
+            self.refresh_sense();
+        }
+    }
+
+    /// Every robot's [`TargetSense`] for the epoch just begun, robots taken in the robot
+    /// grid's cell order. The same values the lazy path would compute (the sense is a function
+    /// of the world between two steps, and nothing between two steps moves a robot or a
+    /// target without bumping the epoch); the point is the order: neighbors in the grid query
+    /// neighboring target cells, so a team of thousands finds those cells and targets in
+    /// cache instead of missing on each robot's in index order.
+    fn refresh_sense(&mut self) {
+        let mut order = std::mem::take(&mut self.scratch_order);
+        order.clear();
+        order.extend_from_slice(self.robot_grid.items_by_cell());
+        for &i in &order {
+            let s = self.sense_targets(i as usize);
+            if let Some(slot) = self.sense.get_mut(i as usize) {
+                *slot = s;
+            }
+        }
+        self.scratch_order = order;
     }
 
     /// A point ahead of the robot's front edge by `extra` metres.
@@ -632,9 +671,12 @@ impl World {
         let reach = 2.0 * r + CONTACT_TOL;
         let mut pairs = std::mem::take(&mut self.scratch_contacts);
         pairs.clear();
-        for i in 0..self.robots.len() {
-            let p = (self.robots[i].pose.x, self.robots[i].pose.y);
-            let robots = &self.robots;
+        // Robots in the grid's cell order, not index order: the pairs are sorted below, so
+        // the order only decides which cells are still in cache for the next query.
+        let robots = &self.robots;
+        for &i in self.robot_grid.items_by_cell() {
+            let i = i as usize;
+            let p = (robots[i].pose.x, robots[i].pose.y);
             self.robot_grid.for_each_near(p, reach, |j| {
                 if j > i {
                     let q = (robots[j].pose.x, robots[j].pose.y);
@@ -803,6 +845,7 @@ impl World {
 
     /// Robot `i`'s IR sectors and jaws, from the cache when nothing moved since they were read.
     pub(crate) fn target_sense(&mut self, i: usize) -> TargetSense {
+        self.sense_used = true;
         if let Some(s) = self.sense.get(i) {
             if s.epoch == self.sense_epoch {
                 return *s;
