@@ -1419,3 +1419,41 @@ fn trace_ev(trace: &mut impl TraceSink, t: u32, ev: impl FnOnce() -> Event) {
         trace.record(t, ev());
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A tick reads the current state's behavior records one after another; each one that
+    /// grows past 72 bytes costs a team of thousands another cache line per robot per tick
+    /// (docs/benchmarks.md, team section).
+    #[test]
+    fn behavior_record_stays_small() {
+        assert!(
+            std::mem::size_of::<Rt>() <= 72,
+            "{}",
+            std::mem::size_of::<Rt>()
+        );
+    }
+
+    /// Clones share the layout and own their state: a robot's tick never shows in another's.
+    #[test]
+    fn clones_share_the_shape_and_not_the_state() {
+        let src = "import \"mindart\"\nprogram P on MinDART {\n    var n: int = 0\n    initial state S {\n        behavior B priority 1 always {\n            n = n + 1\n            wait 1s\n        }\n    }\n}\n";
+        let c = mindart_lang::pipeline::compile_str("p.mbl", src, &[]);
+        let Some(m) = c.module.as_ref().filter(|_| !c.has_errors()) else {
+            panic!("the test program must check clean");
+        };
+        let a = Interp::new(m);
+        let mut b = a.clone();
+        assert!(Arc::ptr_eq(&a.shape, &b.shape));
+        let Ok(mut port) =
+            crate::scripted::ScriptedPort::new(m, &crate::scripted::Script::default())
+        else {
+            panic!("an empty script fits any module");
+        };
+        b.tick(&mut port, 0, 100, &mut crate::trace::NoTrace);
+        assert_eq!(b.var(0), Some(Value::Int(1)));
+        assert_eq!(a.var(0), Some(Value::Int(0)));
+    }
+}

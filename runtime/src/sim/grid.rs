@@ -135,6 +135,13 @@ impl Grid {
     /// Call `f` with every item in the cells that the disc (`p`, `radius`) overlaps. Items may
     /// lie outside the disc: the caller tests exact distances.
     pub fn for_each_near(&self, p: (f64, f64), radius: f64, mut f: impl FnMut(usize)) {
+        self.for_each_slot_near(p, radius, |k| f(self.items[k] as usize));
+    }
+
+    /// Like [`Grid::for_each_near`], but gives each item's slot: its position in
+    /// [`Grid::items_by_cell`]. A caller that keeps per-item data in slot order reads it
+    /// cell by cell, contiguously, instead of at each item's own index.
+    pub fn for_each_slot_near(&self, p: (f64, f64), radius: f64, mut f: impl FnMut(usize)) {
         let radius = radius + self.slack;
         let (x0, y0) = self.coords((p.0 - radius, p.1 - radius));
         let (x1, y1) = self.coords((p.0 + radius, p.1 + radius));
@@ -142,11 +149,20 @@ impl Grid {
             for cx in x0..=x1 {
                 let c = cy * self.nx + cx;
                 let (s, e) = (self.start[c] as usize, self.start[c + 1] as usize);
-                for &i in &self.items[s..e] {
-                    f(i as usize);
-                }
+                (s..e).for_each(&mut f);
             }
         }
+    }
+
+    /// The slot of `item` in [`Grid::items_by_cell`], if it is bucketed.
+    pub fn slot_of(&self, item: usize) -> Option<usize> {
+        let c = *self.cell_of_item.get(item)? as usize;
+        let (s, e) = (
+            *self.start.get(c)? as usize,
+            *self.start.get(c + 1)? as usize,
+        );
+        let run = self.items.get(s..e)?;
+        run.iter().position(|&i| i as usize == item).map(|k| s + k)
     }
 
     /// Whether `pred` holds for some item in a cell within `pad` of the segment `a`-`b`. The

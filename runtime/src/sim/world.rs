@@ -142,6 +142,16 @@ pub(crate) struct Target {
     pub state: TargetState,
 }
 
+/// A target as the target grid lists it, kept in the grid's slot order: what sensing reads,
+/// cell by cell, without reaching into `World::targets` at each target's own index.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct TargetSlot {
+    pos: (f64, f64),
+    /// Free: not held since the grid was last rebuilt (a grab clears it; a drop away from
+    /// home rebuilds).
+    free: bool,
+}
+
 /// The op a robot is running.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) enum OpKind {
@@ -219,6 +229,8 @@ pub struct World {
     pub(crate) targets: Vec<Target>,
     pub(crate) robot_grid: Grid,
     pub(crate) target_grid: Grid,
+    /// Parallel to `target_grid.items_by_cell()`; refreshed by every target-grid rebuild.
+    target_slots: Vec<TargetSlot>,
     pub(crate) targets_dirty: bool,
     /// Bumped whenever robots or targets may have moved; a [`TargetSense`] from an older epoch
     /// is stale.
@@ -315,6 +327,7 @@ impl World {
             targets,
             robot_grid,
             target_grid,
+            target_slots: Vec::new(),
             targets_dirty: true,
             sense_epoch: 1,
             sense: vec![TargetSense::default(); n],
@@ -448,6 +461,17 @@ impl World {
             .rebuild(targets.iter().map(|t| match t.state {
                 TargetState::Free => Some(t.pos),
                 _ => None,
+            }));
+        // Even when no target changed cell the slots are refreshed: a free target may have
+        // been placed elsewhere within its cell.
+        self.target_slots.clear();
+        self.target_slots
+            .extend(self.target_grid.items_by_cell().iter().map(|&t| {
+                let tg = &targets[t as usize];
+                TargetSlot {
+                    pos: tg.pos,
+                    free: tg.state == TargetState::Free,
+                }
             }));
         self.targets_dirty = false;
         self.sense_epoch += 1;
@@ -593,7 +617,11 @@ impl World {
         let mut order = std::mem::take(&mut self.scratch_order);
         order.clear();
         order.extend_from_slice(self.robot_grid.items_by_cell());
-        for &i in &order {
+        for (k, &i) in order.iter().enumerate() {
+            // The robot after next, in this order, is elsewhere in memory: ask for its pose.
+            if let Some(r) = order.get(k + 2).and_then(|&j| self.robots.get(j as usize)) {
+                crate::prefetch::prefetch_ref(&r.pose);
+            }
             let s = self.sense_targets(i as usize);
             if let Some(slot) = self.sense.get_mut(i as usize) {
                 *slot = s;
@@ -769,6 +797,11 @@ impl World {
                     // No re-bucketing: every target-grid query skips targets that are not
                     // free, so a held target may stay listed where it was grabbed.
                     self.targets[t].state = TargetState::Held(i);
+                    if let Some(k) = self.target_grid.slot_of(t) {
+                        if let Some(slot) = self.target_slots.get_mut(k) {
+                            slot.free = false;
+                        }
+                    }
                     self.robots[i].holding = Some(t);
                     self.metrics.grabs += 1;
                     if let Some(at) = self.robots[i].last_return_ms.take() {
@@ -846,6 +879,10 @@ impl World {
     /// Robot `i`'s IR sectors and jaws, from the cache when nothing moved since they were read.
     pub(crate) fn target_sense(&mut self, i: usize) -> TargetSense {
         self.sense_used = true;
+        if self.targets_dirty {
+            // A drop away from home since the last step: list the target at its new place.
+            self.rebuild_target_grid();
+        }
         if let Some(s) = self.sense.get(i) {
             if s.epoch == self.sense_epoch {
                 return *s;
@@ -873,23 +910,29 @@ impl World {
             epoch: self.sense_epoch,
             ..TargetSense::default()
         };
-        self.target_grid.for_each_near(p, ir_d.max(jaw_d), |t| {
-            let tg = &self.targets[t];
-            if tg.state != TargetState::Free {
-                return;
-            }
-            let d = dist(p, tg.pos);
-            if d > ir_d && d > jaw_d {
-                return;
-            }
-            let rel = wrap((tg.pos.1 - p.1).atan2(tg.pos.0 - p.0) - r.pose.theta);
-            if d <= ir_d {
-                s.ir_front |= rel >= -front && rel <= front;
-                s.ir_left |= rel >= smin && rel <= smax;
-                s.ir_right |= rel >= -smax && rel <= -smin;
-            }
-            s.in_jaws |= d <= jaw_d && rel.abs() <= half;
-        });
+        // The grid is clean here (every caller rebuilds a dirty one first), so the slots are
+        // exactly the free targets at their places.
+        let slots = &self.target_slots;
+        self.target_grid
+            .for_each_slot_near(p, ir_d.max(jaw_d), |k| {
+                let Some(tg) = slots.get(k) else {
+                    return;
+                };
+                if !tg.free {
+                    return;
+                }
+                let d = dist(p, tg.pos);
+                if d > ir_d && d > jaw_d {
+                    return;
+                }
+                let rel = wrap((tg.pos.1 - p.1).atan2(tg.pos.0 - p.0) - r.pose.theta);
+                if d <= ir_d {
+                    s.ir_front |= rel >= -front && rel <= front;
+                    s.ir_left |= rel >= smin && rel <= smax;
+                    s.ir_right |= rel >= -smax && rel <= -smin;
+                }
+                s.in_jaws |= d <= jaw_d && rel.abs() <= half;
+            });
         s
     }
 
