@@ -4,6 +4,12 @@
 
 mod cmd;
 
+/// mimalloc instead of the system allocator: a team of thousands of robots allocates the same
+/// few block sizes per robot, which mimalloc keeps together in huge-page-friendly segments, so
+/// a tick walks fewer pages (docs/benchmarks.md, team section).
+#[global_allocator]
+static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 

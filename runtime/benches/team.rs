@@ -14,6 +14,10 @@ use mindart_runtime::trace::NoTrace;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
+/// The allocator `mindartc` runs with (src/main.rs), so the figures are the CLI's.
+#[global_allocator]
+static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 fn forager(sets: &[String]) -> Module {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../examples/forager.mbl");
     let c = match compile_path(&path, sets) {

@@ -18,6 +18,10 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
+/// The allocator `mindartc` runs with (src/main.rs), so the figures are the CLI's.
+#[global_allocator]
+static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 const SIZES: [usize; 3] = [100, 1_000, 10_000];
 const WARM_TICKS: u32 = 50;
 const LAST_TICK: u32 = 350;
@@ -80,9 +84,8 @@ fn run() -> Result<(), String> {
         growth.push(spent[2].as_secs_f64() / spent[0].as_secs_f64());
     }
     growth.sort_by(f64::total_cmp);
-    let per = |k: usize| {
-        total[k].as_secs_f64() * 1e6 / (ROBOT_TICKS_PER_ROUND * growth.len()) as f64
-    };
+    let per =
+        |k: usize| total[k].as_secs_f64() * 1e6 / (ROBOT_TICKS_PER_ROUND * growth.len()) as f64;
     println!(
         "per robot-tick: 100 robots {:.3} us, 1,000 {:.3} us, 10,000 {:.3} us; growth 100 -> 10,000 {:.2}x",
         per(0),
