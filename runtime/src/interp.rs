@@ -369,7 +369,7 @@ impl<'m> Interp<'m> {
     /// (the sensor and var values, the current state's locals and behavior records, the lock
     /// table). A team calls it for robot `r + 1` while robot `r` runs;
     /// it changes nothing the program computes.
-    pub fn prefetch(&self) {
+    pub(crate) fn prefetch(&self) {
         use crate::prefetch::prefetch_slice;
         // Sensors and vars, then the current state's locals (behaviors' locals are laid out
         // in behavior order, so the state's are one run).
@@ -388,7 +388,7 @@ impl<'m> Interp<'m> {
 
     /// The first half of [`Interp::prefetch`], one robot earlier: the program's own record,
     /// whose pointers `prefetch` follows.
-    pub fn prefetch_self(&self) {
+    pub(crate) fn prefetch_self(&self) {
         crate::prefetch::prefetch_slice(std::slice::from_ref(self));
     }
 

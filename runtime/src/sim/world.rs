@@ -242,7 +242,6 @@ pub struct World {
     /// Robot pairs in contact at the end of the last step, sorted.
     contacts: Vec<(u32, u32)>,
     scratch_contacts: Vec<(u32, u32)>,
-    scratch_order: Vec<u32>,
     pub(crate) events: Vec<WorldEvent>,
     pub(crate) metrics: Metrics,
     record_paths: bool,
@@ -334,7 +333,6 @@ impl World {
             sense_used: false,
             contacts: Vec::new(),
             scratch_contacts: Vec::new(),
-            scratch_order: Vec::new(),
             events: Vec::new(),
             metrics,
             record_paths: true,
@@ -364,7 +362,7 @@ impl World {
 
     /// A hint that robot `robot`'s program ticks soon: asks the caches for its body and its
     /// cached target sensing. Changes nothing.
-    pub fn prefetch_robot(&self, robot: usize) {
+    pub(crate) fn prefetch_robot(&self, robot: usize) {
         if let Some(r) = self.robots.get(robot) {
             crate::prefetch::prefetch_slice(std::slice::from_ref(r));
         }
@@ -614,20 +612,22 @@ impl World {
     /// neighboring target cells, so a team of thousands finds those cells and targets in
     /// cache instead of missing on each robot's in index order.
     fn refresh_sense(&mut self) {
-        let mut order = std::mem::take(&mut self.scratch_order);
-        order.clear();
-        order.extend_from_slice(self.robot_grid.items_by_cell());
-        for (k, &i) in order.iter().enumerate() {
+        if self.targets_dirty {
+            // The slots are the free targets only on a clean grid (step leaves it clean).
+            self.rebuild_target_grid();
+        }
+        for k in 0..self.robot_grid.items_by_cell().len() {
+            let order = self.robot_grid.items_by_cell();
             // The robot after next, in this order, is elsewhere in memory: ask for its pose.
             if let Some(r) = order.get(k + 2).and_then(|&j| self.robots.get(j as usize)) {
                 crate::prefetch::prefetch_ref(&r.pose);
             }
-            let s = self.sense_targets(i as usize);
-            if let Some(slot) = self.sense.get_mut(i as usize) {
+            let i = order[k] as usize;
+            let s = self.sense_targets(i);
+            if let Some(slot) = self.sense.get_mut(i) {
                 *slot = s;
             }
         }
-        self.scratch_order = order;
     }
 
     /// A point ahead of the robot's front edge by `extra` metres.
@@ -910,7 +910,7 @@ impl World {
             epoch: self.sense_epoch,
             ..TargetSense::default()
         };
-        // The grid is clean here (every caller rebuilds a dirty one first), so the slots are
+        // The grid is clean here (both callers rebuild a dirty one first), so the slots are
         // exactly the free targets at their places.
         let slots = &self.target_slots;
         self.target_grid
