@@ -55,6 +55,7 @@ fn main() {
             write(&dir.join(file), krate.file(rel).unwrap_or_default());
         }
         write(&dir.join("adapter.rs"), &adapter::port_adapter(&module));
+        write(&dir.join("board.rs"), &adapter::probe_board(&module));
         if let Err(e) = write_crate(&krate, &out.join("crates").join(&name), true) {
             panic!("cannot write crate {name}: {e}");
         }

@@ -16,6 +16,13 @@ pub fn crate_dir(name: &str) -> std::path::PathBuf {
         .join(name)
 }
 
+/// Where `build.rs` wrote the link test's `Hal` of a program (`adapter::probe_board`).
+pub fn probe_board_file(name: &str) -> std::path::PathBuf {
+    std::path::Path::new(env!("OUT_DIR"))
+        .join(name)
+        .join("board.rs")
+}
+
 /// Where two traces first differ (the interpreter's first), or `None` when they are equal
 /// event for event: the comparison every differential test makes.
 pub fn first_difference(

@@ -154,6 +154,89 @@ pub fn port_adapter(module: &Module) -> String {
     w.finish()
 }
 
+/// Source of a module that implements the program's `Hal` for the no-panic link test
+/// (`firmware-tests/tests/no_panic_link.rs`): every sensor reading, op result and device state
+/// is `Opaque::opaque()` and every argument goes to `sink`, both defined by the enclosing
+/// `#![no_std]` binary so the optimizer can assume nothing about what the board answers.
+/// Expects `fw` to name the firmware crate in the parent module.
+pub fn probe_board(module: &Module) -> String {
+    let n = hal::names(module);
+    let p = &module.platform;
+    let mut w = Writer::new();
+    w.line(format!(
+        "//! `Hal` of program `{}` whose answers the optimizer cannot know.",
+        module.name
+    ));
+    w.line("use super::{fw, sink, Opaque};");
+    w.line("use core::task::Poll;");
+    w.line("#[allow(unused_imports)]\nuse fw::{Pos, Pose};");
+    w.blank();
+    w.open("impl Opaque for fw::Pos {");
+    w.line("fn opaque() -> Self {\n    fw::Pos { x: Opaque::opaque(), y: Opaque::opaque() }\n}");
+    w.close("}");
+    w.open("impl Opaque for fw::Pose {");
+    w.line("fn opaque() -> Self {\n    fw::Pose { x: Opaque::opaque(), y: Opaque::opaque(), theta: Opaque::opaque() }\n}");
+    w.close("}");
+    w.blank();
+    w.line("pub struct Board;");
+    w.blank();
+    w.open("impl fw::Hal for Board {");
+    for (s, name) in p.sensors.iter().zip(&n.sensors) {
+        w.open(format!("fn {name}(&mut self) -> {} {{", value_ty(&s.ty)));
+        w.line("Opaque::opaque()");
+        w.close("}");
+    }
+    let sig = |params: &[(String, Type)]| -> (Vec<String>, Vec<String>) {
+        params
+            .iter()
+            .map(|(pn, t)| (format!("{}: {}", snake(pn), value_ty(t)), snake(pn)))
+            .unzip()
+    };
+    for (a, name) in p.actuators.iter().zip(&n.actuators) {
+        let (params, vals) = sig(&a.params);
+        let sep = if params.is_empty() { "" } else { ", " };
+        w.open(format!("fn {name}(&mut self{sep}{}) {{", params.join(", ")));
+        w.line(format!("sink(({},));", vals.join(", ")));
+        w.close("}");
+    }
+    for (o, (start, poll, abort)) in p.ops.iter().zip(&n.ops) {
+        let (mut params, mut vals) = sig(&o.params);
+        params.push("now_ms: u32".into());
+        params.push("bound_ms: u32".into());
+        vals.push("now_ms".into());
+        vals.push("bound_ms".into());
+        w.open(format!("fn {start}(&mut self, {}) {{", params.join(", ")));
+        w.line(format!("sink(({},));", vals.join(", ")));
+        w.close("}");
+        w.open(format!(
+            "fn {poll}(&mut self, now_ms: u32) -> Poll<{}> {{",
+            hal::op_result_ty(o)
+        ));
+        w.line("sink(now_ms);");
+        w.line("Opaque::opaque()");
+        w.close("}");
+        w.open(format!("fn {abort}(&mut self) {{"));
+        w.line("sink(());");
+        w.close("}");
+    }
+    for (save, restore) in n.devices.iter().flatten() {
+        w.open(format!("fn {save}(&mut self) -> f32 {{"));
+        w.line("Opaque::opaque()");
+        w.close("}");
+        w.open(format!("fn {restore}(&mut self, state: f32) {{"));
+        w.line("sink(state);");
+        w.close("}");
+    }
+    w.open("fn random_unit(&mut self) -> f32 {");
+    w.line("Opaque::opaque()");
+    w.close("}");
+    w.open("fn event(&mut self, now_ms: u32, e: fw::Event) {");
+    w.line("sink((now_ms, e));");
+    w.close("}");
+    w.close("}");
+    w.finish()
+}
+
 const ADAPTER_TAIL: &str = r#"fn b(x: fw::BehaviorRef) -> (usize, usize) {
     (x.0 as usize, x.1 as usize)
 }

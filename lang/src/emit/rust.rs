@@ -1072,16 +1072,20 @@ impl Gen<'_> {
         // save / restore
         w.line("/// D-7: save each device `b` preserves (not during its restore step).");
         w.open("fn save_devices(&mut self, hal: &mut impl Hal, now_ms: u32, s: usize, b: usize) {");
-        w.open("for &d in PRESERVES[s][b] {");
-        w.open("let v = match d {");
+        w.open("for &d in preserves(s, b) {");
+        w.open("match d {");
         for (d, names) in self.hal.devices.iter().enumerate() {
             if let Some((save, _)) = names {
-                w.line(format!("{d} => hal.{save}(),"));
+                w.open(format!("{d} => {{"));
+                w.line(format!("let v = hal.{save}();"));
+                w.open("if let Some(t) = self.tasks.get_mut(b) {");
+                w.line(format!("t.saved[{d}] = v;"));
+                w.close("}");
+                w.close("}");
             }
         }
-        w.line("_ => 0.0,");
-        w.close("};");
-        w.line("self.tasks[b].saved[d as usize] = v;");
+        w.line("_ => {}");
+        w.close("}");
         w.line("hal.event(now_ms, Event::Save { b: (s as u8, b as u8), device: d });");
         w.close("}");
         w.close("}");
@@ -1089,26 +1093,28 @@ impl Gen<'_> {
         w.line("/// D-9: put each preserved device back; returns the restore step's length in ms.");
         w.open("fn restore_devices(&mut self, hal: &mut impl Hal, now_ms: u32, s: usize, b: usize) -> u32 {");
         w.line("let mut ms: u32 = 0;");
-        w.open("for &d in PRESERVES[s][b] {");
+        w.open("for &d in preserves(s, b) {");
         w.open("match d {");
         for (d, names) in self.hal.devices.iter().enumerate() {
             if let Some((_, restore)) = names {
                 w.line(format!(
-                    "{d} => hal.{restore}(self.tasks[b].saved[d as usize]),"
+                    "{d} => hal.{restore}(self.tasks.get(b).map_or(0.0, |t| t.saved[{d}])),"
                 ));
             }
         }
         w.line("_ => {}");
         w.close("}");
         w.line("hal.event(now_ms, Event::Restore { b: (s as u8, b as u8), device: d });");
-        w.line("ms = ms.saturating_add(RESTORE_MS[d as usize]);");
+        w.line("ms = ms.saturating_add(RESTORE_MS.get(d as usize).copied().unwrap_or(0));");
         w.close("}");
         w.line("ms");
         w.close("}");
         w.blank();
         w.line("/// D-9: a `for` whose time has not run out latches its command again.");
         w.open("fn relatch(&mut self, hal: &mut impl Hal, now_ms: u32, s: usize, b: usize) {");
-        w.line("let t = self.tasks[b];");
+        w.open("let Some(&t) = self.tasks.get(b) else {");
+        w.line("return;");
+        w.close("};");
         w.open("if t.flags & STEP != 0 && t.for_actuator != NONE && now_ms < t.wake_ms {");
         w.line("latch(hal, t.for_actuator, &t.for_args);");
         w.line("hal.event(now_ms, Event::Command { b: (s as u8, b as u8), actuator: t.for_actuator, args: t.for_args });");

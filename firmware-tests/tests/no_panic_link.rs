@@ -1,0 +1,299 @@
+//! Rule F-7 (no reachable panics): the emitted firmware of every program, wrapped in a
+//! `#![no_std] #![no_main]` binary whose `#[panic_handler]` calls an `extern "C"` function that
+//! is defined nowhere, links in release for `thumbv7em-none-eabihf` (Cortex-M4F) and
+//! `thumbv6m-none-eabi` (Cortex-M0). The linker drops every function nothing reaches
+//! (`--gc-sections`), so the undefined symbol is only asked for, and the link only fails, when
+//! some path from `tick` can reach a panic: a bounds check, an `unwrap`, a division by zero.
+//!
+//! The board (`adapter::probe_board`) answers every sensor, op and device with a value read
+//! through `black_box`, the params and the whole `Program` go through `black_box` before each
+//! tick, and time advances by an opaque amount: the optimizer may assume nothing about the
+//! program's state, so "no panic" holds for every state, not only the reachable ones.
+//!
+//! The same build measures `.text` of the forager alone (rule F-3's companion figure, reported
+//! in `docs/firmware.md`). Needs the two rustup targets: the test installs them if missing and
+//! says loudly that it skipped when it cannot.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+const TARGETS: [&str; 2] = ["thumbv7em-none-eabihf", "thumbv6m-none-eabi"];
+
+/// The symbol the panic handler calls; nothing defines it.
+const TRAP: &str = "mindartc_firmware_reached_a_panic";
+
+fn installed_targets() -> Vec<String> {
+    Command::new("rustup")
+        .args(["target", "list", "--installed"])
+        .output()
+        .map(|o| {
+            String::from_utf8_lossy(&o.stdout)
+                .lines()
+                .map(str::to_string)
+                .collect()
+        })
+        .unwrap_or_default()
+}
+
+/// Install the targets that are missing; the reason when that is impossible.
+fn ensure_targets() -> Result<(), String> {
+    let have = installed_targets();
+    let missing: Vec<&str> = TARGETS
+        .iter()
+        .copied()
+        .filter(|t| !have.iter().any(|h| h == t))
+        .collect();
+    if missing.is_empty() {
+        return Ok(());
+    }
+    let out = Command::new("rustup")
+        .args(["target", "add"])
+        .args(&missing)
+        .output()
+        .map_err(|e| format!("cannot run rustup: {e}"))?;
+    if !out.status.success() {
+        return Err(format!(
+            "`rustup target add {}` failed: {}",
+            missing.join(" "),
+            String::from_utf8_lossy(&out.stderr)
+        ));
+    }
+    Ok(())
+}
+
+fn write(path: &Path, text: &str) {
+    if let Some(d) = path.parent() {
+        std::fs::create_dir_all(d).unwrap_or_else(|e| panic!("mkdir {}: {e}", d.display()));
+    }
+    // Rewrite only what changed, so cargo's fingerprints keep the nested build incremental.
+    if std::fs::read_to_string(path).ok().as_deref() != Some(text) {
+        std::fs::write(path, text).unwrap_or_else(|e| panic!("write {}: {e}", path.display()));
+    }
+}
+
+const COMMON: &str = r#"//! What every probe board shares: opaque answers, an opaque sink, the trapping panic handler.
+use core::sync::atomic::{AtomicU32, Ordering};
+use core::task::Poll;
+
+static INPUT: AtomicU32 = AtomicU32::new(0);
+
+/// A word the optimizer cannot predict.
+pub fn word() -> u32 {
+    core::hint::black_box(INPUT.load(Ordering::Relaxed))
+}
+
+/// Everything the program passes to the board is "used".
+pub fn sink<T>(v: T) {
+    core::hint::black_box(v);
+}
+
+pub trait Opaque {
+    fn opaque() -> Self;
+}
+impl Opaque for () {
+    fn opaque() {}
+}
+impl Opaque for bool {
+    fn opaque() -> bool {
+        word() & 1 != 0
+    }
+}
+impl Opaque for i32 {
+    fn opaque() -> i32 {
+        word() as i32
+    }
+}
+impl Opaque for u8 {
+    fn opaque() -> u8 {
+        word() as u8
+    }
+}
+impl Opaque for f32 {
+    fn opaque() -> f32 {
+        f32::from_bits(word())
+    }
+}
+impl<T: Opaque> Opaque for Option<T> {
+    fn opaque() -> Option<T> {
+        if word() & 1 != 0 { Some(T::opaque()) } else { None }
+    }
+}
+impl<T: Opaque> Opaque for Poll<T> {
+    fn opaque() -> Poll<T> {
+        if word() & 1 != 0 { Poll::Ready(T::opaque()) } else { Poll::Pending }
+    }
+}
+
+extern "C" {
+    fn __TRAP__() -> !;
+}
+
+#[panic_handler]
+fn panic(_: &core::panic::PanicInfo) -> ! {
+    // SAFETY: never runs; the link fails if anything can get here.
+    unsafe { __TRAP__() }
+}
+"#;
+
+fn program_module(name: &str) -> String {
+    let board = firmware_tests::probe_board_file(name);
+    format!(
+        "pub mod {name} {{\n    pub use ::{name}_firmware as fw;\n    pub use crate::common::{{sink, Opaque}};\n    #[path = {board:?}]\n    mod board;\n\n    /// Tick the program forever from any state, with any params, at any times.\n    pub fn run() {{\n        let mut params = fw::Params::default();\n        core::hint::black_box(&mut params);\n        let mut program = fw::Program::new(params);\n        let mut hal = board::Board;\n        let mut now: u32 = 0;\n        while crate::common::word() != 0 {{\n            core::hint::black_box(&mut program);\n            program.tick(&mut hal, now);\n            now = now.wrapping_add(crate::common::word());\n        }}\n        sink(program);\n    }}\n}}\n",
+        board = board.display().to_string()
+    )
+}
+
+fn binary(names: &[&str]) -> String {
+    let mut s = String::from("#![no_std]\n#![no_main]\n#![deny(warnings)]\n\nmod common;\n\n");
+    for n in names {
+        s.push_str(&program_module(n));
+    }
+    s.push_str("\n#[no_mangle]\npub extern \"C\" fn _start() -> ! {\n    loop {\n        match common::word() {\n");
+    for (i, n) in names.iter().enumerate() {
+        let _ = writeln!(s, "            {i} => {n}::run(),");
+    }
+    s.push_str("            _ => {}\n        }\n    }\n}\n");
+    s
+}
+
+/// The harness package: one binary with the forager alone (for its size) and one with all.
+fn harness(root: &Path, names: &[&str]) {
+    let mut toml = String::from(
+        "[package]\nname = \"no-panic-link\"\nversion = \"0.0.0\"\nedition = \"2021\"\npublish = false\n\n[[bin]]\nname = \"forager\"\npath = \"src/forager.rs\"\ntest = false\nbench = false\n\n[[bin]]\nname = \"all\"\npath = \"src/all.rs\"\ntest = false\nbench = false\n\n[dependencies]\n",
+    );
+    for n in names {
+        let dir = firmware_tests::crate_dir(n);
+        let _ = writeln!(
+            toml,
+            "{n}_firmware = {{ package = \"{n}-firmware\", path = {:?} }}",
+            dir.display().to_string()
+        );
+    }
+    toml.push_str("\n[profile.release]\npanic = \"abort\"\n\n[profile.dev]\npanic = \"abort\"\n\n[workspace]\n");
+    write(&root.join("Cargo.toml"), &toml);
+    write(
+        &root.join("src/common.rs"),
+        &COMMON.replace("__TRAP__", TRAP),
+    );
+    write(&root.join("src/forager.rs"), &binary(&["ex_forager"]));
+    write(&root.join("src/all.rs"), &binary(names));
+}
+
+/// `.text`'s size in a 32-bit little-endian ELF file (the section header table, read by hand).
+fn elf32_text_size(elf: &[u8]) -> Option<u32> {
+    let u16_at = |o: usize| Some(u16::from_le_bytes(elf.get(o..o + 2)?.try_into().ok()?));
+    let u32_at = |o: usize| Some(u32::from_le_bytes(elf.get(o..o + 4)?.try_into().ok()?));
+    if elf.get(0..4)? != b"\x7fELF" || *elf.get(4)? != 1 || *elf.get(5)? != 1 {
+        return None;
+    }
+    let shoff = u32_at(0x20)? as usize;
+    let shentsize = u16_at(0x2e)? as usize;
+    let shnum = u16_at(0x30)? as usize;
+    let shstrndx = u16_at(0x32)? as usize;
+    let sh = |i: usize| shoff + i * shentsize;
+    let strtab = u32_at(sh(shstrndx) + 0x10)? as usize;
+    (0..shnum).find_map(|i| {
+        let name_off = strtab + u32_at(sh(i))? as usize;
+        let name = elf.get(name_off..)?.split(|&c| c == 0).next()?;
+        (name == b".text").then(|| u32_at(sh(i) + 0x14)).flatten()
+    })
+}
+
+#[test]
+fn f7_firmware_links_with_a_panic_handler_that_must_not_be_reachable() {
+    if let Err(why) = ensure_targets() {
+        eprintln!("\n*** SKIPPED f7 no-panic link test: {why} ***\n");
+        return;
+    }
+    let names: Vec<&str> = firmware_tests::PROGRAMS.iter().map(|(n, _)| *n).collect();
+    assert!(names.contains(&"ex_forager"), "{names:?}");
+    let tmp = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("no-panic-link");
+    let root = tmp.join("harness");
+    harness(&root, &names);
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let mut sizes = Vec::new();
+    for target in TARGETS {
+        let out = Command::new(&cargo)
+            .args([
+                "build",
+                "--offline",
+                "--release",
+                "--quiet",
+                "--target",
+                target,
+            ])
+            .current_dir(&root)
+            .env("CARGO_TARGET_DIR", tmp.join("target"))
+            .env("RUSTFLAGS", "-D warnings")
+            .env_remove("CARGO_ENCODED_RUSTFLAGS")
+            .env_remove("CARGO_BUILD_RUSTFLAGS")
+            .output()
+            .unwrap_or_else(|e| panic!("cannot run cargo: {e}"));
+        let text = format!(
+            "{}{}",
+            String::from_utf8_lossy(&out.stdout),
+            String::from_utf8_lossy(&out.stderr)
+        );
+        assert!(
+            !text.contains(TRAP),
+            "a panic is reachable in the firmware for {target}:\n{text}"
+        );
+        assert!(out.status.success(), "link for {target} failed:\n{text}");
+        let elf = tmp.join("target").join(target).join("release/forager");
+        let bytes = std::fs::read(&elf).unwrap_or_else(|e| panic!("{}: {e}", elf.display()));
+        let text_size = elf32_text_size(&bytes);
+        assert!(
+            matches!(text_size, Some(n) if n > 1000),
+            "no .text in {}: {text_size:?}",
+            elf.display()
+        );
+        sizes.push((target, text_size.unwrap_or(0)));
+    }
+    for (target, n) in &sizes {
+        eprintln!("forager firmware .text on {target}: {n} bytes (release, with the probe board)");
+    }
+}
+
+/// The test's own check of its premise: the same harness with a reachable bounds check does
+/// not link, so a passing link means something.
+#[test]
+fn f7_the_link_test_catches_a_reachable_panic() {
+    if let Err(why) = ensure_targets() {
+        eprintln!("\n*** SKIPPED f7 panic-detection premise test: {why} ***\n");
+        return;
+    }
+    let tmp = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("no-panic-premise");
+    let root = tmp.join("harness");
+    write(
+        &root.join("Cargo.toml"),
+        "[package]\nname = \"premise\"\nversion = \"0.0.0\"\nedition = \"2021\"\npublish = false\n\n[[bin]]\nname = \"premise\"\npath = \"src/main.rs\"\ntest = false\nbench = false\n\n[profile.release]\npanic = \"abort\"\n\n[workspace]\n",
+    );
+    write(
+        &root.join("src/common.rs"),
+        &COMMON.replace("__TRAP__", TRAP),
+    );
+    write(
+        &root.join("src/main.rs"),
+        "#![no_std]\n#![no_main]\nmod common;\nstatic TABLE: [u8; 4] = [1, 2, 3, 4];\n#[no_mangle]\npub extern \"C\" fn _start() -> ! {\n    loop {\n        common::sink(TABLE[common::word() as usize]);\n    }\n}\n",
+    );
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let out = Command::new(&cargo)
+        .args([
+            "build",
+            "--offline",
+            "--release",
+            "--quiet",
+            "--target",
+            TARGETS[1],
+        ])
+        .current_dir(&root)
+        .env("CARGO_TARGET_DIR", tmp.join("target"))
+        .env_remove("RUSTFLAGS")
+        .env_remove("CARGO_ENCODED_RUSTFLAGS")
+        .output()
+        .unwrap_or_else(|e| panic!("cannot run cargo: {e}"));
+    let text = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "a reachable bounds check linked");
+    assert!(text.contains(TRAP), "failed for another reason:\n{text}");
+}
