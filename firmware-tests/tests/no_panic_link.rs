@@ -139,7 +139,7 @@ fn panic(_: &core::panic::PanicInfo) -> ! {
 fn program_module(name: &str) -> String {
     let board = firmware_tests::probe_board_file(name);
     format!(
-        "pub mod {name} {{\n    pub use ::{name}_firmware as fw;\n    pub use crate::common::{{sink, Opaque}};\n    #[path = {board:?}]\n    mod board;\n\n    /// Tick the program forever from any state, with any params, at any times.\n    pub fn run() {{\n        let mut params = fw::Params::default();\n        core::hint::black_box(&mut params);\n        let mut program = fw::Program::new(params);\n        let mut hal = board::Board;\n        let mut now: u32 = 0;\n        while crate::common::word() != 0 {{\n            core::hint::black_box(&mut program);\n            program.tick(&mut hal, now);\n            now = now.wrapping_add(crate::common::word());\n        }}\n        sink(program);\n    }}\n}}\n",
+        "pub mod {name} {{\n    pub use ::{name}_firmware as fw;\n    pub use crate::common::{{sink, Opaque}};\n    #[path = {board:?}]\n    pub mod board;\n\n    /// One tick, as its own function: the root of the stack bound.\n    #[inline(never)]\n    #[no_mangle]\n    pub fn mindartc_tick_{name}(program: &mut fw::Program, hal: &mut board::Board, now: u32) {{\n        program.tick(hal, now);\n    }}\n\n    /// Tick the program forever from any state, with any params, at any times.\n    pub fn run() {{\n        let mut params = fw::Params::default();\n        core::hint::black_box(&mut params);\n        let mut program = fw::Program::new(params);\n        let mut hal = board::Board;\n        let mut now: u32 = 0;\n        while crate::common::word() != 0 {{\n            core::hint::black_box(&mut program);\n            mindartc_tick_{name}(&mut program, &mut hal, now);\n            now = now.wrapping_add(crate::common::word());\n        }}\n        sink(program);\n    }}\n}}\n",
         board = board.display().to_string()
     )
 }
@@ -200,6 +200,165 @@ fn elf32_text_size(elf: &[u8]) -> Option<u32> {
     })
 }
 
+/// `llvm-objdump` of the toolchain (`rustup component add llvm-tools`), if it can be had.
+fn objdump() -> Option<PathBuf> {
+    let rustc = std::env::var("RUSTC").unwrap_or_else(|_| "rustc".into());
+    let text = |args: &[&str]| {
+        Command::new(&rustc)
+            .args(args)
+            .output()
+            .ok()
+            .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
+    };
+    let sysroot = text(&["--print", "sysroot"])?;
+    let host = text(&["-vV"])?
+        .lines()
+        .find_map(|l| l.strip_prefix("host: ").map(str::to_string))?;
+    let path = Path::new(&sysroot).join(format!("lib/rustlib/{host}/bin/llvm-objdump"));
+    if !path.is_file() {
+        let _ = Command::new("rustup")
+            .args(["component", "add", "llvm-tools"])
+            .output();
+    }
+    path.is_file().then_some(path)
+}
+
+/// One function of a disassembly: the bytes it moves SP down by, summed over all of its
+/// instructions (an upper bound on its frame), the functions it calls or jumps to, and the
+/// instructions that make a static bound impossible (indirect calls, SP moved by a register).
+#[derive(Default, Debug)]
+struct Frame {
+    bytes: u64,
+    callees: Vec<String>,
+    unbounded: Vec<String>,
+}
+
+fn imm(s: &str) -> Option<u64> {
+    let t = s.trim().trim_start_matches('#');
+    match t.strip_prefix("0x") {
+        Some(h) => u64::from_str_radix(h, 16).ok(),
+        None => t.parse().ok(),
+    }
+}
+
+/// Registers in a `{r4, r5, lr}` list: (count, bytes each for `d` registers).
+fn reg_list_bytes(ops: &str) -> u64 {
+    let inner = ops
+        .split_once('{')
+        .and_then(|(_, r)| r.split_once('}'))
+        .map_or("", |(l, _)| l);
+    inner
+        .split(',')
+        .map(str::trim)
+        .filter(|r| !r.is_empty())
+        .map(|r| if r.starts_with('d') { 8 } else { 4 })
+        .sum()
+}
+
+/// Frames of every function in `llvm-objdump -d --no-show-raw-insn` output of a Thumb ELF.
+fn frames(dis: &str) -> std::collections::HashMap<String, Frame> {
+    let mut out = std::collections::HashMap::new();
+    let mut cur: Option<(String, Frame)> = None;
+    for line in dis.lines() {
+        if let Some(name) = line
+            .strip_suffix(">:")
+            .and_then(|l| l.split_once(" <"))
+            .map(|(_, n)| n.to_string())
+        {
+            if let Some((n, f)) = cur.take() {
+                out.insert(n, f);
+            }
+            cur = Some((name, Frame::default()));
+            continue;
+        }
+        let Some((me, f)) = cur.as_mut() else {
+            continue;
+        };
+        let Some((addr, insn)) = line.split_once(':') else {
+            continue;
+        };
+        if addr.trim().is_empty() || !addr.trim().chars().all(|c| c.is_ascii_hexdigit()) {
+            continue;
+        }
+        let insn = insn.trim();
+        let (mn, ops) = insn.split_once('\t').unwrap_or((insn, ""));
+        let ops = ops.trim();
+        let base = mn.split('.').next().unwrap_or(mn);
+        // SP decrements.
+        if matches!(base, "push" | "vpush")
+            || (matches!(base, "stmdb" | "vstmdb") && ops.starts_with("sp!"))
+        {
+            f.bytes += reg_list_bytes(ops);
+        } else if matches!(base, "sub" | "subw") && ops.starts_with("sp,") {
+            let last = ops.rsplit(',').next().unwrap_or("");
+            match imm(last) {
+                Some(n) if last.trim().starts_with('#') => f.bytes += n,
+                _ => f.unbounded.push(insn.to_string()),
+            }
+        } else if ops.contains("[sp, #-") && ops.ends_with("]!") {
+            let n = ops
+                .rsplit("#-")
+                .next()
+                .and_then(|t| imm(t.trim_end_matches("]!")));
+            match n {
+                Some(n) => f.bytes += n,
+                None => f.unbounded.push(insn.to_string()),
+            }
+        } else if matches!(base, "mov" | "add") && ops.starts_with("sp,") && !ops.contains("r7") {
+            // `mov sp, r7` / `add sp, #n` restore the frame; anything else is not understood.
+            if base == "mov" {
+                f.unbounded.push(insn.to_string());
+            }
+        }
+        // Calls and jumps out of the function.
+        // `mov pc, rN` and `add pc, rN` are how Thumb-1 (v6-M) ends a jump table, whose entries LLVM only ever
+        // points at blocks of the same function; any other write of PC is not understood.
+        let jump_table = matches!(base, "mov" | "add") && ops.starts_with("pc, r");
+        if (base == "blx" && !ops.contains('<'))
+            || (base == "bx" && ops != "lr")
+            || (ops.starts_with("pc,") && !jump_table)
+        {
+            f.unbounded.push(insn.to_string());
+        }
+        if let Some((_, t)) = ops.split_once('<') {
+            let target = t.split(['>', '+']).next().unwrap_or("").to_string();
+            if !target.is_empty() && target != *me && !f.callees.contains(&target) {
+                f.callees.push(target);
+            }
+        }
+    }
+    if let Some((n, f)) = cur.take() {
+        out.insert(n, f);
+    }
+    out
+}
+
+/// The deepest stack a call of `root` can use: its frame plus its deepest callee's, over the
+/// call graph of the binary. An error for recursion, an indirect call or a dynamic SP move.
+fn stack_bound(
+    frames: &std::collections::HashMap<String, Frame>,
+    root: &str,
+    path: &mut Vec<String>,
+) -> Result<u64, String> {
+    if path.iter().any(|p| p == root) {
+        return Err(format!("recursion: {path:?} -> {root}"));
+    }
+    let Some(f) = frames.get(root) else {
+        // A jump to a data symbol or a local label, not a function.
+        return Ok(0);
+    };
+    if !f.unbounded.is_empty() {
+        return Err(format!("{root}: no static bound: {:?}", f.unbounded));
+    }
+    path.push(root.to_string());
+    let mut deepest = 0;
+    for c in &f.callees {
+        deepest = deepest.max(stack_bound(frames, c, path)?);
+    }
+    path.pop();
+    Ok(f.bytes + deepest)
+}
+
 #[test]
 fn f7_firmware_links_with_a_panic_handler_that_must_not_be_reachable() {
     if let Err(why) = ensure_targets() {
@@ -248,10 +407,39 @@ fn f7_firmware_links_with_a_panic_handler_that_must_not_be_reachable() {
             "no .text in {}: {text_size:?}",
             elf.display()
         );
-        sizes.push((target, text_size.unwrap_or(0)));
+        let stack = match objdump() {
+            None => {
+                eprintln!("\n*** SKIPPED the stack bound for {target}: no llvm-objdump (rustup component add llvm-tools failed) ***\n");
+                None
+            }
+            Some(od) => {
+                let dis = Command::new(od)
+                    .args(["-d", "--no-show-raw-insn"])
+                    .arg(&elf)
+                    .output()
+                    .unwrap_or_else(|e| panic!("llvm-objdump: {e}"));
+                let dis = String::from_utf8_lossy(&dis.stdout);
+                let f = frames(&dis);
+                let bound = stack_bound(&f, "mindartc_tick_ex_forager", &mut Vec::new())
+                    .unwrap_or_else(|e| {
+                        panic!("no stack bound for the forager's tick on {target}: {e}")
+                    });
+                assert!(
+                    f.contains_key("mindartc_tick_ex_forager") && bound >= 16,
+                    "the tick's frame was not found on {target}: {bound}"
+                );
+                Some(bound)
+            }
+        };
+        sizes.push((target, text_size.unwrap_or(0), stack));
     }
-    for (target, n) in &sizes {
-        eprintln!("forager firmware .text on {target}: {n} bytes (release, with the probe board)");
+    for (target, text, stack) in &sizes {
+        eprintln!(
+            "forager firmware on {target}: .text {text} bytes (the whole binary, release), tick stack <= {} bytes",
+            stack.map_or("(not measured)".to_string(), |s| s.to_string())
+        );
+        assert!(*text < 64 * 1024, "{target}: .text {text}");
+        assert!(stack.unwrap_or(0) < 4096, "{target}: stack {stack:?}");
     }
 }
 
