@@ -440,6 +440,24 @@ fn f7_firmware_links_with_a_panic_handler_that_must_not_be_reachable() {
         );
         assert!(*text < 64 * 1024, "{target}: .text {text}");
         assert!(stack.unwrap_or(0) < 4096, "{target}: stack {stack:?}");
+        // The figures `mindartc build` and docs/firmware.md quote must still be about right.
+        let recorded = mindart_lang::emit::FORAGER_MEASURED
+            .iter()
+            .find(|m| m.target == *target)
+            .unwrap_or_else(|| panic!("no recorded figures for {target}"));
+        let near = |got: u64, want: u32| got * 4 >= want as u64 * 3 && got * 4 <= want as u64 * 5;
+        assert!(
+            near(*text as u64, recorded.text_bytes),
+            "{target}: .text is {text} bytes, FORAGER_MEASURED says {}: update it and docs/firmware.md",
+            recorded.text_bytes
+        );
+        if let Some(st) = stack {
+            assert!(
+                near(*st, recorded.tick_stack_bytes),
+                "{target}: tick stack bound is {st} bytes, FORAGER_MEASURED says {}: update it and docs/firmware.md",
+                recorded.tick_stack_bytes
+            );
+        }
     }
 }
 

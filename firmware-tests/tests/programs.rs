@@ -36,3 +36,31 @@ fn f3_forager_state_fits_in_one_kib() {
         .map(|(_, b)| *b);
     assert!(matches!(bytes, Some(b) if b <= 1024), "{bytes:?}");
 }
+
+/// Rule F-3: a `Task` keeps its `for` command's arguments as 32-bit words and a kind each
+/// (`Kept`), which give back the same trace values; the forager's actuators take scalars only,
+/// so one word each.
+#[test]
+fn f3_kept_for_arguments_round_trip() {
+    use firmware_tests::ex_forager::program::{Args, Kept, Value, ARG_WORDS};
+    assert_eq!(ARG_WORDS, 1);
+    for pair in [
+        [Value::Num(-0.6), Value::Num(f32::NAN)],
+        [Value::Int(-7), Value::Bool(true)],
+        [Value::Bool(false), Value::Color(3)],
+        [Value::None, Value::Unit],
+    ] {
+        let args = Args::of(&pair);
+        let back = Kept::of(&args).args();
+        assert_eq!(back.len, 2);
+        for (a, b) in args.as_slice().iter().zip(back.as_slice()) {
+            match (a, b) {
+                (Value::Num(x), Value::Num(y)) => assert_eq!(x.to_bits(), y.to_bits()),
+                _ => assert_eq!(a, b),
+            }
+        }
+    }
+    let one = Args::of(&[Value::Num(1.5)]);
+    assert_eq!(Kept::of(&one).args(), one);
+    assert!(core::mem::size_of::<Kept>() * 3 <= core::mem::size_of::<Args>());
+}

@@ -2,7 +2,7 @@
 //! crate for a program that checks clean.
 
 use super::{emit_diagnostics, usage_error, Format, EXIT_ERRORS};
-use mindart_lang::emit::{default_crate_name, emit_rust, write_crate};
+use mindart_lang::emit::{default_crate_name, emit_rust, write_crate, FORAGER_MEASURED};
 use mindart_lang::pipeline::compile_path;
 use std::path::PathBuf;
 
@@ -69,6 +69,13 @@ pub fn run(a: BuildArgs) -> u8 {
         a.out.display(),
         krate.state_bytes
     );
+    // Flash and stack are the target's and the optimizer's: measured by linking (rule F-7).
+    for m in FORAGER_MEASURED {
+        println!(
+            "for reference, the forager's firmware on {}: .text {} bytes, tick stack at most {} bytes (docs/firmware.md)",
+            m.target, m.text_bytes, m.tick_stack_bytes
+        );
+    }
     0
 }
 

@@ -18,9 +18,6 @@ use crate::types::Type;
 const KERNEL: &str = include_str!("kernel.rs.in");
 const PRELUDE: &str = include_str!("prelude.rs.in");
 
-/// Size of the emitted `Value` (`#[repr(C, u8)]`: a tag, then three `f32` at most).
-const VALUE: layout::Layout = layout::Layout::new(16, 4);
-
 /// What the generator learned about the program, for the caller.
 pub struct Generated {
     pub source: String,
@@ -44,6 +41,19 @@ struct Gen<'a> {
     behaviors: Vec<Vec<BehaviorNames>>,
     max_behaviors: usize,
     max_args: usize,
+    /// 32-bit words a kept `for` argument needs: 3 when some actuator takes a `pos` or `pose`
+    /// (which may be passed a pose), else 1.
+    arg_words: usize,
+}
+
+/// 32-bit words of a kept command argument of declared type `ty` (the value passed may be
+/// wider: a pose for a `pos`).
+fn arg_words(ty: &Type) -> usize {
+    match ty {
+        Type::Pos | Type::Pose => 3,
+        Type::Option(inner) => arg_words(inner),
+        _ => 1,
+    }
 }
 
 pub fn generate(m: &Module, analysis: Option<&Analysis>, sources: &SourceMap) -> Generated {
@@ -89,6 +99,14 @@ pub fn generate(m: &Module, analysis: Option<&Analysis>, sources: &SourceMap) ->
         .max()
         .unwrap_or(0)
         .max(1);
+    let arg_words = m
+        .platform
+        .actuators
+        .iter()
+        .flat_map(|a| &a.params)
+        .map(|(_, t)| arg_words(t))
+        .max()
+        .unwrap_or(1);
     let g = Gen {
         m,
         analysis,
@@ -99,6 +117,7 @@ pub fn generate(m: &Module, analysis: Option<&Analysis>, sources: &SourceMap) ->
         behaviors,
         max_behaviors,
         max_args,
+        arg_words,
     };
     g.program()
 }
@@ -522,6 +541,10 @@ impl Gen<'_> {
             "/// The most arguments any actuator takes.\npub const MAX_ARGS: usize = {};",
             self.max_args
         ));
+        w.line(format!(
+            "/// 32-bit words a kept `for` argument takes (3 for a `pos` or `pose`, else 1).\npub const ARG_WORDS: usize = {};",
+            self.arg_words
+        ));
         w.line(
             "/// No behavior, no resource, no pending state change.\npub const NONE: u8 = u8::MAX;",
         );
@@ -696,9 +719,15 @@ impl Gen<'_> {
 
     fn task_def(&self) -> StructDef {
         let n_dev = self.m.platform.devices.len();
-        let mut args = StructDef::new("Args");
-        args.field("items", "", array(VALUE, self.max_args), "");
-        args.field("len", "", U8, "");
+        let mut kept = StructDef::new("Kept");
+        kept.field(
+            "words",
+            "",
+            array(array(U32, self.arg_words), self.max_args),
+            "",
+        );
+        kept.field("tags", "", array(U8, self.max_args), "");
+        kept.field("len", "", U8, "");
         let mut t = StructDef::new("Task");
         t.field(
             "wake_ms",
@@ -726,8 +755,8 @@ impl Gen<'_> {
         );
         t.field(
             "for_args",
-            "Args",
-            args.layout(),
+            "Kept",
+            kept.layout(),
             "The command of the `for` in progress, re-latched on resume (rule D-12).",
         );
         t.field("pc", "u16", U16, "Next instruction (rule D-8).");
@@ -903,7 +932,7 @@ impl Gen<'_> {
             w.blank();
             w.open("impl Task {");
             w.open("pub const IDLE: Task = Task {");
-            w.line("wake_ms: 0,\nrestore_until_ms: 0,\nlast_start_ms: 0,\nsaved: [0.0; N_DEVICES],\nfor_args: Args::EMPTY,");
+            w.line("wake_ms: 0,\nrestore_until_ms: 0,\nlast_start_ms: 0,\nsaved: [0.0; N_DEVICES],\nfor_args: Kept::EMPTY,");
             w.line("pc: 0,\nstatus: IDLE,\nflags: 0,\nblocked_on: NONE,\nop: NONE,\nfor_actuator: NONE,");
             w.close("};");
             w.close("}");
@@ -1116,8 +1145,9 @@ impl Gen<'_> {
         w.line("return;");
         w.close("};");
         w.open("if t.flags & STEP != 0 && t.for_actuator != NONE && now_ms < t.wake_ms {");
-        w.line("latch(hal, t.for_actuator, &t.for_args);");
-        w.line("hal.event(now_ms, Event::Command { b: (s as u8, b as u8), actuator: t.for_actuator, args: t.for_args });");
+        w.line("let args = t.for_args.args();");
+        w.line("latch(hal, t.for_actuator, &args);");
+        w.line("hal.event(now_ms, Event::Command { b: (s as u8, b as u8), actuator: t.for_actuator, args });");
         w.close("}");
         w.close("}");
         w.close("}");
@@ -1299,7 +1329,7 @@ impl Gen<'_> {
                     "hal.event(now_ms, Event::Command {{ b: me, actuator: {actuator}, args }});"
                 ));
                 w.line(format!("self.tasks[B].for_actuator = {actuator};"));
-                w.line("self.tasks[B].for_args = args;");
+                w.line("self.tasks[B].for_args = Kept::of(&args);");
                 w.line("self.begin_step(B, now_ms, ms);");
                 w.close("}");
                 w.open("if !self.step_done(B, now_ms) {");
