@@ -279,3 +279,141 @@ fn dot_views_of_the_forager() {
     let locks = analysis::dot(&r.module, analysis::GraphKind::Locks);
     assert!(locks.contains("camera"), "{locks}");
 }
+
+// ---- issue 11, classes 6 and 7: the precise rules H-reentrancy, H-deadlock and H-race ----
+//
+// The programs live in `lang/tests/programs/hazards/` (outside `examples/`, so the firmware
+// tests do not build them); `runtime/tests/hazards_dynamic.rs` runs the same files and
+// confirms each verdict on the interpreter.
+
+fn program(name: &str) -> Run {
+    run_file(&format!("lang/tests/programs/hazards/{name}.mbl"))
+}
+
+/// Fails with exactly `code`; both renderings of its diagnostics are pinned.
+fn fails_with(name: &str, code: &str) {
+    let r = program(name);
+    assert_eq!(codes(&r), vec![code], "{}", rendered(&r.diags, &r.sources));
+    insta::assert_snapshot!(format!("{name}_human"), rendered(&r.diags, &r.sources));
+    insta::assert_snapshot!(format!("{name}_json"), json(&r.diags, &r.sources));
+}
+
+fn accepted(name: &str) {
+    let r = program(name);
+    assert!(
+        r.diags.is_empty(),
+        "{name} is not clean:\n{}",
+        rendered(&r.diags, &r.sources)
+    );
+}
+
+/// Rule H-reentrancy, H-meanwhile: a lower-priority user of the turret runs while Scan is
+/// blocked on the camera (class 6: this was missed when only higher users counted). The
+/// diagnostic names Sweep and the `lock` Scan blocks at.
+#[test]
+fn h_reentrancy_lower_priority_user_while_blocked() {
+    fails_with("e0303_lower_fail", "E0303");
+    let r = program("e0303_lower_fail");
+    let d = &r.diags[0];
+    assert!(d.message.contains("moved by Sweep"), "{}", d.message);
+}
+
+/// Rule H-reentrancy: `preserves` fixes the lower-priority shape (the hazard is real).
+#[test]
+fn h_reentrancy_lower_priority_user_fixed_by_preserves() {
+    accepted("e0303_lower_preserves");
+}
+
+/// Rule H-ceiling-only: under `ceiling` everywhere no behavior blocks, and a lower behavior
+/// cannot run while Scan is started, so the same shape is not a hazard.
+#[test]
+fn h_reentrancy_lower_priority_user_under_ceiling_is_accepted() {
+    accepted("e0303_lower_ceiling");
+}
+
+/// Rule H-deadlock (class 7): opposite lock orders with no suspension point between the two
+/// acquisitions cannot close the cycle; the shape of the former `e0304_fail.mbl` is accepted.
+#[test]
+fn h_deadlock_no_preemption_point_between_locks_is_accepted() {
+    accepted("e0304_no_gap");
+}
+
+/// Rule H-deadlock: blocking on the inner lock while holding the outer one is itself the
+/// suspension, when a third behavior can hold the inner resource across a turn.
+#[test]
+fn h_deadlock_blocking_on_the_inner_lock_is_a_suspension() {
+    fails_with("e0304_inner_block_fail", "E0304");
+    let r = program("e0304_inner_block_fail");
+    let human = rendered(&r.diags, &r.sources);
+    assert!(human.contains("Hold can be suspended here"), "{human}");
+}
+
+/// Rule H-deadlock on the example: the label points at the preemption point between Sweep's
+/// two locks (its non-atomic `aim_turret`).
+#[test]
+fn h_deadlock_example_names_the_preemption_point() {
+    let r = run_file("examples/hazards/e0304_fail.mbl");
+    let human = rendered(&r.diags, &r.sources);
+    assert!(
+        human.contains("Sweep can be suspended here holding `turret` before it takes `camera`"),
+        "{human}"
+    );
+}
+
+/// Rule H-race (class 7): an unlocked atomic op of the lower behavior cannot overlap Look's
+/// locked aim (D-6 keeps Fix the winner while it runs; Fix cannot run while Look aims).
+#[test]
+fn h_race_unlocked_atomic_op_is_not_a_race() {
+    accepted("e0305_atomic_ok");
+}
+
+/// Rule H-race: an unlocked atomic op of a higher behavior can run while the lower one's
+/// non-atomic op is under way inside its lock: that is a race, reported on the atomic use with
+/// the interrupted op as the other party.
+#[test]
+fn h_race_atomic_op_interrupting_an_op_under_way() {
+    fails_with("e0305_atomic_fail", "E0305");
+    let r = program("e0305_atomic_fail");
+    let human = rendered(&r.diags, &r.sources);
+    assert!(
+        human.contains("Center (priority 1) can be suspended in this op"),
+        "{human}"
+    );
+}
+
+/// `mindartc explain E0303/E0304/E0305`: each page's example is its `examples/hazards/*_fail`
+/// program and fails with the code; its fixed version is clean.
+#[test]
+fn h_reentrancy_h_deadlock_h_race_explain_pages_match_the_examples() {
+    for code in ["E0303", "E0304", "E0305"] {
+        let page = std::fs::read_to_string(root().join(format!("lang/explain/{code}.md")))
+            .unwrap_or_default();
+        let blocks: Vec<&str> = page
+            .split("```mbl\n")
+            .skip(1)
+            .filter_map(|b| b.split("```").next())
+            .collect();
+        assert_eq!(blocks.len(), 2, "{code}: an example and a fixed example");
+        let lower = code.to_ascii_lowercase();
+        for (block, half) in blocks.iter().zip(["fail", "fixed"]) {
+            let file = std::fs::read_to_string(
+                root().join(format!("examples/hazards/{lower}_{half}.mbl")),
+            )
+            .unwrap_or_default();
+            let body: String = file
+                .lines()
+                .skip_while(|l| l.starts_with("//"))
+                .map(|l| format!("{l}\n"))
+                .collect();
+            assert_eq!(*block, body, "{code}: the page's {half} example");
+            let r = run_src(&format!("{code}.md"), block, &[])
+                .unwrap_or_else(|(s, d)| panic!("{code}: {}", rendered(&d, &s)));
+            let got = codes(&r);
+            if half == "fail" {
+                assert_eq!(got, vec![code], "{code}");
+            } else {
+                assert!(got.is_empty(), "{code} fixed: {got:?}");
+            }
+        }
+    }
+}

@@ -5,10 +5,10 @@
 //! Knows the IR and the facts of [`super::blocking`]; must not know the AST or the runtime.
 //! Every diagnostic names the parties in the paper's words and points at the statements.
 
-use super::blocking::{devices_at, held_floor, is_preemption_point, preemptible, protocol};
+use super::blocking::{devices_at, held_floor, preemptible, protocol};
 use super::{BlockingTerm, BlockingWhat, StateFacts};
 use crate::diag::Diagnostic;
-use crate::ir::{BehaviorIr, Bound, DeviceId, Module, Pc, StateIr};
+use crate::ir::{BehaviorIr, Bound, DeviceId, Instr, Module, Pc, StateIr};
 use crate::source::Span;
 use crate::syntax::ast::Protocol;
 use petgraph::graph::{DiGraph, NodeIndex};
@@ -31,6 +31,14 @@ fn dev_list(module: &Module, ds: &[DeviceId]) -> String {
 
 fn span_at(b: &BehaviorIr, pc: Pc) -> Span {
     b.spans.get(pc).copied().unwrap_or(b.span)
+}
+
+/// The span of the instruction at `pc`, or of its resource list when it is a `Lock`.
+fn point_span(b: &BehaviorIr, pc: Pc) -> Span {
+    b.sections
+        .iter()
+        .find(|s| s.start == pc)
+        .map_or_else(|| span_at(b, pc), |s| s.span)
 }
 
 /// All hazards of state `sid`.
@@ -273,8 +281,145 @@ fn deadlines(module: &Module, state: &StateIr, facts: &StateFacts, out: &mut Vec
     }
 }
 
+// ---- Who can run while a behavior is suspended (rules H-suspend, H-meanwhile) ----
+//
+// E0303, E0304 and E0305 all ask the same question of the scheduler of D-5..D-13: when a
+// behavior's turn ends at some instruction, which other behaviors can run before it continues?
+// The helpers below answer it from the IR alone; they use none of the blocking module's
+// timing model.
+
+fn uses_dev(module: &Module, ins: &Instr, d: DeviceId) -> bool {
+    devices_at(module, ins).contains(&d)
+}
+
+/// `held(b, pc)`: the devices lexically held before `code[pc]`.
+fn held_at(b: &BehaviorIr, pc: Pc) -> &[DeviceId] {
+    b.held.get(pc).map_or(&[][..], |h| h.as_slice())
+}
+
+/// The first pc of `b` that uses `d` (for the other party's label).
+fn first_use(module: &Module, b: &BehaviorIr, d: DeviceId) -> Option<Pc> {
+    b.code.iter().position(|i| uses_dev(module, i, d))
+}
+
+/// What E0303-E0305 know about who can run when, per state.
+struct Sched {
+    /// Rule H-ceiling-only: every resource a behavior of the state locks is under `ceiling`.
+    ceiling_only: bool,
+    /// Rule H-eff-hi: an upper bound of each behavior's effective priority (D-5).
+    eff_hi: Vec<u32>,
+}
+
+impl Sched {
+    fn new(module: &Module, state: &StateIr) -> Sched {
+        let bs = &state.behaviors;
+        let ceiling_only = bs.iter().all(|b| {
+            b.devices_locked
+                .iter()
+                .all(|&d| protocol(module, d) == Protocol::Ceiling)
+        });
+        let ceil = |d: DeviceId| state.ceilings.get(d).copied().flatten();
+        let mut eff: Vec<u32> = bs
+            .iter()
+            .map(|b| {
+                b.devices_locked
+                    .iter()
+                    .filter(|&&d| protocol(module, d) == Protocol::Ceiling)
+                    .filter_map(|&d| ceil(d))
+                    .fold(b.priority, u32::max)
+            })
+            .collect();
+        // A holder of an `inherit` resource runs at the priority of a behavior blocked on it,
+        // transitively: to a fixpoint over behaviors that share an `inherit` resource.
+        let shares_inherit = |i: usize, j: usize| {
+            bs[i].devices_locked.iter().any(|d| {
+                protocol(module, *d) == Protocol::Inherit && bs[j].devices_locked.contains(d)
+            })
+        };
+        loop {
+            let mut changed = false;
+            for i in 0..bs.len() {
+                for j in 0..bs.len() {
+                    if i != j && eff[j] > eff[i] && shares_inherit(i, j) {
+                        eff[i] = eff[j];
+                        changed = true;
+                    }
+                }
+            }
+            if !changed {
+                break;
+            }
+        }
+        Sched {
+            ceiling_only,
+            eff_hi: eff,
+        }
+    }
+
+    /// Rule H-block-at: a `Lock` of behavior `bi` can find a resource held by another behavior.
+    fn can_block(&self, state: &StateIr, bi: usize, ins: &Instr) -> bool {
+        let Instr::Lock { resources } = ins else {
+            return false;
+        };
+        !self.ceiling_only
+            && resources.iter().any(|r| {
+                state
+                    .behaviors
+                    .iter()
+                    .enumerate()
+                    .any(|(j, o)| j != bi && o.devices_locked.contains(r))
+            })
+    }
+
+    /// Rule H-suspend: the turn of behavior `bi` can end at this instruction with the behavior
+    /// still started, so that others may run before it continues: `for`, `wait`, `wait until`,
+    /// a loop back-edge, a non-atomic op with `takes > 0` (D-15) and a `Lock` that can block
+    /// (D-13). An atomic op ends turns too, but keeps its behavior the winner (D-6).
+    fn suspends(&self, module: &Module, state: &StateIr, bi: usize, ins: &Instr) -> bool {
+        match ins {
+            Instr::Call { op, .. } => module
+                .platform
+                .ops
+                .get(*op)
+                .is_some_and(|o| !o.atomic && o.takes_ms > 0),
+            Instr::Lock { .. } => self.can_block(state, bi, ins),
+            _ => ins.is_yield_point(),
+        }
+    }
+
+    /// The least effective priority `b` has at `pc`: its base, raised by the ceilings of the
+    /// `ceiling` resources it holds there.
+    fn floor(&self, module: &Module, state: &StateIr, b: &BehaviorIr, pc: Pc) -> u32 {
+        held_at(b, pc)
+            .iter()
+            .filter(|&&d| protocol(module, d) == Protocol::Ceiling)
+            .filter_map(|&d| state.ceilings.get(d).copied().flatten())
+            .fold(b.priority, u32::max)
+    }
+
+    /// Rule H-meanwhile: whether behavior `x` can run while behavior `b` is suspended at `pc`.
+    fn meanwhile(&self, module: &Module, state: &StateIr, x: usize, b: usize, pc: Pc) -> bool {
+        let (Some(xb), Some(bb)) = (state.behaviors.get(x), state.behaviors.get(b)) else {
+            return false;
+        };
+        if x == b {
+            return false;
+        }
+        if self.ceiling_only {
+            return xb.priority > self.floor(module, state, bb, pc);
+        }
+        if xb.priority > bb.priority {
+            return true;
+        }
+        if bb.code.get(pc).is_some_and(|i| self.can_block(state, b, i)) {
+            return true;
+        }
+        self.eff_hi.get(x).is_some_and(|&e| e >= bb.priority)
+    }
+}
+
 /// Dataflow fact for E0303: whether device D has been used in this activation, and the
-/// first yield point since that use at which D was not held.
+/// first suspension point since that use at which D was not held.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Use {
     Fresh,
@@ -294,11 +439,15 @@ impl Use {
 }
 
 /// E0303 (rule H-reentrancy): for each behavior L and stateful device D it uses and does not
-/// preserve, with a higher-priority user of D in the state: a forward dataflow over L's CFG
-/// finds a use of D reached after a preemption point where D is not held. A preemption point
-/// that is itself a use (a non-atomic op on D) counts: the op restarts after preemption.
+/// preserve, and each other user X of D in the state (higher or lower priority): a forward
+/// dataflow over L's CFG finds a use of D reached after a point where L is suspended without
+/// holding D while X can run (H-suspend, H-meanwhile). A suspension point that is itself a use
+/// (a non-atomic op on D) counts: the op restarts after preemption. One diagnostic per (L, D),
+/// on the first such use, naming the X that reaches it (higher-priority parties first).
 fn reentrancy(module: &Module, state: &StateIr, out: &mut Vec<Diagnostic>) {
-    for (li, lb) in state.behaviors.iter().enumerate() {
+    let sched = Sched::new(module, state);
+    let bs = &state.behaviors;
+    for (li, lb) in bs.iter().enumerate() {
         for &d in &lb.devices_used {
             let Some(dev) = module.platform.devices.get(d) else {
                 continue;
@@ -306,23 +455,38 @@ fn reentrancy(module: &Module, state: &StateIr, out: &mut Vec<Diagnostic>) {
             if !dev.stateful || lb.preserves.contains(&d) {
                 continue;
             }
-            let Some((xi, xpc)) = state.behaviors.iter().enumerate().find_map(|(xi, xb)| {
-                if xi == li || xb.priority <= lb.priority || !xb.devices_used.contains(&d) {
-                    return None;
+            let mut xs: Vec<usize> = (0..bs.len())
+                .filter(|&x| x != li && bs[x].devices_used.contains(&d))
+                .collect();
+            xs.sort_by_key(|&x| {
+                (
+                    bs[x].priority < lb.priority,
+                    std::cmp::Reverse(bs[x].priority),
+                )
+            });
+            let mut best: Option<(usize, Pc, Pc)> = None;
+            for &x in &xs {
+                let hit = second_use(module, lb, d, |pc, ins| {
+                    sched.suspends(module, state, li, ins)
+                        && sched.meanwhile(module, state, x, li, pc)
+                });
+                if let Some((u, y)) = hit {
+                    if best.is_none_or(|(_, bu, _)| u < bu) {
+                        best = Some((x, u, y));
+                    }
                 }
-                let pc = xb
-                    .code
-                    .iter()
-                    .position(|i| devices_at(module, i).contains(&d))?;
-                Some((xi, pc))
-            }) else {
+            }
+            let Some((xi, use_pc, yield_pc)) = best else {
                 continue;
             };
-            let Some((use_pc, yield_pc)) = second_use(module, lb, d) else {
-                continue;
-            };
-            let xb = &state.behaviors[xi];
+            let xb = &bs[xi];
+            let xpc = first_use(module, xb, d).unwrap_or(0);
             let dn = &dev.name;
+            let higher = xb.priority > lb.priority;
+            let blocked = lb
+                .code
+                .get(yield_pc)
+                .is_some_and(|i| matches!(i, Instr::Lock { .. }));
             let mut diag = Diagnostic::error(
                 "E0303",
                 format!(
@@ -333,9 +497,10 @@ fn reentrancy(module: &Module, state: &StateIr, out: &mut Vec<Diagnostic>) {
                 format!("uses `{dn}` expecting the state it left it in"),
             );
             if yield_pc != use_pc {
+                let how = if blocked { "blocked" } else { "preempted" };
                 diag = diag.with_label(
-                    span_at(lb, yield_pc),
-                    format!("{} can be preempted here without holding `{dn}`", lb.name),
+                    point_span(lb, yield_pc),
+                    format!("{} can be {how} here without holding `{dn}`", lb.name),
                 );
             } else {
                 diag = diag.with_note(format!(
@@ -343,25 +508,43 @@ fn reentrancy(module: &Module, state: &StateIr, out: &mut Vec<Diagnostic>) {
                     lb.name
                 ));
             }
-            out.push(
-                diag.with_label(
-                    span_at(xb, xpc),
-                    format!(
-                        "higher-priority {} (priority {}) uses `{dn}` meanwhile",
-                        xb.name, xb.priority
-                    ),
-                )
-                .with_help(format!(
-                    "add `preserves {dn}` to {}, or hold `lock {dn}` across the yield",
-                    lb.name
-                )),
+            let rank = if higher { "higher" } else { "lower" };
+            diag = diag.with_label(
+                span_at(xb, xpc),
+                format!(
+                    "{rank}-priority {} (priority {}) uses `{dn}` meanwhile",
+                    xb.name, xb.priority
+                ),
             );
+            if !higher {
+                diag = diag.with_note(if blocked {
+                    format!(
+                        "while {} is blocked in a `lock` it cannot run (D-13, D-6): any behavior of the state can run meanwhile, lower-priority ones included",
+                        lb.name
+                    )
+                } else {
+                    format!(
+                        "{} can run at or above {}'s priority while it holds a lock (D-5: `ceiling`, or `inherit` from a waiting higher behavior)",
+                        xb.name, lb.name
+                    )
+                });
+            }
+            out.push(diag.with_help(format!(
+                "add `preserves {dn}` to {}, or hold `lock {dn}` across the yield",
+                lb.name
+            )));
         }
     }
 }
 
-/// The first (by pc) use of `d` reached after an unprotected preemption point, with that point.
-fn second_use(module: &Module, b: &BehaviorIr, d: DeviceId) -> Option<(Pc, Pc)> {
+/// The first (by pc) use of `d` reached after a suspension point (as `susp` says) where `d` is
+/// not held, with that point.
+fn second_use(
+    module: &Module,
+    b: &BehaviorIr,
+    d: DeviceId,
+    susp: impl Fn(Pc, &Instr) -> bool,
+) -> Option<(Pc, Pc)> {
     let n = b.code.len();
     if n == 0 {
         return None;
@@ -373,9 +556,9 @@ fn second_use(module: &Module, b: &BehaviorIr, d: DeviceId) -> Option<(Pc, Pc)> 
     while let Some(pc) = work.pop() {
         let Some(st) = input[pc] else { continue };
         let ins = &b.code[pc];
-        let uses = devices_at(module, ins).contains(&d);
-        let unheld = !b.held.get(pc).is_some_and(|h| h.contains(&d));
-        let yields = is_preemption_point(module, ins) && unheld && st != Use::Fresh;
+        let uses = uses_dev(module, ins, d);
+        let unheld = !held_at(b, pc).contains(&d);
+        let yields = st != Use::Fresh && unheld && susp(pc, ins);
         if uses {
             let hit = match st {
                 Use::Yielded(y) => Some(y),
@@ -415,21 +598,46 @@ fn second_use(module: &Module, b: &BehaviorIr, d: DeviceId) -> Option<(Pc, Pc)> 
     found
 }
 
-/// One lock-order edge: behavior `by` takes `inner` while holding `outer`.
+/// One lock-order edge instance: section `sec` of behavior `by` takes the edge's inner
+/// resource while holding its outer one.
 struct Edge {
     by: usize,
-    span: Span,
+    sec: usize,
+}
+
+/// One edge of a cycle: (outer, inner, behavior, section index).
+type CycleEdge = (DeviceId, DeviceId, usize, usize);
+
+/// How a cycle can close (rule H-deadlock): edge `edge` of the cycle is open because its
+/// behavior can end a turn holding the outer resource before it has the inner one.
+struct Opening {
+    edge: usize,
+    why: Why,
+}
+
+enum Why {
+    /// A suspension point at `pc` between taking the outer lock and the inner `Lock`.
+    Between { pc: Pc },
+    /// The inner `Lock` can block: behavior `holder` can be suspended at `pc` holding `res`.
+    Blocks {
+        holder: usize,
+        pc: Pc,
+        res: DeviceId,
+    },
 }
 
 /// E0304 (rule H-deadlock): a cycle in the lock-order graph of the state that involves a
-/// resource under `none` or `inherit` and whose edges can be taken by distinct behaviors
-/// (one behavior holds one nest of locks at a time).
+/// resource under `none` or `inherit`, whose edges are taken by distinct behaviors (one
+/// behavior holds one nest of locks at a time), and which some schedule can close: one of its
+/// edges is open (a behavior can be suspended holding the edge's outer lock without its inner
+/// one). A cycle whose edges are all closed is never observed deadlocked and is accepted.
 fn deadlock(module: &Module, state: &StateIr, out: &mut Vec<Diagnostic>) {
+    let sched = Sched::new(module, state);
     let nd = module.platform.devices.len();
     let mut g: DiGraph<DeviceId, Vec<Edge>> = DiGraph::new();
     let nodes: Vec<NodeIndex> = (0..nd).map(|d| g.add_node(d)).collect();
     for (bi, b) in state.behaviors.iter().enumerate() {
-        for s in &b.sections {
+        for (si, s) in b.sections.iter().enumerate() {
             for &o in &s.outer {
                 for &r in &s.resources {
                     if o == r || o >= nd || r >= nd {
@@ -440,12 +648,7 @@ fn deadlock(module: &Module, state: &StateIr, out: &mut Vec<Diagnostic>) {
                         None => g.add_edge(nodes[o], nodes[r], Vec::new()),
                     };
                     if let Some(w) = g.edge_weight_mut(e) {
-                        if !w.iter().any(|x| x.by == bi) {
-                            w.push(Edge {
-                                by: bi,
-                                span: s.span,
-                            });
-                        }
+                        w.push(Edge { by: bi, sec: si });
                     }
                 }
             }
@@ -461,10 +664,18 @@ fn deadlock(module: &Module, state: &StateIr, out: &mut Vec<Diagnostic>) {
         {
             continue;
         }
-        let Some(cycle) = find_cycle(&g, &scc) else {
-            continue;
+        let found = find_cycle(&g, &scc, |c| opening(module, state, &sched, c));
+        let (cycle, open) = match found {
+            Found::Open(c, o) => (c, Some(o)),
+            Found::Unproved(c) => (c, None),
+            Found::Closed => continue,
         };
-        // cycle: (from, to, behavior, span)
+        let bs = &state.behaviors;
+        let sec_span = |by: usize, sec: usize| {
+            bs.get(by)
+                .and_then(|b| b.sections.get(sec))
+                .map_or(state.span, |s| s.span)
+        };
         let desc = cycle
             .iter()
             .map(|(a, b, by, _)| {
@@ -472,33 +683,59 @@ fn deadlock(module: &Module, state: &StateIr, out: &mut Vec<Diagnostic>) {
                     "{} → {} in {}",
                     dev_name(module, *a),
                     dev_name(module, *b),
-                    state.behaviors[*by].name
+                    bs[*by].name
                 )
             })
             .collect::<Vec<_>>()
             .join(", ");
-        let (a0, b0, by0, sp0) = &cycle[0];
+        let (a0, b0, by0, sec0) = cycle[0];
         let mut d = Diagnostic::error(
             "E0304",
             format!("deadlock: locks taken in a cycle ({desc})"),
-            *sp0,
+            sec_span(by0, sec0),
             format!(
                 "{} takes `{}` while holding `{}`",
-                state.behaviors[*by0].name,
-                dev_name(module, *b0),
-                dev_name(module, *a0)
+                bs[by0].name,
+                dev_name(module, b0),
+                dev_name(module, a0)
             ),
         );
-        for (a, b, by, sp) in cycle.iter().skip(1) {
+        for &(a, b, by, sec) in cycle.iter().skip(1) {
             d = d.with_label(
-                *sp,
+                sec_span(by, sec),
                 format!(
                     "{} takes `{}` while holding `{}`",
-                    state.behaviors[*by].name,
-                    dev_name(module, *b),
-                    dev_name(module, *a)
+                    bs[by].name,
+                    dev_name(module, b),
+                    dev_name(module, a)
                 ),
             );
+        }
+        match open {
+            Some(Opening { edge, why }) => {
+                let (o, r, by, _) = cycle[edge];
+                let (on, rn, bn) = (dev_name(module, o), dev_name(module, r), &bs[by].name);
+                d = match why {
+                    Why::Between { pc } => d.with_label(
+                        point_span(&bs[by], pc),
+                        format!("{bn} can be suspended here holding `{on}` before it takes `{rn}`"),
+                    ),
+                    Why::Blocks { holder, pc, res } => d.with_label(
+                        point_span(&bs[holder], pc),
+                        format!(
+                            "{} can be suspended here holding `{}`, so {bn} can block on it while holding `{on}`",
+                            bs[holder].name,
+                            dev_name(module, res)
+                        ),
+                    ),
+                };
+            }
+            None => {
+                d = d.with_note(
+                    "the search for a schedule that cannot close this cycle reached its bound"
+                        .to_string(),
+                );
+            }
         }
         let names: Vec<&str> = cycle.iter().map(|(a, ..)| dev_name(module, *a)).collect();
         out.push(
@@ -511,89 +748,280 @@ fn deadlock(module: &Module, state: &StateIr, out: &mut Vec<Diagnostic>) {
     }
 }
 
-type CycleEdge = (DeviceId, DeviceId, usize, Span);
+/// Whether `target` is reachable from `from`'s successors through pcs strictly between `lo`
+/// and `hi` (inside one critical section).
+fn reaches(b: &BehaviorIr, from: Pc, target: Pc, lo: Pc, hi: Pc) -> bool {
+    let mut seen = vec![false; b.code.len()];
+    let mut work: Vec<Pc> = b
+        .code
+        .get(from)
+        .map_or_else(Vec::new, |i| i.successors(from));
+    while let Some(p) = work.pop() {
+        if p <= lo || p >= hi || p >= seen.len() || seen[p] {
+            continue;
+        }
+        if p == target {
+            return true;
+        }
+        seen[p] = true;
+        work.extend(b.code[p].successors(p));
+    }
+    false
+}
 
-/// A simple cycle inside `scc` whose edges are taken by pairwise distinct behaviors. The
-/// search is bounded (device counts are small; the bound keeps a hostile input cheap).
-fn find_cycle(g: &DiGraph<DeviceId, Vec<Edge>>, scc: &[NodeIndex]) -> Option<Vec<CycleEdge>> {
-    let mut budget = 20_000usize;
-    let mut starts = scc.to_vec();
-    starts.sort();
-    for &start in &starts {
-        let mut path: Vec<CycleEdge> = Vec::new();
-        let mut visited = vec![start];
-        if dfs(g, scc, start, start, &mut path, &mut visited, &mut budget) {
-            return Some(path);
+/// Rule H-deadlock's openness of a cycle: the first edge whose behavior can end a turn holding
+/// the edge's outer resource without its inner one, if any.
+fn opening(
+    module: &Module,
+    state: &StateIr,
+    sched: &Sched,
+    cycle: &[CycleEdge],
+) -> Option<Opening> {
+    let bs = &state.behaviors;
+    let at_cycle_lock = |z: usize, p: Pc| {
+        cycle.iter().any(|&(_, _, by, sec)| {
+            by == z
+                && bs
+                    .get(by)
+                    .and_then(|b| b.sections.get(sec))
+                    .is_some_and(|s| s.start == p)
+        })
+    };
+    // (a) a suspension point after taking `o` from which the inner `Lock` is reached
+    for (edge, &(o, _, by, sec)) in cycle.iter().enumerate() {
+        let Some(b) = bs.get(by) else { continue };
+        let Some(s) = b.sections.get(sec) else {
+            continue;
+        };
+        let outer = b
+            .sections
+            .iter()
+            .filter(|e| e.start < s.start && e.end > s.end && e.resources.contains(&o))
+            .max_by_key(|e| e.start);
+        let Some(e) = outer else { continue };
+        for pc in (e.start + 1)..e.end {
+            if pc == s.start {
+                continue;
+            }
+            let Some(ins) = b.code.get(pc) else { continue };
+            if sched.suspends(module, state, by, ins) && reaches(b, pc, s.start, e.start, e.end) {
+                return Some(Opening {
+                    edge,
+                    why: Why::Between { pc },
+                });
+            }
+        }
+    }
+    // (b) the inner `Lock` finds a resource held by a behavior suspended elsewhere than at a
+    // `Lock` of this cycle, at a point where it holds nothing the blocked behavior holds
+    for (edge, &(_, _, by, sec)) in cycle.iter().enumerate() {
+        let Some(b) = bs.get(by) else { continue };
+        let Some(s) = b.sections.get(sec) else {
+            continue;
+        };
+        let mine = held_at(b, s.start);
+        for &x in &s.resources {
+            for (z, zb) in bs.iter().enumerate() {
+                if z == by {
+                    continue;
+                }
+                for (pc, ins) in zb.code.iter().enumerate() {
+                    let h = held_at(zb, pc);
+                    if h.contains(&x)
+                        && !h.iter().any(|r| mine.contains(r))
+                        && !at_cycle_lock(z, pc)
+                        && sched.suspends(module, state, z, ins)
+                    {
+                        return Some(Opening {
+                            edge,
+                            why: Why::Blocks {
+                                holder: z,
+                                pc,
+                                res: x,
+                            },
+                        });
+                    }
+                }
+            }
         }
     }
     None
 }
 
-fn dfs(
+enum Found {
+    /// A cycle some schedule can close, and how.
+    Open(Vec<CycleEdge>, Opening),
+    /// The search bound was reached with this cycle found and not shown open: reported.
+    Unproved(Vec<CycleEdge>),
+    /// Every cycle of distinct behaviors (there may be none) is closed.
+    Closed,
+}
+
+/// The first simple cycle inside `scc` whose edges are taken by pairwise distinct behaviors and
+/// which `open` shows can close. The search is bounded (device counts are small; the bound
+/// keeps a hostile input cheap); reaching it with a cycle found reports that cycle.
+fn find_cycle(
     g: &DiGraph<DeviceId, Vec<Edge>>,
     scc: &[NodeIndex],
-    start: NodeIndex,
-    at: NodeIndex,
-    path: &mut Vec<CycleEdge>,
-    visited: &mut Vec<NodeIndex>,
-    budget: &mut usize,
-) -> bool {
-    let mut nexts: Vec<_> = g.edges(at).collect();
-    nexts.sort_by_key(petgraph::visit::EdgeRef::target);
-    for e in nexts {
-        use petgraph::visit::EdgeRef;
-        let to = e.target();
-        if !scc.contains(&to) {
-            continue;
+    open: impl Fn(&[CycleEdge]) -> Option<Opening>,
+) -> Found {
+    let mut search = Search {
+        g,
+        scc,
+        open: &open,
+        budget: 20_000,
+        first: None,
+        path: Vec::new(),
+        visited: Vec::new(),
+    };
+    let mut starts = scc.to_vec();
+    starts.sort();
+    for &start in &starts {
+        search.path.clear();
+        search.visited = vec![start];
+        if let Some(o) = search.dfs(start, start) {
+            return Found::Open(search.path, o);
         }
-        for edge in e.weight() {
-            if *budget == 0 {
-                return false;
-            }
-            *budget -= 1;
-            if path.iter().any(|p| p.2 == edge.by) {
-                continue;
-            }
-            path.push((g[at], g[to], edge.by, edge.span));
-            if to == start {
-                return true;
-            }
-            if !visited.contains(&to) {
-                visited.push(to);
-                if dfs(g, scc, start, to, path, visited, budget) {
-                    return true;
-                }
-                visited.pop();
-            }
-            path.pop();
+        if search.budget == 0 {
+            break;
         }
     }
-    false
+    match (search.budget, search.first) {
+        (0, Some(c)) => Found::Unproved(c),
+        _ => Found::Closed,
+    }
+}
+
+struct Search<'a, F: Fn(&[CycleEdge]) -> Option<Opening>> {
+    g: &'a DiGraph<DeviceId, Vec<Edge>>,
+    scc: &'a [NodeIndex],
+    open: &'a F,
+    budget: usize,
+    first: Option<Vec<CycleEdge>>,
+    path: Vec<CycleEdge>,
+    visited: Vec<NodeIndex>,
+}
+
+impl<F: Fn(&[CycleEdge]) -> Option<Opening>> Search<'_, F> {
+    fn dfs(&mut self, start: NodeIndex, at: NodeIndex) -> Option<Opening> {
+        use petgraph::visit::EdgeRef;
+        let g = self.g;
+        let mut nexts: Vec<_> = g.edges(at).collect();
+        nexts.sort_by_key(EdgeRef::target);
+        for e in nexts {
+            let to = e.target();
+            if !self.scc.contains(&to) {
+                continue;
+            }
+            for edge in e.weight() {
+                if self.budget == 0 {
+                    return None;
+                }
+                self.budget -= 1;
+                if self.path.iter().any(|p| p.2 == edge.by) {
+                    continue;
+                }
+                self.path.push((g[at], g[to], edge.by, edge.sec));
+                if to == start {
+                    if let Some(o) = (self.open)(&self.path) {
+                        return Some(o);
+                    }
+                    if self.first.is_none() {
+                        self.first = Some(self.path.clone());
+                    }
+                } else if !self.visited.contains(&to) {
+                    self.visited.push(to);
+                    if let Some(o) = self.dfs(start, to) {
+                        return Some(o);
+                    }
+                    self.visited.pop();
+                }
+                self.path.pop();
+            }
+        }
+        None
+    }
+}
+
+/// The other party of a race on a device (rule H-race).
+enum Partner {
+    /// Behavior `by` can run while this use (a non-atomic op) is under way, and uses the
+    /// device at `pc`.
+    Preempts { by: usize, pc: Pc },
+    /// This use can run while the non-atomic op of behavior `of` at `pc` on the device is
+    /// under way.
+    Interrupts { of: usize, pc: Pc },
+}
+
+/// Whether the use of `d` at `pc` of behavior `u` (made without holding `d`) can overlap in
+/// time with a use of `d` by another behavior `users` lists, and with which.
+fn race_partner(
+    module: &Module,
+    state: &StateIr,
+    sched: &Sched,
+    d: DeviceId,
+    users: &[usize],
+    u: usize,
+    pc: Pc,
+) -> Option<Partner> {
+    let bs = &state.behaviors;
+    let ins = bs.get(u)?.code.get(pc)?;
+    let mut others: Vec<usize> = users.iter().copied().filter(|&o| o != u).collect();
+    others.sort_by_key(|&o| std::cmp::Reverse(bs[o].priority));
+    // this op is under way across turns and another user runs meanwhile
+    if sched.suspends(module, state, u, ins) {
+        for &c in &others {
+            if sched.meanwhile(module, state, c, u, pc) {
+                let cpc = first_use(module, &bs[c], d).unwrap_or(0);
+                return Some(Partner::Preempts { by: c, pc: cpc });
+            }
+        }
+    }
+    // this use runs while another user's op on the device is under way
+    for &c in &others {
+        for (cp, ci) in bs[c].code.iter().enumerate() {
+            if uses_dev(module, ci, d)
+                && sched.suspends(module, state, c, ci)
+                && sched.meanwhile(module, state, u, c, cp)
+            {
+                return Some(Partner::Interrupts { of: c, pc: cp });
+            }
+        }
+    }
+    None
 }
 
 /// E0305 (rule H-race): a device used (through ops) by two or more behaviors of the state,
-/// used by one of them where it is not held.
+/// used by one of them where it is not held, at a use that can overlap in time with another
+/// behavior's use: it is a non-atomic op that can be under way while the other runs, or it can
+/// run while the other's non-atomic op is under way. An atomic op is never under way while
+/// another behavior runs (D-6). One diagnostic per (b, D), on the first such call.
 fn races(module: &Module, state: &StateIr, out: &mut Vec<Diagnostic>) {
+    let sched = Sched::new(module, state);
+    let bs = &state.behaviors;
     for d in 0..module.platform.devices.len() {
-        let users: Vec<usize> = (0..state.behaviors.len())
-            .filter(|&i| state.behaviors[i].devices_used.contains(&d))
+        let users: Vec<usize> = (0..bs.len())
+            .filter(|&i| bs[i].devices_used.contains(&d))
             .collect();
         if users.len() < 2 {
             continue;
         }
         let dn = dev_name(module, d);
         for &u in &users {
-            let b = &state.behaviors[u];
-            let Some(pc) = b.code.iter().enumerate().position(|(pc, i)| {
-                devices_at(module, i).contains(&d)
-                    && !b.held.get(pc).is_some_and(|h| h.contains(&d))
-            }) else {
+            let b = &bs[u];
+            let found = b.code.iter().enumerate().find_map(|(pc, i)| {
+                if !uses_dev(module, i, d) || held_at(b, pc).contains(&d) {
+                    return None;
+                }
+                race_partner(module, state, &sched, d, &users, u, pc).map(|p| (pc, p))
+            });
+            let Some((pc, partner)) = found else {
                 continue;
             };
             let others: Vec<&str> = users
                 .iter()
                 .filter(|&&o| o != u)
-                .map(|&o| state.behaviors[o].name.as_str())
+                .map(|&o| bs[o].name.as_str())
                 .collect();
             let mut diag = Diagnostic::error(
                 "E0305",
@@ -604,17 +1032,32 @@ fn races(module: &Module, state: &StateIr, out: &mut Vec<Diagnostic>) {
                 span_at(b, pc),
                 format!("uses `{dn}` outside a `lock {dn}`"),
             );
-            for &o in users.iter().filter(|&&o| o != u) {
-                let ob = &state.behaviors[o];
-                if let Some(opc) = ob
-                    .code
-                    .iter()
-                    .position(|i| devices_at(module, i).contains(&d))
-                {
-                    diag =
-                        diag.with_label(span_at(ob, opc), format!("{} also uses `{dn}`", ob.name));
+            diag = match partner {
+                Partner::Preempts { by, pc: cpc } => {
+                    let c = &bs[by];
+                    diag.with_label(
+                        span_at(c, cpc),
+                        format!(
+                            "{} (priority {}) can run while that op is under way and uses `{dn}` here",
+                            c.name, c.priority
+                        ),
+                    )
+                    .with_note(format!(
+                        "the op is not atomic and takes time: {} can lose the robot while it runs (D-15, D-7), and the aborted op leaves `{dn}` part-way for the next user",
+                        b.name
+                    ))
                 }
-            }
+                Partner::Interrupts { of, pc: cpc } => {
+                    let c = &bs[of];
+                    diag.with_label(
+                        span_at(c, cpc),
+                        format!(
+                            "{} (priority {}) can be suspended in this op on `{dn}`, and {} can run meanwhile",
+                            c.name, c.priority, b.name
+                        ),
+                    )
+                }
+            };
             out.push(
                 diag.with_note(format!(
                     "`{dn}` is shared by {} and {}",
