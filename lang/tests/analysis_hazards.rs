@@ -332,10 +332,18 @@ fn h_reentrancy_lower_priority_user_under_ceiling_is_accepted() {
 }
 
 /// Rule H-deadlock (class 7): opposite lock orders with no suspension point between the two
-/// acquisitions cannot close the cycle; the shape of the former `e0304_fail.mbl` is accepted.
+/// acquisitions cannot close the cycle; the shape of the former `e0304_fail.mbl` is accepted,
+/// with the warning W0415 saying what would make it a deadlock.
 #[test]
 fn h_deadlock_no_preemption_point_between_locks_is_accepted() {
-    accepted("e0304_no_gap");
+    let r = program("e0304_no_gap");
+    assert!(
+        !r.diags.iter().any(|d| d.is_error()),
+        "{}",
+        rendered(&r.diags, &r.sources)
+    );
+    assert_eq!(codes(&r), vec!["W0415"]);
+    insta::assert_snapshot!("e0304_no_gap_human", rendered(&r.diags, &r.sources));
 }
 
 /// Rule H-deadlock: blocking on the inner lock while holding the outer one is itself the
@@ -416,4 +424,27 @@ fn h_reentrancy_h_deadlock_h_race_explain_pages_match_the_examples() {
             }
         }
     }
+}
+
+/// `mindartc explain W0415` (rule H-closed-cycle): its example warns with W0415 and nothing
+/// else; its fixed version (one lock order) is clean.
+#[test]
+fn h_closed_cycle_w0415_explain_page() {
+    let page = std::fs::read_to_string(root().join("lang/explain/W0415.md")).unwrap_or_default();
+    let blocks: Vec<&str> = page
+        .split("```mbl\n")
+        .skip(1)
+        .filter_map(|b| b.split("```").next())
+        .collect();
+    assert_eq!(blocks.len(), 2, "an example and a fixed example");
+    let run = |src: &str| {
+        run_src("W0415.md", src, &[]).unwrap_or_else(|(s, d)| panic!("{}", rendered(&d, &s)))
+    };
+    assert_eq!(codes(&run(blocks[0])), vec!["W0415"]);
+    let fixed = run(blocks[1]);
+    assert!(
+        fixed.diags.is_empty(),
+        "{}",
+        rendered(&fixed.diags, &fixed.sources)
+    );
 }

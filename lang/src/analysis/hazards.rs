@@ -1,6 +1,7 @@
 //! The hazards of DESIGN §5, per state: E0301 unbounded priority inversion, E0302 blocking
 //! past a deadline, E0303 re-entrancy, E0304 deadlock, E0305 device race, E0306 re-entrant
-//! lock (rules H-inversion ... H-relock in `docs/spec.md`).
+//! lock (rules H-inversion ... H-relock in `docs/spec.md`), and the lint W0415 (a lock-order
+//! cycle that no schedule can close).
 //!
 //! Knows the IR and the facts of [`super::blocking`]; must not know the AST or the runtime.
 //! Every diagnostic names the parties in the paper's words and points at the statements.
@@ -630,7 +631,8 @@ enum Why {
 /// resource under `none` or `inherit`, whose edges are taken by distinct behaviors (one
 /// behavior holds one nest of locks at a time), and which some schedule can close: one of its
 /// edges is open (a behavior can be suspended holding the edge's outer lock without its inner
-/// one). A cycle whose edges are all closed is never observed deadlocked and is accepted.
+/// one). A cycle whose edges are all closed is never observed deadlocked and is accepted,
+/// with the warning W0415.
 fn deadlock(module: &Module, state: &StateIr, out: &mut Vec<Diagnostic>) {
     let sched = Sched::new(module, state);
     let nd = module.platform.devices.len();
@@ -668,7 +670,11 @@ fn deadlock(module: &Module, state: &StateIr, out: &mut Vec<Diagnostic>) {
         let (cycle, open) = match found {
             Found::Open(c, o) => (c, Some(o)),
             Found::Unproved(c) => (c, None),
-            Found::Closed => continue,
+            Found::Closed(Some(c)) => {
+                out.push(closed_cycle(module, state, &c));
+                continue;
+            }
+            Found::Closed(None) => continue,
         };
         let bs = &state.behaviors;
         let sec_span = |by: usize, sec: usize| {
@@ -853,8 +859,60 @@ enum Found {
     Open(Vec<CycleEdge>, Opening),
     /// The search bound was reached with this cycle found and not shown open: reported.
     Unproved(Vec<CycleEdge>),
-    /// Every cycle of distinct behaviors (there may be none) is closed.
-    Closed,
+    /// Every cycle of distinct behaviors is closed; the first one found, if any.
+    Closed(Option<Vec<CycleEdge>>),
+}
+
+/// W0415 (rule H-deadlock): a lock-order cycle that no schedule can close, with what would
+/// make it a deadlock.
+fn closed_cycle(module: &Module, state: &StateIr, cycle: &[CycleEdge]) -> Diagnostic {
+    let bs = &state.behaviors;
+    let sec_span = |by: usize, sec: usize| {
+        bs.get(by)
+            .and_then(|b| b.sections.get(sec))
+            .map_or(state.span, |s| s.span)
+    };
+    let step = |&(a, b, by, _): &CycleEdge| {
+        format!(
+            "{} takes `{}` while holding `{}`",
+            bs[by].name,
+            dev_name(module, b),
+            dev_name(module, a)
+        )
+    };
+    let desc = cycle
+        .iter()
+        .map(|(a, b, by, _)| {
+            format!(
+                "{} → {} in {}",
+                dev_name(module, *a),
+                dev_name(module, *b),
+                bs[*by].name
+            )
+        })
+        .collect::<Vec<_>>()
+        .join(", ");
+    let (_, _, by0, sec0) = cycle[0];
+    let mut d = Diagnostic::warning(
+        "W0415",
+        format!("lock-order cycle that no schedule can close ({desc})"),
+        sec_span(by0, sec0),
+        step(&cycle[0]),
+    );
+    for e in cycle.iter().skip(1) {
+        d = d.with_label(sec_span(e.2, e.3), step(e));
+    }
+    let inner: Vec<String> = cycle
+        .iter()
+        .map(|(_, b, ..)| format!("`{}`", dev_name(module, *b)))
+        .collect();
+    d.with_note(
+        "each behavior takes its inner lock in the same turn as its outer one, and no other behavior holds an inner lock across a turn: at every tick boundary each holds both locks or neither",
+    )
+    .with_help(format!(
+        "a suspension point between the two locks (a `wait`, a `for`, a loop, a non-atomic op, a `lock` that can block), or another behavior holding {} across a turn, would make this a deadlock (E0304); taking the locks in one order keeps it safe",
+        inner.join(" or ")
+    ))
 }
 
 /// The first simple cycle inside `scc` whose edges are taken by pairwise distinct behaviors and
@@ -888,7 +946,7 @@ fn find_cycle(
     }
     match (search.budget, search.first) {
         (0, Some(c)) => Found::Unproved(c),
-        _ => Found::Closed,
+        (_, first) => Found::Closed(first),
     }
 }
 
