@@ -51,6 +51,7 @@ enum Command {
 }
 
 fn main() -> ExitCode {
+    cmd::install_closed_pipe_hook();
     let cli = match Cli::try_parse() {
         Ok(c) => c,
         Err(e) => {

@@ -36,6 +36,9 @@ pub struct Diagnostic {
     pub help: Option<String>,
     /// Extra facts (a computed bound, a cycle), printed as `note:` lines.
     pub notes: Vec<String>,
+    /// How many more errors of the same stage and file were found after this one but not
+    /// kept (a stage keeps a bounded number, so a file of garbage cannot flood memory).
+    pub omitted: usize,
 }
 
 impl Diagnostic {
@@ -56,6 +59,7 @@ impl Diagnostic {
             secondary: Vec::new(),
             help: None,
             notes: Vec::new(),
+            omitted: 0,
         }
     }
     pub fn warning(
@@ -159,27 +163,67 @@ pub fn to_json<'a>(diag: &'a Diagnostic, sources: &'a SourceMap) -> String {
     serde_json::to_string(&j).unwrap_or_default()
 }
 
-struct MietteView {
+/// Longest source line (in bytes) drawn in a snippet. A label on a longer line is shown as
+/// `file:line:col` only: drawing it would repeat the whole line (a flood) and miette cannot
+/// pad past column 65,535.
+pub const MAX_SNIPPET_LINE: usize = 512;
+
+/// The lines of a file a snippet needs, so a rendering costs the size of the snippet and not
+/// of the file. Offsets and line numbers are the file's.
+struct Window<'a> {
+    name: &'a str,
+    text: &'a str,
+    base: usize,
+    base_line: usize,
+}
+
+impl miette::SourceCode for Window<'_> {
+    fn read_span<'b>(
+        &'b self,
+        span: &miette::SourceSpan,
+        before: usize,
+        after: usize,
+    ) -> Result<Box<dyn miette::SpanContents<'b> + 'b>, miette::MietteError> {
+        let off = span
+            .offset()
+            .checked_sub(self.base)
+            .ok_or(miette::MietteError::OutOfBounds)?;
+        let local = miette::SourceSpan::new(off.into(), span.len());
+        let c = self.text.read_span(&local, before, after)?;
+        let global =
+            miette::SourceSpan::new((c.span().offset() + self.base).into(), c.span().len());
+        Ok(Box::new(miette::MietteSpanContents::new_named(
+            self.name.to_string(),
+            c.data(),
+            global,
+            c.line() + self.base_line,
+            c.column(),
+            c.line_count(),
+        )))
+    }
+}
+
+struct MietteView<'a> {
     code: &'static str,
     severity: Severity,
     message: String,
     help: Option<String>,
-    source: miette::NamedSource<String>,
+    source: Option<Window<'a>>,
     labels: Vec<miette::LabeledSpan>,
 }
 
-impl std::fmt::Debug for MietteView {
+impl std::fmt::Debug for MietteView<'_> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(&self.message)
     }
 }
-impl std::fmt::Display for MietteView {
+impl std::fmt::Display for MietteView<'_> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(&self.message)
     }
 }
-impl std::error::Error for MietteView {}
-impl miette::Diagnostic for MietteView {
+impl std::error::Error for MietteView<'_> {}
+impl miette::Diagnostic for MietteView<'_> {
     fn code<'a>(&'a self) -> Option<Box<dyn std::fmt::Display + 'a>> {
         Some(Box::new(self.code))
     }
@@ -195,9 +239,12 @@ impl miette::Diagnostic for MietteView {
             .map(|h| Box::new(h) as Box<dyn std::fmt::Display>)
     }
     fn source_code(&self) -> Option<&dyn miette::SourceCode> {
-        Some(&self.source)
+        self.source.as_ref().map(|w| w as &dyn miette::SourceCode)
     }
     fn labels(&self) -> Option<Box<dyn Iterator<Item = miette::LabeledSpan> + '_>> {
+        if self.source.is_none() {
+            return None;
+        }
         Some(Box::new(self.labels.iter().cloned()))
     }
 }
@@ -206,13 +253,18 @@ impl miette::Diagnostic for MietteView {
 ///
 /// Labels in the primary label's file are drawn on its snippet; labels in other files (the
 /// stdlib, an imported platform) and notes follow as `note:` lines with `file:line:col`.
+/// When a labelled line is longer than [`MAX_SNIPPET_LINE`], no snippet is drawn and every
+/// label is an `at file:line:col` line instead.
 pub fn render(diag: &Diagnostic, sources: &SourceMap, color: bool) -> String {
     let file = sources.get(diag.primary.span.file);
+    let text_len = file.text.len();
     let mut labels = Vec::new();
+    let mut here: Vec<&Label> = Vec::new();
     let mut foreign = Vec::new();
     let mk = |l: &Label, primary: bool| {
-        let len = l.span.len();
-        let span = miette::SourceSpan::new((l.span.start as usize).into(), len);
+        let start = (l.span.start as usize).min(text_len);
+        let len = (l.span.end as usize).min(text_len).saturating_sub(start);
+        let span = miette::SourceSpan::new(start.into(), len);
         if primary {
             miette::LabeledSpan::new_primary_with_span(Some(l.message.clone()), span)
         } else {
@@ -220,21 +272,60 @@ pub fn render(diag: &Diagnostic, sources: &SourceMap, color: bool) -> String {
         }
     };
     labels.push(mk(&diag.primary, true));
+    here.push(&diag.primary);
     for l in &diag.secondary {
         if l.span.file == diag.primary.span.file {
             labels.push(mk(l, false));
+            here.push(l);
         } else {
             let f = sources.get(l.span.file);
             let (line, col) = f.line_col(l.span.start as usize);
             foreign.push(format!("{}: {}:{}:{}", l.message, f.name, line, col));
         }
     }
+    // The lines the labels touch, one line of context either side unless it is too long.
+    let lo = here
+        .iter()
+        .map(|l| file.line_index(l.span.start as usize))
+        .min()
+        .unwrap_or(0);
+    let hi = here
+        .iter()
+        .map(|l| file.line_index(l.span.end as usize))
+        .max()
+        .unwrap_or(0)
+        .max(lo);
+    let long = |i: usize| file.line_range(i).len() > MAX_SNIPPET_LINE;
+    let labelled_long = here.iter().any(|l| {
+        let a = file.line_index(l.span.start as usize);
+        let b = file.line_index(l.span.end as usize);
+        long(a) || long(b)
+    });
+    let source = if labelled_long {
+        None
+    } else {
+        let first = if lo > 0 && !long(lo - 1) { lo - 1 } else { lo };
+        let last = if hi + 1 < file.line_count() && !long(hi + 1) {
+            hi + 1
+        } else {
+            hi
+        };
+        let base = file.line_range(first).start;
+        let end = file.line_range(last).end;
+        file.text.get(base..end).map(|text| Window {
+            name: &file.name,
+            text,
+            base,
+            base_line: first,
+        })
+    };
+    let plain = source.is_none();
     let view = MietteView {
         code: diag.code,
         severity: diag.severity,
         message: diag.message.clone(),
         help: diag.help.clone(),
-        source: miette::NamedSource::new(file.name.clone(), file.text.clone()),
+        source,
         labels,
     };
     let theme = if color {
@@ -254,6 +345,15 @@ pub fn render(diag: &Diagnostic, sources: &SourceMap, color: bool) -> String {
             diag.message
         );
     }
+    if plain {
+        for l in &here {
+            let (line, col) = file.line_col(l.span.start as usize);
+            out.push_str(&format!(
+                "  at {}:{}:{}: {}\n",
+                file.name, line, col, l.message
+            ));
+        }
+    }
     for f in foreign {
         out.push_str(&format!("  note: {f}\n"));
     }
@@ -270,8 +370,17 @@ fn sev_word(s: Severity) -> &'static str {
     }
 }
 
-/// Counts of errors and warnings, for the closing summary line.
+/// Counts of errors and warnings, for the closing summary line (omitted ones included).
 pub fn counts(diags: &[Diagnostic]) -> (usize, usize) {
-    let e = diags.iter().filter(|d| d.is_error()).count();
-    (e, diags.len() - e)
+    let e = diags
+        .iter()
+        .filter(|d| d.is_error())
+        .map(|d| 1 + d.omitted)
+        .sum();
+    let w = diags
+        .iter()
+        .filter(|d| !d.is_error())
+        .map(|d| 1 + d.omitted)
+        .sum();
+    (e, w)
 }

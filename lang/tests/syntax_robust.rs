@@ -103,3 +103,118 @@ fn deep_nesting_is_refused_not_overflowed() {
         assert!(parse_expr(&src, FileId(0), &mut id).is_err());
     }
 }
+
+fn prog(body: &str) -> String {
+    format!(
+        "import \"mindart\"\nprogram P on MinDART {{\n    var x: int = 0\n    initial state S {{\n        behavior B priority 1 always {{\n{body}\n        }}\n    }}\n}}\n"
+    )
+}
+
+fn codes(src: &str) -> Vec<&'static str> {
+    let mut id = 0;
+    let (_, diags) = parse_file(src, FileId(0), &mut id);
+    diags.iter().map(|d| d.code).collect()
+}
+
+/// Issue 18, class 1: an `else if` chain of 7,000 links overflowed the stack (S-17).
+#[test]
+fn s17_long_else_if_chain_is_refused_not_overflowed() {
+    let mut body = String::from("            if x == 0 { x = 1 }\n");
+    for i in 0..7_000 {
+        body.push_str(&format!("            else if x == {i} {{ x = 1 }}\n"));
+    }
+    assert_eq!(codes(&prog(&body)), ["E0110"]);
+    let mut lets = String::from("            if let a = none { x = 1 }\n");
+    for _ in 0..7_000 {
+        lets.push_str("            else if let a = none { x = 1 }\n");
+    }
+    assert_eq!(codes(&prog(&lets)), ["E0110"]);
+    // A chain of 200 links is fine.
+    let mut ok = String::from("            if x == 0 { x = 1 }\n");
+    for i in 0..200 {
+        ok.push_str(&format!("            else if x == {i} {{ x = 1 }}\n"));
+    }
+    assert_eq!(codes(&prog(&ok)), Vec::<&str>::new());
+}
+
+/// Issue 18, class 1: `option<` nested 10,000 deep in a type (S-17).
+#[test]
+fn s17_deep_type_is_refused_not_overflowed() {
+    let ty = format!("{}int{}", "option<".repeat(10_000), ">".repeat(10_000));
+    let src = prog("").replace("var x: int", &format!("var x: {ty}"));
+    assert_eq!(codes(&src), ["E0110"]);
+    let ty = format!("{}int{}", "stack<".repeat(300), ", 2>".repeat(300));
+    let src = prog("").replace("var x: int", &format!("var x: {ty}"));
+    assert_eq!(codes(&src), ["E0110"]);
+}
+
+/// Issue 18, class 2: one E0102 for a run of unclosed brackets, not one per bracket.
+#[test]
+fn s14_run_of_unclosed_brackets_is_one_error() {
+    let src = format!("{}\n", "[".repeat(50));
+    let mut id = 0;
+    let (_, diags) = parse_file(&src, FileId(0), &mut id);
+    assert_eq!(
+        diags.iter().filter(|d| d.code == "E0102").count(),
+        1,
+        "{diags:#?}"
+    );
+    // 10,000 of them: E0110, and pairing stops there (no per-bracket error, no quadratic walk).
+    let src = format!("{}{}\n", "[".repeat(10_000), ")".repeat(10_000));
+    let t = std::time::Instant::now();
+    let mut id = 0;
+    let (_, diags) = parse_file(&src, FileId(0), &mut id);
+    assert!(diags.len() <= 2, "{diags:#?}");
+    assert!(t.elapsed().as_secs() < 5);
+}
+
+/// Issue 18, class 2: a file of garbage keeps a bounded number of lexical diagnostics; the
+/// rest are counted (S-14).
+#[test]
+fn s14_lexical_errors_are_capped_and_counted() {
+    let src = "@\n".repeat(100_000);
+    let mut id = 0;
+    let (_, diags) = parse_file(&src, FileId(0), &mut id);
+    assert!(diags.len() <= 101, "{}", diags.len());
+    let (errors, _) = mindart_lang::diag::counts(&diags);
+    assert!(errors >= 100_000, "{errors}");
+    // A run of stray characters on one line is one error.
+    assert_eq!(codes("@@@@@@\n"), ["E0106"]);
+}
+
+/// Issue 18, class 1: an error past column 65,535 panicked miette; a long line is shown as
+/// `file:line:col` without a snippet.
+#[test]
+fn s14_error_far_right_renders_without_panic() {
+    let src = format!("{}@\n", " ".repeat(65_536));
+    let mut sources = mindart_lang::source::SourceMap::new();
+    sources.add("wide.mbl", src.clone());
+    let mut id = 0;
+    let (_, diags) = parse_file(&src, FileId(0), &mut id);
+    assert!(!diags.is_empty());
+    for d in &diags {
+        let text = mindart_lang::diag::render(d, &sources, false);
+        assert!(text.contains("wide.mbl:1:65537"), "{text}");
+        assert!(text.len() < 2_000);
+    }
+}
+
+/// The deepest chain S-17 lets through compiles (check, lower, analyze) on a test thread's
+/// small stack.
+#[test]
+fn s17_chain_at_the_limit_compiles_on_a_small_stack() {
+    let mut body = String::from("            if x == 0 { x = 1 }\n");
+    for i in 0..250 {
+        body.push_str(&format!("            else if x == {i} {{ x = 1 }}\n"));
+    }
+    let src = prog(&body);
+    let c = std::thread::Builder::new()
+        .stack_size(2 << 20)
+        .spawn(move || {
+            let c = mindart_lang::pipeline::compile_str("chain.mbl", &src, &[]);
+            let f = format_source(&src).is_ok();
+            (c.has_errors(), f)
+        })
+        .map(|h| h.join());
+    assert!(matches!(c, Ok(Ok((false, true)))), "{c:?}");
+}

@@ -1,6 +1,6 @@
 //! `mindartc check FILES`: every diagnostic of every stage; `--report` for the blocking table.
 
-use super::{emit_diagnostics, usage_error, Format, EXIT_ERRORS};
+use super::{emit_diagnostics, plural, usage_error, Format, EXIT_ERRORS};
 use mindart_lang::pipeline::compile_path;
 use std::path::PathBuf;
 
@@ -56,12 +56,4 @@ pub fn run(a: CheckArgs) -> u8 {
         }
     }
     worst
-}
-
-fn plural(n: usize) -> &'static str {
-    if n == 1 {
-        ""
-    } else {
-        "s"
-    }
 }

@@ -25,29 +25,103 @@ pub enum Format {
     Json,
 }
 
-/// Print diagnostics to stderr (human) or stdout (JSON lines). Returns (errors, warnings).
+/// At most this many diagnostics of one compilation are printed; the rest are counted on one
+/// closing line (docs/spec.md, "Diagnostics contract").
+pub const MAX_SHOWN: usize = 100;
+
+/// Print diagnostics to stderr (human) or stdout (JSON lines), at most [`MAX_SHOWN`] of
+/// them, then `and N more` on stderr. Returns (errors, warnings), all of them counted.
 pub fn emit_diagnostics(
     diags: &[Diagnostic],
     sources: &SourceMap,
     format: Format,
 ) -> (usize, usize) {
+    let shown = &diags[..diags.len().min(MAX_SHOWN)];
     match format {
         Format::Human => {
             let color = std::io::stderr().is_terminal() && std::env::var_os("NO_COLOR").is_none();
             let mut err = std::io::stderr().lock();
-            for d in diags {
-                let _ = write!(err, "{}", diag::render(d, sources, color));
-                let _ = writeln!(err);
+            for d in shown {
+                quit_if_closed(write!(err, "{}", diag::render(d, sources, color)));
+                quit_if_closed(writeln!(err));
             }
         }
         Format::Json => {
             let mut out = std::io::stdout().lock();
-            for d in diags {
-                let _ = writeln!(out, "{}", diag::to_json(d, sources));
+            for d in shown {
+                quit_if_closed(writeln!(out, "{}", diag::to_json(d, sources)));
             }
         }
     }
-    diag::counts(diags)
+    let all = diag::counts(diags);
+    let (se, sw) = (
+        shown.iter().filter(|d| d.is_error()).count(),
+        shown.iter().filter(|d| !d.is_error()).count(),
+    );
+    let (e, w) = (all.0 - se, all.1 - sw);
+    if e + w > 0 {
+        quit_if_closed(writeln!(
+            std::io::stderr(),
+            "and {} more ({} error{}, {} warning{}) not shown",
+            thousands(e + w),
+            thousands(e),
+            plural(e),
+            thousands(w),
+            plural(w)
+        ));
+    }
+    all
+}
+
+/// `4999900` as `4,999,900`.
+pub fn thousands(n: usize) -> String {
+    let s = n.to_string();
+    let mut out = String::new();
+    for (i, c) in s.chars().enumerate() {
+        if i > 0 && (s.len() - i) % 3 == 0 {
+            out.push(',');
+        }
+        out.push(c);
+    }
+    out
+}
+
+pub fn plural(n: usize) -> &'static str {
+    if n == 1 {
+        ""
+    } else {
+        "s"
+    }
+}
+
+/// Exit code when stdout or stderr was closed under us (`mindartc check … | head -1`).
+pub const EXIT_CLOSED: u8 = EXIT_USAGE;
+
+/// End the process quietly when output cannot be written because the reader went away.
+pub fn quit_if_closed(r: std::io::Result<()>) {
+    if let Err(e) = r {
+        if e.kind() == std::io::ErrorKind::BrokenPipe {
+            std::process::exit(i32::from(EXIT_CLOSED));
+        }
+    }
+}
+
+/// `print!`/`eprint!` panic when the other end of the pipe is closed; this hook turns exactly
+/// that panic into a quiet exit (code 2, nothing printed), and leaves every other panic alone.
+pub fn install_closed_pipe_hook() {
+    let default = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        let payload = info.payload();
+        let msg = payload
+            .downcast_ref::<String>()
+            .map(String::as_str)
+            .or_else(|| payload.downcast_ref::<&str>().copied())
+            .unwrap_or("");
+        if msg.starts_with("failed printing to std") && msg.contains("Broken pipe") {
+            std::process::exit(i32::from(EXIT_CLOSED));
+        }
+        default(info);
+    }));
 }
 
 /// `error: ...` for usage and I/O problems, on stderr.

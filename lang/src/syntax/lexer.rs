@@ -14,6 +14,23 @@ use crate::syntax::ast::Comment;
 /// out of stack on hostile input.
 pub const MAX_NESTING: usize = 64;
 
+/// Every construct a later pass recurses on, counted together: open brackets, the links of an
+/// `else if` / `else if let` chain, and the `option<` / `stack<` of a type. Deeper than this is
+/// refused (E0110) before the grammar runs, so no pass can run out of stack (S-17).
+pub const MAX_RECURSION: usize = 256;
+
+/// The lexer keeps at most this many of its diagnostics; the rest are counted in a note on
+/// the last one kept, so a file of garbage costs memory for a screenful, not per byte.
+pub const MAX_LEX_DIAGNOSTICS: usize = 100;
+
+fn push_capped(diags: &mut Vec<Diagnostic>, omitted: &mut usize, d: Diagnostic) {
+    if diags.len() < MAX_LEX_DIAGNOSTICS {
+        diags.push(d);
+    } else {
+        *omitted += 1;
+    }
+}
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum TokKind {
     /// An identifier-shaped word (keyword or name).
@@ -80,6 +97,7 @@ pub fn lex(src: &str, file: FileId) -> Lexed {
     let mut blank_lines = Vec::new();
     let mut indent = 0;
     let mut unterminated_comment = false;
+    let mut omitted = 0usize;
     let sp = |s: usize, e: usize| Span::new(file, s, e);
     while i < b.len() {
         let c = b[i];
@@ -176,7 +194,9 @@ pub fn lex(src: &str, file: FileId) -> Lexed {
             if b.get(i) == Some(&b'"') {
                 i += 1;
             } else {
-                diags.push(
+                push_capped(
+                    &mut diags,
+                    &mut omitted,
                     Diagnostic::error(
                         "E0105",
                         "unterminated string literal",
@@ -229,7 +249,14 @@ pub fn lex(src: &str, file: FileId) -> Lexed {
                 b'/' | b'*' => d,
                 _ => d.with_help("remove it"),
             };
-            diags.push(d);
+            // A run of stray characters is one error.
+            if let Some(last) = diags.last_mut() {
+                if last.code == "E0106" && last.primary.span.end as usize == start {
+                    last.primary.span.end = i as u32;
+                    continue;
+                }
+            }
+            push_capped(&mut diags, &mut omitted, d);
             continue;
         }
         let first = !line_has_tok;
@@ -254,8 +281,19 @@ pub fn lex(src: &str, file: FileId) -> Lexed {
         src.len(),
         file,
         &mut diags,
+        &mut omitted,
         !unterminated_comment,
     );
+    check_recursion(&toks, src, file, &mut diags);
+    if omitted > 0 {
+        if let Some(last) = diags.last_mut() {
+            last.omitted += omitted;
+            last.notes.push(format!(
+                "{omitted} more lexical error{} after this one not reported",
+                if omitted == 1 { "" } else { "s" }
+            ));
+        }
+    }
     Lexed {
         toks,
         comments,
@@ -272,17 +310,25 @@ fn match_brackets(
     eof: usize,
     file: FileId,
     diags: &mut Vec<Diagnostic>,
+    omitted: &mut usize,
     report_unclosed_at_eof: bool,
 ) {
     let mut stack: Vec<usize> = Vec::new();
-    let mut too_deep_reported = false;
     for k in 0..toks.len() {
         match toks[k].kind {
             TokKind::Open(_) => {
                 toks[k].depth = stack.len();
                 stack.push(k);
-                if stack.len() > MAX_NESTING && !too_deep_reported {
-                    too_deep_reported = true;
+                if stack.len() > MAX_NESTING {
+                    // The file is refused whole (the parser does not run on it): the rest of
+                    // its brackets need no pairing, which on a hostile file would cost
+                    // O(openers) per closer.
+                    for t in toks.iter_mut().skip(k) {
+                        t.depth = MAX_NESTING;
+                    }
+                    for &o in &stack {
+                        toks[o].close = Some((eof, eof));
+                    }
                     diags.push(
                         Diagnostic::error(
                             "E0110",
@@ -292,14 +338,19 @@ fn match_brackets(
                         )
                         .with_help("split the expression or block into smaller pieces"),
                     );
+                    return;
                 }
             }
             TokKind::Close(c) => {
-                // Pop openers this closer skips over because of indentation or kind.
+                // Pop openers this closer skips over because of indentation or kind; a run of
+                // them is one E0102.
+                let mut skipped: Vec<usize> = Vec::new();
                 loop {
                     let Some(&top) = stack.last() else {
                         toks[k].depth = 0;
-                        diags.push(
+                        push_capped(
+                            diags,
+                            omitted,
                             Diagnostic::error(
                                 "E0108",
                                 format!("unexpected closing `{}`", c as char),
@@ -330,7 +381,9 @@ fn match_brackets(
                     if !outer_matches {
                         // Nothing outside fits either: this closer is the stray one.
                         toks[k].depth = stack.len();
-                        diags.push(
+                        push_capped(
+                            diags,
+                            omitted,
                             Diagnostic::error(
                                 "E0108",
                                 format!("unexpected closing `{}`", c as char),
@@ -347,27 +400,105 @@ fn match_brackets(
                     }
                     stack.pop();
                     toks[top].close = Some((toks[k].start, toks[k].start));
-                    diags.push(unclosed(file, &toks[top], toks[k].start, toks[k].end));
+                    skipped.push(top);
+                }
+                if !skipped.is_empty() {
+                    let d = unclosed(file, toks, &skipped, toks[k].start, toks[k].end);
+                    push_capped(diags, omitted, d);
                 }
             }
             _ => toks[k].depth = stack.len(),
         }
     }
-    while let Some(top) = stack.pop() {
+    // Innermost first, like the openers a closer skips.
+    let left: Vec<usize> = stack.iter().rev().copied().collect();
+    for &top in &left {
         toks[top].close = Some((eof, eof));
-        if report_unclosed_at_eof {
-            diags.push(unclosed(file, &toks[top], eof, eof));
+    }
+    if report_unclosed_at_eof && !left.is_empty() {
+        diags.push(unclosed(file, toks, &left, eof, eof));
+    }
+}
+
+/// E0110 once when brackets, `else if` links and type arguments together nest deeper than
+/// [`MAX_RECURSION`].
+fn check_recursion(toks: &[Tok], src: &str, file: FileId, diags: &mut Vec<Diagnostic>) {
+    if diags.iter().any(|d| d.code == "E0110") {
+        return;
+    }
+    // Per open bracket: the `else if` links and open type arguments at that level.
+    let mut frames: Vec<(usize, usize)> = vec![(0, 0)];
+    let mut extra = 0usize;
+    let text = |t: &Tok| src.get(t.start..t.end).unwrap_or("");
+    for (k, t) in toks.iter().enumerate() {
+        let next = toks.get(k + 1);
+        match t.kind {
+            TokKind::Open(_) => frames.push((0, 0)),
+            TokKind::Close(_) => {
+                if frames.len() > 1 {
+                    if let Some((c, a)) = frames.pop() {
+                        extra -= c + a;
+                    }
+                }
+            }
+            TokKind::Word => {
+                let w = text(t);
+                let Some(top) = frames.last_mut() else {
+                    continue;
+                };
+                let next_is = |s: &str| next.is_some_and(|n| text(n) == s);
+                if w == "else" && next_is("if") {
+                    top.0 += 1;
+                    extra += 1;
+                } else if w == "if" && !(k > 0 && text(&toks[k - 1]) == "else") {
+                    extra -= top.0;
+                    top.0 = 0;
+                } else if (w == "option" || w == "stack") && next_is("<") {
+                    top.1 += 1;
+                    extra += 1;
+                }
+            }
+            TokKind::Punct if text(t) == ">" => {
+                if let Some(top) = frames.last_mut() {
+                    if top.1 > 0 {
+                        top.1 -= 1;
+                        extra -= 1;
+                    }
+                }
+            }
+            _ => {}
+        }
+        if frames.len() - 1 + extra > MAX_RECURSION {
+            diags.push(
+                Diagnostic::error(
+                    "E0110",
+                    "program nested too deeply",
+                    Span::new(file, t.start, t.end),
+                    format!(
+                        "more than {MAX_RECURSION} levels of nesting \
+                         (brackets, `else if` links and `option<`/`stack<` together)"
+                    ),
+                )
+                .with_help(
+                    "split the `else if` chain, the block or the nested type into smaller \
+                     pieces",
+                ),
+            );
+            return;
         }
     }
 }
 
-fn unclosed(file: FileId, open: &Tok, at: usize, at_end: usize) -> Diagnostic {
+/// One E0102 for a run of unclosed openers (`run[0]` the innermost), located where a closer
+/// was expected: the innermost opener is labelled, and the others are counted.
+fn unclosed(file: FileId, toks: &[Tok], run: &[usize], at: usize, at_end: usize) -> Diagnostic {
+    let open = &toks[run[0]];
     let o = match open.kind {
         TokKind::Open(o) => o,
         _ => b'{',
     };
     let c = closer_of(o) as char;
-    Diagnostic::error(
+    let d = Diagnostic::error(
         "E0102",
         format!("unclosed `{}`", o as char),
         Span::new(file, at, at_end),
@@ -376,6 +507,22 @@ fn unclosed(file: FileId, open: &Tok, at: usize, at_end: usize) -> Diagnostic {
     .with_label(
         Span::new(file, open.start, open.end),
         "this bracket is never closed",
-    )
-    .with_help(format!("add the missing `{c}`"))
+    );
+    match run.last() {
+        Some(&outer) if run.len() > 1 => {
+            let o2 = &toks[outer];
+            d.with_label(
+                Span::new(file, o2.start, o2.end),
+                format!(
+                    "{} more brackets, from this one on, are never closed",
+                    run.len() - 1
+                ),
+            )
+            .with_note(format!("{} brackets are unclosed here", run.len()))
+            .with_help(format!(
+                "add the missing `{c}` and the closers of the others"
+            ))
+        }
+        _ => d.with_help(format!("add the missing `{c}`")),
+    }
 }
