@@ -2,6 +2,46 @@
 //! columns. Every AST node carries a [`Span`]; diagnostics resolve spans through a [`SourceMap`].
 
 use serde::Serialize;
+use std::io;
+use std::path::Path;
+
+/// The largest text file read (a program, scenario or plan): 64 MiB, so every byte offset
+/// fits a [`Span`] with room to spare (docs/spec.md, resource limits).
+pub const MAX_SOURCE_BYTES: u64 = 64 << 20;
+
+/// Read a text file for the compiler, a scenario or a plan: a regular file only (a FIFO, a
+/// device or a directory could block or never end), at most [`MAX_SOURCE_BYTES`], valid
+/// UTF-8 (else the error names the byte offset, line and column of the first bad byte).
+pub fn read_text(path: &Path) -> io::Result<String> {
+    let meta = std::fs::metadata(path)?;
+    if !meta.is_file() {
+        return Err(io::Error::new(
+            io::ErrorKind::InvalidInput,
+            "not a regular file (FIFOs, devices and directories are refused)",
+        ));
+    }
+    if meta.len() > MAX_SOURCE_BYTES {
+        return Err(io::Error::new(
+            io::ErrorKind::InvalidInput,
+            format!(
+                "{} bytes is above the limit of {MAX_SOURCE_BYTES} bytes",
+                meta.len()
+            ),
+        ));
+    }
+    let bytes = std::fs::read(path)?;
+    String::from_utf8(bytes).map_err(|e| {
+        let at = e.utf8_error().valid_up_to();
+        let good = &e.as_bytes()[..at];
+        let line = good.iter().filter(|&&b| b == b'\n').count() + 1;
+        let start = good.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
+        let column = String::from_utf8_lossy(&good[start..]).chars().count() + 1;
+        io::Error::new(
+            io::ErrorKind::InvalidData,
+            format!("invalid UTF-8 at byte {at} (line {line}, column {column})"),
+        )
+    })
+}
 
 /// Index of a file in a [`SourceMap`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Default, Serialize)]

@@ -62,7 +62,7 @@ pub struct MergeArgs {
 pub fn run(a: ExperimentArgs) -> u8 {
     let plan = match &a.plan {
         None => Plan::embedded_default(),
-        Some(p) => match std::fs::read_to_string(p) {
+        Some(p) => match mindart_lang::source::read_text(std::path::Path::new(p)) {
             Ok(t) => Plan::from_toml(&t, &p.display().to_string()),
             Err(e) => return usage_error(format!("cannot read {}: {e}", p.display())),
         },
@@ -80,9 +80,12 @@ pub fn run(a: ExperimentArgs) -> u8 {
     if let Some(c) = a.cap {
         plan.cap_s = c;
     }
+    if let Err(e) = plan.validate() {
+        return usage_error(e);
+    }
     let scenario = match &plan.scenario {
         None => Scenario::default_scenario(),
-        Some(p) => match std::fs::read_to_string(p) {
+        Some(p) => match mindart_lang::source::read_text(std::path::Path::new(p)) {
             Ok(text) => match Scenario::from_toml_str(p, &text) {
                 Ok(s) => s,
                 Err(e) => return usage_error(e),
@@ -90,6 +93,10 @@ pub fn run(a: ExperimentArgs) -> u8 {
             Err(e) => return usage_error(format!("cannot read scenario {p}: {e}")),
         },
     };
+    let largest = plan.robots.iter().copied().max().unwrap_or(1) as usize;
+    if let Err(e) = scenario.check_team(largest) {
+        return usage_error(e);
+    }
     // One lowered module per localization strategy: the strategy is a param override.
     let mut modules = Vec::new();
     for &loc in &plan.localization {

@@ -18,7 +18,7 @@ pub struct FmtArgs {
 pub fn run(a: FmtArgs) -> u8 {
     let mut worst = 0u8;
     for path in &a.files {
-        let text = match std::fs::read_to_string(path) {
+        let text = match mindart_lang::source::read_text(path) {
             Ok(t) => t,
             Err(e) => {
                 worst = worst.max(usage_error(format!("cannot read {}: {e}", path.display())));

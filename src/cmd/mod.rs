@@ -132,6 +132,26 @@ pub fn usage_error(msg: impl std::fmt::Display) -> u8 {
     EXIT_USAGE
 }
 
+/// Fails, with the reason, when `path` could not be written: its directory is missing or not
+/// a directory, or the path is a directory.
+pub fn check_writable(path: &std::path::Path) -> std::io::Result<()> {
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => std::path::PathBuf::from("."),
+    };
+    if !std::fs::metadata(&dir)?.is_dir() {
+        return Err(std::io::Error::other(format!(
+            "{} is not a directory",
+            dir.display()
+        )));
+    }
+    if path.is_dir() {
+        return Err(std::io::Error::other("it is a directory"));
+    }
+    // Creating (and dropping) a temporary file there proves the directory is writable.
+    tempfile::NamedTempFile::new_in(&dir).map(drop)
+}
+
 /// Write a file atomically: a temporary file in the same directory, then rename, so a reader
 /// never sees a half-written file and a failure leaves the old file intact.
 pub fn write_atomic(path: &std::path::Path, bytes: &[u8]) -> std::io::Result<()> {

@@ -23,8 +23,8 @@ pub struct RunArgs {
     /// Scenario file (TOML; keys it leaves out keep the embedded default's values)
     #[arg(long, value_name = "FILE.toml")]
     scenario: Option<PathBuf>,
-    /// Team size
-    #[arg(long, default_value_t = 1)]
+    /// Team size (1 to 1,000,000)
+    #[arg(long, default_value_t = 1, value_parser = parse_robots)]
     robots: usize,
     /// Target layout
     #[arg(long, value_enum, default_value = "uniform")]
@@ -48,6 +48,15 @@ pub struct RunArgs {
     /// Print the summary as JSON on stdout
     #[arg(long)]
     json: bool,
+}
+
+/// A team size within the resource limit (docs/spec.md), refused before anything is allocated.
+fn parse_robots(s: &str) -> Result<usize, String> {
+    let max = mindart_runtime::sim::scenario::MAX_ROBOTS;
+    match s.trim().parse::<u64>() {
+        Ok(n) if n >= 1 && n <= max as u64 => Ok(n as usize),
+        _ => Err(format!("a team has 1 to {max} robots, got `{s}`")),
+    }
 }
 
 /// `600s`, `250ms`, `20min`, or a bare number of seconds, to milliseconds.
@@ -92,7 +101,7 @@ pub fn run(a: RunArgs) -> u8 {
     };
     let mut scenario = match &a.scenario {
         None => Scenario::default_scenario(),
-        Some(p) => match std::fs::read_to_string(p) {
+        Some(p) => match mindart_lang::source::read_text(std::path::Path::new(p)) {
             Ok(text) => match Scenario::from_toml_str(&p.display().to_string(), &text) {
                 Ok(s) => s,
                 Err(e) => return usage_error(e),
@@ -108,8 +117,17 @@ pub fn run(a: RunArgs) -> u8 {
             return usage_error(e);
         }
     }
+    if let Err(e) = scenario.check_team(a.robots) {
+        return usage_error(e);
+    }
+    // A trace that cannot be written is refused before the run, not after it.
+    if let Some(path) = &a.trace {
+        if let Err(e) = super::check_writable(path) {
+            return usage_error(format!("cannot write {}: {e}", path.display()));
+        }
+    }
     let cfg = TeamConfig {
-        robots: a.robots.max(1),
+        robots: a.robots,
         layout: match a.layout {
             LayoutArg::Uniform => Layout::Uniform,
             LayoutArg::Clumped => Layout::Clumped,

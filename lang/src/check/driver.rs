@@ -32,7 +32,7 @@ impl Compilation {
 
 /// Load the root file from disk, follow imports, check. `Err` only for an I/O error on the root.
 pub fn check_path(path: &Path) -> std::io::Result<Compilation> {
-    let text = std::fs::read_to_string(path)?;
+    let text = crate::source::read_text(path)?;
     Ok(check_source(path.display().to_string(), text, path))
 }
 
@@ -193,7 +193,7 @@ impl Loader {
             Resolved::Stdlib(file, src) => {
                 self.load(file.to_string(), src.to_string(), None, key);
             }
-            Resolved::File(p) => match std::fs::read_to_string(&p) {
+            Resolved::File(p) => match crate::source::read_text(&p) {
                 Ok(text) => {
                     let dir = p.parent().map(Path::to_path_buf);
                     self.load(p.display().to_string(), text, dir, key);

@@ -13,6 +13,7 @@ use serde::{Deserialize, Serialize};
 use toml::Spanned;
 
 use super::{Layout, Localization};
+use crate::sim::scenario::{MAX_ROBOTS, MAX_TARGETS};
 
 /// The embedded default plan: the paper's grid.
 pub const DEFAULT_PLAN_TOML: &str = include_str!("../../plans/default.toml");
@@ -106,6 +107,29 @@ impl Plan {
         s
     }
 
+    /// The rules a plan file is held to, for a plan changed after parsing (the CLI's
+    /// `--runs`, `--cap`): at least one run, a positive finite cap, teams and targets within
+    /// the resource limits (docs/spec.md EXP-2).
+    pub fn validate(&self) -> Result<(), String> {
+        if self.runs == 0 {
+            return Err("--runs: at least one run per condition is needed".into());
+        }
+        if !(self.cap_s.is_finite() && self.cap_s > 0.0) {
+            return Err(format!(
+                "--cap: the cap must be a positive, finite number of seconds, got {}",
+                self.cap_s
+            ));
+        }
+        if self.cap_s * 1000.0 > f64::from(u32::MAX) {
+            return Err(format!(
+                "--cap: {} s is above the limit of {} s",
+                self.cap_s,
+                u32::MAX / 1000
+            ));
+        }
+        Ok(())
+    }
+
     /// Number of conditions in the grid.
     pub fn condition_count(&self) -> usize {
         self.robots.len() * self.layouts.len() * self.localization.len()
@@ -161,7 +185,7 @@ struct RawPlan {
     layouts: Option<Spanned<Vec<Layout>>>,
     localization: Option<Spanned<Vec<Localization>>>,
     runs: Option<Spanned<u32>>,
-    seed: Option<Spanned<RawSeed>>,
+    seed: Option<Spanned<toml::Value>>,
     cap_s: Option<Spanned<f64>>,
     targets: Option<Spanned<u32>>,
     scenario: Option<Spanned<String>>,
@@ -169,26 +193,22 @@ struct RawPlan {
 
 /// TOML integers are signed 64-bit, so a seed above `i64::MAX` is written as a decimal
 /// string; either form is accepted.
-#[derive(Deserialize)]
-#[serde(untagged)]
-enum RawSeed {
-    Int(i64),
-    Text(String),
-}
-
-impl RawSeed {
-    fn value(&self) -> Result<u64, String> {
-        match self {
-            RawSeed::Int(i) => {
-                u64::try_from(*i).map_err(|_| "a seed must not be negative".to_string())
-            }
-            RawSeed::Text(t) => t.trim().parse().map_err(|_| {
-                format!(
-                    "`{t}` is not a seed (a whole number from 0 to {})",
-                    u64::MAX
-                )
-            }),
+fn seed_value(v: &toml::Value) -> Result<u64, String> {
+    let whole = || format!("a seed is a whole number from 0 to {}", u64::MAX);
+    match v {
+        toml::Value::Integer(i) => {
+            u64::try_from(*i).map_err(|_| "a seed must not be negative".to_string())
         }
+        toml::Value::String(t) => t
+            .trim()
+            .parse()
+            .map_err(|_| format!("`{t}` is not a seed ({})", whole())),
+        other => Err(format!(
+            "got a {}; {} (above {}, write it as a string)",
+            other.type_str(),
+            whole(),
+            i64::MAX
+        )),
     }
 }
 
@@ -270,6 +290,11 @@ fn parse(text: &str, origin: &str, base: Option<&Plan>) -> Result<Plan, PlanErro
                 if v.contains(&0) {
                     return Err("a team needs at least one robot".into());
                 }
+                if let Some(big) = v.iter().find(|&&r| r as usize > MAX_ROBOTS) {
+                    return Err(format!(
+                        "a team of {big} is above the limit of {MAX_ROBOTS}"
+                    ));
+                }
                 Ok(())
             },
             |v| v,
@@ -305,15 +330,15 @@ fn parse(text: &str, origin: &str, base: Option<&Plan>) -> Result<Plan, PlanErro
             "seed",
             raw.seed,
             base.map(|b| b.seed),
-            |v| v.value().map(|_| ()),
-            |v| v.value().unwrap_or_default(),
+            |v| seed_value(v).map(|_| ()),
+            |v| seed_value(&v).unwrap_or_default(),
         )?,
         cap_s: ctx.take(
             "cap_s",
             raw.cap_s,
             base.map(|b| b.cap_s),
             |v| {
-                if v.is_finite() && *v > 0.0 {
+                if v.is_finite() && *v > 0.0 && *v * 1000.0 <= f64::from(u32::MAX) {
                     Ok(())
                 } else {
                     Err("the cap must be a positive, finite number of seconds".into())
@@ -328,6 +353,8 @@ fn parse(text: &str, origin: &str, base: Option<&Plan>) -> Result<Plan, PlanErro
             |v| {
                 if *v == 0 {
                     Err("at least one target is needed".into())
+                } else if *v as usize > MAX_TARGETS {
+                    Err(format!("{v} targets is above the limit of {MAX_TARGETS}"))
                 } else {
                     Ok(())
                 }

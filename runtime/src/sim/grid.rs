@@ -26,14 +26,25 @@ impl Grid {
     /// A grid over `[origin, origin + size]` with cells of at least `min_cell`, and at most
     /// about `max_cells` cells (cells grow to respect it).
     pub fn new(origin: (f64, f64), size: (f64, f64), min_cell: f64, max_cells: usize) -> Grid {
+        // A size that is not a finite positive number (only hostile input gets here: the
+        // scenario bounds the arena) is one cell wide.
+        let side = |v: f64| if v.is_finite() && v > 0.0 { v } else { 1e-3 };
+        let size = (side(size.0), side(size.1));
         let area = (size.0 * size.1).max(1e-9);
-        let mut cell = min_cell.max(1e-3);
+        let mut cell = if min_cell.is_finite() {
+            min_cell.max(1e-3)
+        } else {
+            1e-3
+        };
         let max_cells = max_cells.max(1) as f64;
         if area / (cell * cell) > max_cells {
             cell = (area / max_cells).sqrt();
         }
-        let nx = ((size.0 / cell).ceil() as usize).max(1);
-        let ny = ((size.1 / cell).ceil() as usize).max(1);
+        // Neither side may have more than `max_cells` cells either (a 8 m x 1e20 m arena), so
+        // the bucket array is at most about 3 x `max_cells` long.
+        cell = cell.max(size.0 / max_cells).max(size.1 / max_cells);
+        let cells = |v: f64| ((v / cell).ceil().min(max_cells) as usize).max(1);
+        let (nx, ny) = (cells(size.0), cells(size.1));
         Grid {
             origin,
             cell,
@@ -205,6 +216,23 @@ impl Grid {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Issue 18: a 8 m x 1e20 m arena asked for 226 GB of buckets; a 1e100 m one indexed out of
+    /// bounds.
+    #[test]
+    fn huge_or_degenerate_sizes_stay_within_the_cell_budget() {
+        for size in [
+            (8.0, 1e20),
+            (1e100, 1e100),
+            (f64::INFINITY, 3.0),
+            (f64::NAN, -1.0),
+        ] {
+            let mut g = Grid::new((0.0, 0.0), size, 1.0, 256);
+            assert!(g.nx * g.ny <= 3 * 256 + 1, "{size:?}: {} x {}", g.nx, g.ny);
+            g.rebuild([Some((1e300, 5.0)), Some((-1.0, f64::NAN)), None].into_iter());
+            assert_eq!(g.items_by_cell().len(), 2);
+        }
+    }
 
     #[test]
     fn near_query_finds_exactly_the_bucketed_neighbors() {

@@ -201,6 +201,8 @@ pub struct Scenario {
     pub faults: Faults,
     /// The user's keys as written, so `set` can re-check the whole scenario.
     user: toml::Table,
+    /// Where each death's `robot` is written (file, line, column), for [`Scenario::check_team`].
+    death_locs: Vec<(String, u32, u32)>,
 }
 
 /// A scenario that cannot be used: where (line and column into the TOML, 1-based, or none for a
@@ -242,7 +244,17 @@ impl std::error::Error for ScenarioError {}
 // embedded default gives everything.
 
 type Q = Spanned<String>;
-type Pair = Spanned<[Q; 2]>;
+type Pair = Spanned<Vec<Q>>;
+
+/// The largest team a scenario, `run --robots` or a plan may ask for (docs/spec.md, resource
+/// limits); checked before anything is allocated for the team.
+pub const MAX_ROBOTS: usize = 1_000_000;
+/// The most targets an arena may hold.
+pub const MAX_TARGETS: usize = 10_000;
+/// The longest side of an arena, in metres (10 km).
+pub const MAX_ARENA_SIDE_M: f64 = 10_000.0;
+/// The fastest a robot may drive, in m/s.
+pub const MAX_SPEED_M_S: f64 = 100.0;
 
 macro_rules! section {
     ($name:ident { $($field:ident : $ty:ty),* $(,)? }) => {
@@ -252,7 +264,7 @@ macro_rules! section {
     };
 }
 
-section!(RawArena { origin: Pair, width: Q, height: Q, obstacles: Vec<RawObstacle> });
+section!(RawArena { origin: Pair, width: Q, height: Q, obstacles: Vec<Spanned<RawObstacle>> });
 section!(RawHome {
     position: Pair,
     radius: Q
@@ -281,7 +293,7 @@ section!(RawCamera {
     max_view_distance: Q,
     bearing_sigma: Q
 });
-section!(RawFaults { sensor_dropout: Spanned<f64>, deaths: Vec<RawDeath>, occluders: Vec<RawOccluder> });
+section!(RawFaults { sensor_dropout: Spanned<f64>, deaths: Vec<Spanned<RawDeath>>, occluders: Vec<Spanned<RawOccluder>> });
 section!(RawObstacle {
     center: Pair,
     size: Pair
@@ -522,7 +534,14 @@ impl Src<'_> {
     }
 
     fn pair(&self, p: &Pair, key: &str) -> Result<(f64, f64), ScenarioError> {
-        let [x, y] = p.get_ref();
+        let [x, y] = p.get_ref().as_slice() else {
+            return Err(self.error(
+                p.span(),
+                key,
+                format!("a position has 2 coordinates, got {}", p.get_ref().len()),
+                Some("write [\"x\", \"y\"] with units, e.g. [\"1.5m\", \"0m\"]".into()),
+            ));
+        };
         Ok((
             self.quantity(x, key, Dim::Length)?,
             self.quantity(y, key, Dim::Length)?,
@@ -559,6 +578,31 @@ macro_rules! pick {
 }
 
 impl Layered<'_> {
+    /// A positive quantity no larger than `max` (a resource limit or a physical bound).
+    fn at_most(
+        &self,
+        got: Result<(&Q, &Src, &'static str), ScenarioError>,
+        dim: Dim,
+        max: f64,
+        unit: &str,
+    ) -> Result<f64, ScenarioError> {
+        let (q, src, key) = got?;
+        let v = self.quantity_of(Ok((q, src, key)), dim, 0.0, true)?;
+        if v > max {
+            return Err(src.error(
+                q.span(),
+                key,
+                format!(
+                    "\"{}\" is above the limit of {} {unit}",
+                    q.get_ref(),
+                    (max * 1e6).round() / 1e6
+                ),
+                Some("docs/spec.md lists the limits of a scenario".into()),
+            ));
+        }
+        Ok(v)
+    }
+
     fn quantity_of(
         &self,
         got: Result<(&Q, &Src, &'static str), ScenarioError>,
@@ -605,27 +649,42 @@ fn build(user: &Src, base: &Src, user_table: toml::Table) -> Result<Scenario, Sc
 
     // arena
     let origin = pos(pick!(l, arena.origin))?;
-    let width = len(pick!(l, arena.width), true)?;
-    let height = len(pick!(l, arena.height), true)?;
+    let width = l.at_most(pick!(l, arena.width), Dim::Length, MAX_ARENA_SIDE_M, "m")?;
+    let height = l.at_most(pick!(l, arena.height), Dim::Length, MAX_ARENA_SIDE_M, "m")?;
     let (obstacles_raw, osrc) = match (&user.raw.arena.obstacles, &base.raw.arena.obstacles) {
         (Some(v), _) => (v.as_slice(), user),
         (None, Some(v)) => (v.as_slice(), base),
         (None, None) => (&[][..], base),
     };
     let mut obstacles = Vec::with_capacity(obstacles_raw.len());
-    for o in obstacles_raw {
+    let mut obstacle_spans = Vec::with_capacity(obstacles_raw.len());
+    for (i, so) in obstacles_raw.iter().enumerate() {
+        let o = so.get_ref();
+        let k = |f: &str| format!("arena.obstacles[{i}].{f}");
         let c = match &o.center {
-            Some(p) => osrc.pair(p, "arena.obstacles.center")?,
-            None => return Err(missing_in(osrc, "arena.obstacles.center")),
+            Some(p) => osrc.pair(p, &k("center"))?,
+            None => return Err(missing_in(osrc, "arena.obstacles", i, "center", so.span())),
         };
         let s = match &o.size {
-            Some(p) => osrc.pair(p, "arena.obstacles.size")?,
-            None => return Err(missing_in(osrc, "arena.obstacles.size")),
+            Some(p) => osrc.pair(p, &k("size"))?,
+            None => return Err(missing_in(osrc, "arena.obstacles", i, "size", so.span())),
         };
+        if !(s.0 > 0.0 && s.1 > 0.0) {
+            return Err(osrc.error(
+                o.size.as_ref().map_or(so.span(), |p| p.span()),
+                &k("size"),
+                format!(
+                    "an obstacle's size must be positive, got ({}, {}) m",
+                    s.0, s.1
+                ),
+                Some("e.g. size = [\"0.5m\", \"0.5m\"]".into()),
+            ));
+        }
         obstacles.push(Rect {
-            min: (c.0 - s.0.abs() / 2.0, c.1 - s.1.abs() / 2.0),
-            max: (c.0 + s.0.abs() / 2.0, c.1 + s.1.abs() / 2.0),
+            min: (c.0 - s.0 / 2.0, c.1 - s.1 / 2.0),
+            max: (c.0 + s.0 / 2.0, c.1 + s.1 / 2.0),
         });
+        obstacle_spans.push((osrc, so.span()));
     }
     let arena = Arena {
         origin,
@@ -705,7 +764,7 @@ fn build(user: &Src, base: &Src, user_table: toml::Table) -> Result<Scenario, Sc
         )
     })?;
     let targets = Targets {
-        count: count(pick!(l, targets.count), 0, 10_000)?,
+        count: count(pick!(l, targets.count), 0, MAX_TARGETS as i64)?,
         layout,
         wall_clearance: nonneg_len(pick!(l, targets.wall_clearance))?,
         home_clearance: nonneg_len(pick!(l, targets.home_clearance))?,
@@ -727,9 +786,9 @@ fn build(user: &Src, base: &Src, user_table: toml::Table) -> Result<Scenario, Sc
         }
     };
     let robots = Robots {
-        count: count(pick!(l, robots.count), 1, 1_000_000)?,
+        count: count(pick!(l, robots.count), 1, MAX_ROBOTS as i64)?,
         radius: len(pick!(l, robots.radius), true)?,
-        speed: l.quantity_of(pick!(l, robots.speed), Dim::Speed, 0.0, true)?,
+        speed: l.at_most(pick!(l, robots.speed), Dim::Speed, MAX_SPEED_M_S, "m/s")?,
         turn_rate: l.quantity_of(pick!(l, robots.turn_rate), Dim::AngularSpeed, 0.0, true)?,
         start,
         start_position: pos(pick!(l, robots.start_position))?,
@@ -751,8 +810,18 @@ fn build(user: &Src, base: &Src, user_table: toml::Table) -> Result<Scenario, Sc
         range: len(pick!(l, beacon.range), true)?,
     };
     let camera = Camera {
-        fov: pos_ang(pick!(l, camera.fov))?,
-        vertical_fov: pos_ang(pick!(l, camera.vertical_fov))?,
+        fov: l.at_most(
+            pick!(l, camera.fov),
+            Dim::Angle,
+            std::f64::consts::TAU + 1e-9,
+            "rad (360deg)",
+        )?,
+        vertical_fov: l.at_most(
+            pick!(l, camera.vertical_fov),
+            Dim::Angle,
+            std::f64::consts::PI + 1e-9,
+            "rad (180deg)",
+        )?,
         servo_rate: l.quantity_of(pick!(l, camera.servo_rate), Dim::AngularSpeed, 0.0, true)?,
         turret_limit: pos_ang(pick!(l, camera.turret_limit))?,
         max_oblique: pos_ang(pick!(l, camera.max_oblique))?,
@@ -777,27 +846,35 @@ fn build(user: &Src, base: &Src, user_table: toml::Table) -> Result<Scenario, Sc
         (None, None) => (&[][..], base),
     };
     let mut deaths = Vec::new();
-    for d in deaths_raw {
+    let mut death_locs = Vec::new();
+    for (i, sd) in deaths_raw.iter().enumerate() {
+        let d = sd.get_ref();
+        let k = |f: &str| format!("faults.deaths[{i}].{f}");
         let robot = match &d.robot {
             Some(r) if *r.get_ref() >= 0 => *r.get_ref() as usize,
             Some(r) => {
                 return Err(dsrc.error(
                     r.span(),
-                    "faults.deaths.robot",
+                    &k("robot"),
                     "a robot index is at least 0".into(),
                     None,
                 ))
             }
-            None => return Err(missing_in(dsrc, "faults.deaths.robot")),
+            None => return Err(missing_in(dsrc, "faults.deaths", i, "robot", sd.span())),
         };
         let at = match &d.at {
-            Some(q) => dsrc.quantity(q, "faults.deaths.at", Dim::Duration)?,
-            None => return Err(missing_in(dsrc, "faults.deaths.at")),
+            Some(q) => time(dsrc, q, &k("at"))?,
+            None => return Err(missing_in(dsrc, "faults.deaths", i, "at", sd.span())),
         };
         deaths.push(Death {
             robot,
             at_ms: secs_to_ms(at),
         });
+        let (dl, dc) = line_col(
+            dsrc.text,
+            d.robot.as_ref().map_or(sd.span(), |r| r.span()).start,
+        );
+        death_locs.push((dsrc.name.to_string(), dl, dc));
     }
     let (occ_raw, osrc) = match (&user.raw.faults.occluders, &base.raw.faults.occluders) {
         (Some(v), _) => (v.as_slice(), user),
@@ -805,37 +882,54 @@ fn build(user: &Src, base: &Src, user_table: toml::Table) -> Result<Scenario, Sc
         (None, None) => (&[][..], base),
     };
     let mut occluders = Vec::new();
-    for o in occ_raw {
+    for (i, so) in occ_raw.iter().enumerate() {
+        let o = so.get_ref();
+        let k = |f: &str| format!("faults.occluders[{i}].{f}");
         let shape = match (&o.center, &o.radius, &o.a, &o.b) {
-            (Some(c), Some(r), None, None) => OccluderShape::Disc {
-                center: osrc.pair(c, "faults.occluders.center")?,
-                radius: osrc
-                    .quantity(r, "faults.occluders.radius", Dim::Length)?
-                    .abs(),
-            },
+            (Some(c), Some(r), None, None) => {
+                let radius = osrc.quantity(r, &k("radius"), Dim::Length)?;
+                if radius <= 0.0 {
+                    return Err(osrc.error(
+                        r.span(),
+                        &k("radius"),
+                        format!("must be positive, got \"{}\"", r.get_ref()),
+                        Some("e.g. radius = \"0.3m\"".into()),
+                    ));
+                }
+                OccluderShape::Disc {
+                    center: osrc.pair(c, &k("center"))?,
+                    radius,
+                }
+            }
             (None, None, Some(a), Some(b)) => OccluderShape::Segment {
-                a: osrc.pair(a, "faults.occluders.a")?,
-                b: osrc.pair(b, "faults.occluders.b")?,
+                a: osrc.pair(a, &k("a"))?,
+                b: osrc.pair(b, &k("b"))?,
             },
             _ => {
-                return Err(ScenarioError {
-                    file: osrc.name.to_string(),
-                    message: "an occluder is a disc (center, radius) or a segment (a, b)".into(),
-                    line: None,
-                    column: None,
-                    key: "faults.occluders".into(),
-                    hint: Some("e.g. { center = [\"1m\", \"0m\"], radius = \"0.3m\" }".into()),
-                })
+                return Err(osrc.error(
+                    so.span(),
+                    &format!("faults.occluders[{i}]"),
+                    "an occluder is a disc (center, radius) or a segment (a, b)".into(),
+                    Some("e.g. { center = [\"1m\", \"0m\"], radius = \"0.3m\" }".into()),
+                ))
             }
         };
         let from = match &o.from {
-            Some(q) => secs_to_ms(osrc.quantity(q, "faults.occluders.from", Dim::Duration)?),
+            Some(q) => secs_to_ms(time(osrc, q, &k("from"))?),
             None => 0,
         };
         let until = match &o.until {
-            Some(q) => secs_to_ms(osrc.quantity(q, "faults.occluders.until", Dim::Duration)?),
+            Some(q) => secs_to_ms(time(osrc, q, &k("until"))?),
             None => u32::MAX,
         };
+        if from > until {
+            return Err(osrc.error(
+                o.from.as_ref().map_or(so.span(), |q| q.span()),
+                &k("from"),
+                format!("`from` ({} ms) is after `until` ({until} ms)", from),
+                Some("an occluder is active from `from` until `until`".into()),
+            ));
+        }
         occluders.push(Occluder {
             shape,
             from_ms: from,
@@ -861,20 +955,64 @@ fn build(user: &Src, base: &Src, user_table: toml::Table) -> Result<Scenario, Sc
         camera,
         faults,
         user: user_table,
+        death_locs,
     };
+    for (i, (o, (src, span))) in s.arena.obstacles.iter().zip(&obstacle_spans).enumerate() {
+        let b = s.arena.bounds();
+        let what = if o.contains(s.home.position) {
+            Some("covers home")
+        } else if o.contains(s.robots.start_position) {
+            Some("covers the robots' start")
+        } else if o.min.0 <= b.min.0
+            && o.min.1 <= b.min.1
+            && o.max.0 >= b.max.0
+            && o.max.1 >= b.max.1
+        {
+            Some("covers the whole arena")
+        } else {
+            None
+        };
+        if let Some(what) = what {
+            return Err(src.error(
+                span.clone(),
+                &format!("arena.obstacles[{i}]"),
+                format!("obstacle {i} {what}"),
+                Some("move or shrink the obstacle".into()),
+            ));
+        }
+    }
     s.check_consistency(user)?;
     Ok(s)
 }
 
-fn missing_in(src: &Src, key: &str) -> ScenarioError {
-    ScenarioError {
-        file: src.name.to_string(),
-        message: "missing key".into(),
-        line: None,
-        column: None,
-        key: key.into(),
-        hint: Some("docs/spec.md lists every key".into()),
+/// A key missing from the `index`-th entry (at `span`) of an array of tables.
+fn missing_in(
+    src: &Src,
+    array: &str,
+    index: usize,
+    key: &str,
+    span: std::ops::Range<usize>,
+) -> ScenarioError {
+    src.error(
+        span,
+        &format!("{array}[{index}].{key}"),
+        "missing key".into(),
+        Some("docs/spec.md lists every key".into()),
+    )
+}
+
+/// A time of the run: a duration that is not negative.
+fn time(src: &Src, q: &Q, key: &str) -> Result<f64, ScenarioError> {
+    let v = src.quantity(q, key, Dim::Duration)?;
+    if v < 0.0 {
+        return Err(src.error(
+            q.span(),
+            key,
+            format!("a time of the run is at least 0, got \"{}\"", q.get_ref()),
+            Some("times count from the start of the run, e.g. \"120s\"".into()),
+        ));
     }
+    Ok(v)
 }
 
 fn secs_to_ms(s: f64) -> u32 {
@@ -938,12 +1076,26 @@ impl Scenario {
                     Some("e.g. --set arena.width=10m, --set robots=4, --set layout=clumped".into()),
                 ));
             }
+            if value.contains(['\n', '\r']) {
+                return Err(set_error(
+                    key,
+                    "a value is one line".into(),
+                    Some("give each key its own --set".into()),
+                ));
+            }
             let parsed: toml::Value = match toml::from_str::<toml::Table>(&format!("v = {value}")) {
                 Ok(mut t) => t
                     .remove("v")
                     .unwrap_or_else(|| toml::Value::String(value.into())),
                 Err(_) => toml::Value::String(value.trim().to_string()),
             };
+            if parsed.is_table() {
+                return Err(set_error(
+                    key,
+                    "a value, not a table".into(),
+                    Some("set one key at a time, e.g. --set arena.width=10m".into()),
+                ));
+            }
             let section = table
                 .entry(path[0].to_string())
                 .or_insert_with(|| toml::Value::Table(toml::Table::new()));
@@ -1025,6 +1177,68 @@ impl Scenario {
         s
     }
 
+    /// An upper bound on how many targets `targets.separation` apart fit where the layout puts
+    /// them (points at least `s` apart in a region are at most its area grown by `s/2`,
+    /// divided by the area of a disc of radius `s/2`, times the hexagonal packing density).
+    /// `None` when there is no separation rule.
+    fn most_targets(&self) -> Option<usize> {
+        let t = &self.targets;
+        let s = t.separation;
+        if s <= 0.0 {
+            return None;
+        }
+        let grown = match t.layout {
+            Layout::Uniform => {
+                let w = (self.arena.width - 2.0 * t.wall_clearance).max(0.0) + s;
+                let h = (self.arena.height - 2.0 * t.wall_clearance).max(0.0) + s;
+                w * h
+            }
+            Layout::Clumped => std::f64::consts::PI * (t.cache_radius + s / 2.0).powi(2),
+        };
+        let disc = std::f64::consts::PI * (s / 2.0).powi(2);
+        let density = std::f64::consts::PI / 12f64.sqrt();
+        Some((grown * density / disc).floor().min(usize::MAX as f64) as usize)
+    }
+
+    /// A team of `robots` may run in this scenario: within [`MAX_ROBOTS`], and every death
+    /// names one of its robots.
+    pub fn check_team(&self, robots: usize) -> Result<(), ScenarioError> {
+        if robots == 0 || robots > MAX_ROBOTS {
+            return Err(ScenarioError {
+                file: "--robots".into(),
+                message: format!("a team has 1 to {MAX_ROBOTS} robots, got {robots}"),
+                line: None,
+                column: None,
+                key: "robots.count".into(),
+                hint: None,
+            });
+        }
+        for (i, d) in self.faults.deaths.iter().enumerate() {
+            if d.robot >= robots {
+                let (file, line, column) = self
+                    .death_locs
+                    .get(i)
+                    .map_or((self.name.clone(), None, None), |(f, l, c)| {
+                        (f.clone(), Some(*l), Some(*c))
+                    });
+                return Err(ScenarioError {
+                    file,
+                    message: format!(
+                        "robot {} dies, but the team has {robots} robot{} (0 to {})",
+                        d.robot,
+                        if robots == 1 { "" } else { "s" },
+                        robots - 1
+                    ),
+                    line,
+                    column,
+                    key: format!("faults.deaths[{i}].robot"),
+                    hint: Some("a death names a robot of the team by index".into()),
+                });
+            }
+        }
+        Ok(())
+    }
+
     /// Cross-key rules: home, start and landmarks inside the arena.
     fn check_consistency(&self, user: &Src) -> Result<(), ScenarioError> {
         let b = self.arena.bounds();
@@ -1047,29 +1261,81 @@ impl Scenario {
                 hint: Some(hint.into()),
             }
         };
+        // A point outside the arena: blame the key the user wrote. When they moved or resized
+        // the arena but left the point at the default's value, it is the arena that is wrong.
+        let outside = |key: &str, what: String, hint: &str| {
+            let arena_keys = ["arena.origin", "arena.width", "arena.height"];
+            let blame = if find_key_line(user.text, key).is_none() {
+                arena_keys
+                    .iter()
+                    .find(|k| find_key_line(user.text, k).is_some())
+                    .copied()
+            } else {
+                None
+            };
+            let spans = format!(
+                "the arena spans x {} to {} m, y {} to {} m",
+                b.min.0, b.max.0, b.min.1, b.max.1
+            );
+            match blame {
+                Some(k) => err(
+                    k,
+                    format!("{what} (`{key}`, not set here) is outside the arena: {spans}"),
+                    "an arena's origin is its lower-left corner; check arena.origin, width and height",
+                ),
+                None => err(key, format!("{what} is outside the arena: {spans}"), hint),
+            }
+        };
         if !inside(self.home.position) {
-            return Err(err(
+            return Err(outside(
                 "home.position",
-                "home is outside the arena".into(),
+                "home".into(),
                 "move home or enlarge the arena",
             ));
         }
         if !inside(self.robots.start_position) {
-            return Err(err(
+            return Err(outside(
                 "robots.start_position",
-                "the start is outside the arena".into(),
+                "the start".into(),
                 "move the start or enlarge the arena",
             ));
         }
         for p in super::localize::landmark_positions(&self.landmarks) {
             if !inside(p) {
-                return Err(err(
+                return Err(outside(
                     "landmarks.position",
-                    format!(
-                        "a landmark at ({:.2}, {:.2}) is outside the arena",
-                        p.0, p.1
-                    ),
+                    format!("a landmark at ({:.2}, {:.2})", p.0, p.1),
                     "put the landmarks on a wall, facing into the arena",
+                ));
+            }
+        }
+        if self.ir.side_min > self.ir.side_max {
+            return Err(err(
+                "ir.side_min",
+                "side_min is above side_max".into(),
+                "a side sensor's cone runs from side_min to side_max, e.g. 30deg and 150deg",
+            ));
+        }
+        let short = self.arena.width.min(self.arena.height);
+        if 2.0 * self.robots.radius >= short {
+            return Err(err(
+                "robots.radius",
+                format!(
+                    "a robot {} m across does not fit in an arena {short} m wide",
+                    2.0 * self.robots.radius
+                ),
+                "a MinDART robot has a radius of about 0.15m",
+            ));
+        }
+        if let Some(most) = self.most_targets() {
+            if self.targets.count > most {
+                return Err(err(
+                    "targets.count",
+                    format!(
+                        "{} targets {} m apart do not fit: at most {most} do",
+                        self.targets.count, self.targets.separation
+                    ),
+                    "lower targets.count or targets.separation, or enlarge the arena",
                 ));
             }
         }

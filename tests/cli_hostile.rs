@@ -1,0 +1,223 @@
+//! Issue 18, the CLI's side: hostile input never panics, aborts, floods, hangs or leaves an
+//! error without a location; exit codes stay 0/1/2 (docs/spec.md, "Diagnostics contract").
+//! Each test is the fuzz campaign's minimized reproducer.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+
+fn mindartc(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_mindartc"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap_or_else(|e| panic!("cannot run mindartc: {e}"))
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn temp_file(dir: &Path, name: &str, bytes: &[u8]) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, bytes).unwrap_or_else(|e| panic!("write {}: {e}", p.display()));
+    p
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap_or_default()
+}
+
+#[test]
+fn error_past_column_65535_is_located_not_a_panic() {
+    let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
+    let wide = format!("{}@\n", " ".repeat(65_536));
+    let f = temp_file(dir.path(), "wide.mbl", wide.as_bytes());
+    let o = mindartc(&["check", s(&f)]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stderr(&o).contains("wide.mbl:1:65537"), "{}", stderr(&o));
+    assert!(stderr(&o).len() < 4_000);
+}
+
+#[test]
+fn unclosed_brackets_do_not_flood() {
+    let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
+    for (name, text) in [
+        ("one_line.mbl", "[".repeat(10_000)),
+        ("lines.mbl", "[\n".repeat(10_000)),
+        ("deep.mbl", "[".repeat(100_000)),
+    ] {
+        let f = temp_file(dir.path(), name, text.as_bytes());
+        let o = mindartc(&["check", s(&f)]);
+        assert_eq!(o.status.code(), Some(1));
+        assert!(
+            stderr(&o).len() < 10_000,
+            "{name}: {} bytes",
+            stderr(&o).len()
+        );
+    }
+}
+
+#[test]
+fn diagnostics_are_capped_with_a_count_of_the_rest() {
+    let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
+    let f = temp_file(dir.path(), "at.mbl", "@\n".repeat(200_000).as_bytes());
+    let o = mindartc(&["check", s(&f)]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = stderr(&o);
+    assert!(
+        err.contains("and 199,901 more (199,901 errors, 0 warnings) not shown"),
+        "{err}"
+    );
+    assert!(err.contains("200001 errors"), "{err}");
+    let o = mindartc(&["check", "--format", "json", s(&f)]);
+    assert_eq!(String::from_utf8_lossy(&o.stdout).lines().count(), 100);
+}
+
+#[test]
+fn closed_pipe_ends_quietly() {
+    let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
+    let f = temp_file(dir.path(), "at.mbl", "@\n".repeat(1_000).as_bytes());
+    for args in [
+        vec!["check", s(&f)],
+        vec!["check", "--format", "json", s(&f)],
+        vec!["explain", "E0101"],
+    ] {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_mindartc"))
+            .args(&args)
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap_or_else(|e| panic!("{e}"));
+        drop(child.stdout.take());
+        drop(child.stderr.take());
+        let status = child.wait().unwrap_or_else(|e| panic!("{e}"));
+        // 101 would be a panic, a signal no code at all.
+        assert!(matches!(status.code(), Some(0..=2)), "{args:?}: {status:?}");
+    }
+}
+
+#[cfg(unix)]
+#[test]
+fn check_and_fmt_refuse_a_fifo() {
+    let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
+    let fifo = dir.path().join("pipe.mbl");
+    let made = Command::new("mkfifo").arg(&fifo).status();
+    if !made.is_ok_and(|s| s.success()) {
+        return; // no mkfifo here: nothing to test
+    }
+    for cmd in ["check", "fmt"] {
+        let o = mindartc(&[cmd, s(&fifo)]);
+        assert_eq!(o.status.code(), Some(2), "{cmd}");
+        assert!(stderr(&o).contains("not a regular file"), "{}", stderr(&o));
+    }
+}
+
+#[test]
+fn invalid_utf8_names_the_byte() {
+    let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
+    let f = temp_file(dir.path(), "bad.mbl", b"program\n P \xff\n");
+    let o = mindartc(&["check", s(&f)]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("invalid UTF-8 at byte 11 (line 2, column 4)"),
+        "{}",
+        stderr(&o)
+    );
+    let sc = temp_file(dir.path(), "bad.toml", b"[arena]\n\xfe = 1\n");
+    let o = mindartc(&["run", "examples/forager.mbl", "--scenario", s(&sc)]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("invalid UTF-8 at byte 8 (line 2, column 1)"),
+        "{}",
+        stderr(&o)
+    );
+    let o = mindartc(&["experiment", "--quiet", s(&sc)]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("invalid UTF-8 at byte 8"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn robots_is_bounded_before_allocating() {
+    for n in ["0", "18446744073709551615", "100000000", "-1"] {
+        let o = mindartc(&["run", "examples/forager.mbl", &format!("--robots={n}")]);
+        assert_eq!(o.status.code(), Some(2), "{n}: {}", stderr(&o));
+        assert!(
+            stderr(&o).contains("a team has 1 to 1000000 robots"),
+            "{}",
+            stderr(&o)
+        );
+    }
+    let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
+    let plan = temp_file(dir.path(), "p.toml", b"robots = [100000000]\n");
+    let o = mindartc(&["experiment", "--quiet", s(&plan)]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("p.toml:1:10"), "{}", stderr(&o));
+}
+
+#[test]
+fn experiment_refuses_zero_runs_and_bad_caps() {
+    let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
+    let out = dir.path().join("out");
+    let o = mindartc(&["experiment", "--quiet", "--runs", "0", "--out", s(&out)]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(!out.exists());
+    for cap in ["nan", "-5", "0", "inf"] {
+        let o = mindartc(&[
+            "experiment",
+            "--quiet",
+            &format!("--cap={cap}"),
+            "--out",
+            s(&out),
+        ]);
+        assert_eq!(o.status.code(), Some(2), "{cap}: {}", stderr(&o));
+        assert!(stderr(&o).contains("--cap"), "{}", stderr(&o));
+    }
+    let plan = temp_file(dir.path(), "p.toml", b"seed = 1.5\n");
+    let o = mindartc(&["experiment", "--quiet", s(&plan)]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = stderr(&o);
+    assert!(
+        err.contains("p.toml:1:8") && err.contains("whole number"),
+        "{err}"
+    );
+}
+
+#[test]
+fn run_refuses_an_unwritable_trace_before_simulating() {
+    let t = std::time::Instant::now();
+    let o = mindartc(&[
+        "run",
+        "examples/forager.mbl",
+        "--trace",
+        "no/such/dir/t.jsonl",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("cannot write no/such/dir/t.jsonl"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(t.elapsed().as_secs() < 20);
+}
+
+#[test]
+fn a_death_outside_the_team_is_located() {
+    let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
+    let sc = temp_file(
+        dir.path(),
+        "d.toml",
+        b"[faults]\ndeaths = [ { robot = 99, at = \"5s\" } ]\n",
+    );
+    let o = mindartc(&["run", "examples/forager.mbl", "--scenario", s(&sc)]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("d.toml:2:22: faults.deaths[0].robot"),
+        "{}",
+        stderr(&o)
+    );
+}
