@@ -50,6 +50,7 @@ fn main() {
         let dir = out.join(&name);
         for (file, rel) in [
             ("mathf.rs", "src/mathf.rs"),
+            ("sem.rs", "src/sem.rs"),
             ("program.rs", "src/program.rs"),
         ] {
             write(&dir.join(file), krate.file(rel).unwrap_or_default());
@@ -61,7 +62,7 @@ fn main() {
         let d = dir.display();
         let _ = writeln!(
             index,
-            "/// Firmware of test program `{name}`.\npub mod {name} {{\n    #[path = \"{d}/mathf.rs\"]\n    #[allow(clippy::all)]\n    pub mod mathf;\n    #[path = \"{d}/program.rs\"]\n    #[deny(warnings)]\n    #[allow(clippy::all)]\n    pub mod program;\n    #[path = \"{d}/adapter.rs\"]\n    #[allow(clippy::all)]\n    pub mod adapter;\n}}\n"
+            "/// Firmware of test program `{name}`.\npub mod {name} {{\n    #[path = \"{d}/mathf.rs\"]\n    #[allow(clippy::all)]\n    pub mod mathf;\n    #[path = \"{d}/sem.rs\"]\n    #[allow(clippy::all)]\n    pub mod sem;\n    #[path = \"{d}/program.rs\"]\n    #[deny(warnings)]\n    #[allow(clippy::all)]\n    pub mod program;\n    #[path = \"{d}/adapter.rs\"]\n    #[allow(clippy::all)]\n    pub mod adapter;\n}}\n"
         );
         let _ = writeln!(table, "    ({name:?}, {}),", krate.state_bytes);
         let _ = writeln!(

@@ -136,7 +136,15 @@ pub fn mini() -> Module {
         vec![
             Instr::Command {
                 actuator: 0,
-                args: vec![c(Value::Int(0), Type::Int), num(0.0)],
+                // an int passed for a real parameter: lowering would insert this widening
+                // (D-11), and the emitter and interpreter both rely on it being explicit.
+                args: vec![
+                    e(
+                        ExprKind::Convert(Conv::Widen, Box::new(c(Value::Int(0), Type::Int))),
+                        Type::Real,
+                    ),
+                    num(0.0),
+                ],
             },
             Instr::Assign {
                 place: count,

@@ -13,6 +13,7 @@ pub mod explain;
 pub mod ir;
 pub mod mathf;
 pub mod pipeline;
+pub mod sem;
 
 pub mod source;
 pub mod stdlib;

@@ -23,6 +23,10 @@ pub fn sqrt(x: f32) -> f32 {
     if x <= 0.0 || x.is_nan() {
         return 0.0;
     }
+    if x == f32::INFINITY {
+        // Newton's step would compute inf / inf = NaN.
+        return x;
+    }
     let mut y = f32::from_bits((x.to_bits() >> 1) + 0x1fbd_1df5);
     let mut i = 0;
     while i < 4 {
@@ -32,24 +36,48 @@ pub fn sqrt(x: f32) -> f32 {
     y
 }
 
-/// Wrap an angle into (-pi, pi].
+/// Wrap an angle into (-pi, pi], in bounded time for every input: NaN and +-inf give 0.
+///
+/// One reduction step subtracts `trunc(a / 2pi) * 2pi`; at most two corrections by 2pi
+/// follow. For |a| beyond about 1e4 rad a step leaves a remainder of a few ulps of `a` (the
+/// product rounds), so the step repeats, each time on a number about 2^20 smaller: eight
+/// steps reach (-pi, pi] from any finite `f32` (|a| <= 3.4e38). The loops are counted so
+/// no input can make them run on (an earlier version looped forever above ~1.35e10 rad).
 pub fn wrap(a: f32) -> f32 {
-    if a.is_nan() {
+    // NaN and +-inf: `a - a` is NaN exactly for those.
+    if a - a != 0.0 {
         return 0.0;
     }
     let two_pi = 2.0 * PI;
     let mut a = a;
-    if a > PI || a <= -PI {
-        let k = (a / two_pi) as i32;
-        a -= k as f32 * two_pi;
-        while a > PI {
+    let mut steps = 0;
+    while (a > PI || a <= -PI) && steps < 8 {
+        let q = a / two_pi;
+        // trunc(q) without `f32::trunc` (not in core): an f32 of magnitude 2^23 or more is an
+        // integer already, and below that it fits an i32.
+        let k = if abs(q) < 8_388_608.0 {
+            (q as i32) as f32
+        } else {
+            q
+        };
+        a -= k * two_pi;
+        let mut fix = 0;
+        while a > PI && fix < 2 {
             a -= two_pi;
+            fix += 1;
         }
-        while a <= -PI {
+        while a <= -PI && fix < 4 {
             a += two_pi;
+            fix += 1;
         }
+        steps += 1;
     }
-    a
+    if a > PI || a <= -PI {
+        // Unreachable for f32 inputs (see above); kept so the contract holds by construction.
+        0.0
+    } else {
+        a
+    }
 }
 
 /// atan on [-1, 1] (minimax polynomial, error below 1e-5 rad).

@@ -28,10 +28,12 @@ fn f1_emitted_program_of_mini_snapshot() {
             "Cargo.toml",
             "src/lib.rs",
             "src/mathf.rs",
+            "src/sem.rs",
             "src/program.rs"
         ]
     );
     assert_eq!(k.file("src/mathf.rs"), Some(mindart_lang::emit::MATHF));
+    assert_eq!(k.file("src/sem.rs"), Some(mindart_lang::emit::SEM));
     let lib = k.file("src/lib.rs").unwrap_or_default();
     assert!(lib.contains("#![no_std]") && lib.contains("#![forbid(unsafe_code)]"));
     assert!(!k

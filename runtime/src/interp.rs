@@ -12,15 +12,16 @@
 
 use crate::port::{DeviceState, OpStatus, RobotPort};
 use crate::trace::{BehaviorRef, Event, TraceSink};
-use mindart_lang::check::{Builtin, StackMethod};
 use mindart_lang::ir::{
-    secs_to_ms, BehaviorIr, BinOp, DeviceId, Expr, ExprKind, Field, Instr, Module, Pc, Place,
-    StateId, Trigger, UnOp, Value,
+    secs_to_ms, BehaviorIr, DeviceId, Instr, Module, Pc, Place, StateId, Trigger, Value,
 };
-use mindart_lang::mathf;
 use mindart_lang::syntax::ast::Protocol;
 use mindart_lang::types::Type;
 use std::sync::Arc;
+use storage::zero_image;
+
+mod eval;
+mod storage;
 
 /// Instructions one turn may execute without reaching a yield point (D-17's guard).
 pub const TURN_FUEL: u32 = 10_000;
@@ -164,74 +165,6 @@ pub struct Interp<'m> {
     current: Option<usize>,
     pending_goto: Option<StateId>,
     deadlocks: u64,
-}
-
-fn zero_image(ty: &Type, out: &mut Vec<Value>) {
-    match ty {
-        Type::Stack(_, n) => {
-            out.push(Value::Int(0));
-            out.resize(out.len() + *n as usize, Value::Unit);
-        }
-        t => out.push(Value::zero(t)),
-    }
-}
-
-fn stack_shape(ty: &Type) -> (u32, Value) {
-    match ty {
-        Type::Stack(elem, n) => (*n, Value::zero(elem)),
-        _ => (0, Value::Unit),
-    }
-}
-
-fn num_cmp(a: Value, b: Value) -> Option<std::cmp::Ordering> {
-    match (a, b) {
-        (Value::Int(x), Value::Int(y)) => Some(x.cmp(&y)),
-        _ => a.as_f32().partial_cmp(&b.as_f32()),
-    }
-}
-
-fn values_equal(a: Value, b: Value) -> bool {
-    match (a, b) {
-        (Value::Int(x), Value::Num(y)) | (Value::Num(y), Value::Int(x)) => x as f32 == y,
-        _ => a == b,
-    }
-}
-
-fn xy(v: Value) -> (f32, f32) {
-    match v {
-        Value::Pos(x, y) | Value::Pose(x, y, _) => (x, y),
-        _ => (0.0, 0.0),
-    }
-}
-
-fn arith(op: BinOp, a: Value, b: Value) -> Value {
-    if let (Value::Int(x), Value::Int(y)) = (a, b) {
-        return Value::Int(match op {
-            BinOp::Add => x.wrapping_add(y),
-            BinOp::Sub => x.wrapping_sub(y),
-            BinOp::Mul => x.wrapping_mul(y),
-            _ => {
-                if y == 0 {
-                    0
-                } else {
-                    x.wrapping_div(y)
-                }
-            }
-        });
-    }
-    let (x, y) = (a.as_f32(), b.as_f32());
-    Value::Num(match op {
-        BinOp::Add => x + y,
-        BinOp::Sub => x - y,
-        BinOp::Mul => x * y,
-        _ => {
-            if y == 0.0 {
-                0.0
-            } else {
-                x / y
-            }
-        }
-    })
 }
 
 impl<'m> Interp<'m> {
@@ -441,11 +374,6 @@ impl<'m> Interp<'m> {
         let m = self.m;
         let (s, b) = self.bref(bi);
         &m.states[s].behaviors[b]
-    }
-
-    fn actuator_params(&self, a: usize) -> &'m [(String, Type)] {
-        let m = self.m;
-        m.platform.actuators.get(a).map_or(&[][..], |x| &x.params)
     }
 
     fn range_of(&self, state: StateId) -> (usize, usize) {
@@ -807,14 +735,14 @@ impl<'m> Interp<'m> {
             };
             match ins {
                 Instr::Assign { place, value } => {
+                    // Lowering converted the value to the place's type (D-11).
                     let v = self.eval(value, bi, port);
                     self.write_place(*place, bi, v);
                     self.rt[bi].pc = pc + 1;
                 }
                 Instr::Command { actuator, args } => {
-                    let params = self.actuator_params(*actuator);
                     let base = self.shape.scratch_off;
-                    let n = self.eval_args(args, params, base, bi, port);
+                    let n = self.eval_args(args, base, bi, port);
                     let buf = &self.vals[base..base + n];
                     port.command(*actuator, buf);
                     trace_ev(trace, now, || Event::Command {
@@ -830,9 +758,8 @@ impl<'m> Interp<'m> {
                     duration,
                 } => {
                     if self.rt[bi].wake.is_none() {
-                        let params = self.actuator_params(*actuator);
                         let base = self.shape.beh[bi].cmd_base as usize;
-                        let n = self.eval_args(args, params, base, bi, port);
+                        let n = self.eval_args(args, base, bi, port);
                         self.rt[bi].cmd_len = n as u32;
                         let d = secs_to_ms(self.eval(duration, bi, port).as_f32());
                         let buf = &self.vals[base..base + n];
@@ -851,10 +778,8 @@ impl<'m> Interp<'m> {
                 Instr::Call { op, args, dest } => {
                     if !self.rt[bi].op_active {
                         let takes = self.m.platform.ops.get(*op).map_or(0, |o| o.takes_ms);
-                        let m = self.m;
-                        let params = m.platform.ops.get(*op).map_or(&[][..], |o| &o.params);
                         let base = self.shape.scratch_off;
-                        let n = self.eval_args(args, params, base, bi, port);
+                        let n = self.eval_args(args, base, bi, port);
                         port.op_start(*op, &self.vals[base..base + n], now, takes);
                         trace_ev(trace, now, || Event::OpStart { b, op: *op });
                         self.rt[bi].op_active = true;
@@ -867,8 +792,11 @@ impl<'m> Interp<'m> {
                         OpStatus::Done(v) => {
                             self.rt[bi].op_active = false;
                             trace_ev(trace, now, || Event::OpEnd { b, op: *op });
-                            if let Some(d) = dest {
-                                self.write_place(*d, bi, v);
+                            if let (Some(d), Some(ret)) = (
+                                dest,
+                                self.m.platform.ops.get(*op).and_then(|o| o.ret.as_ref()),
+                            ) {
+                                self.write_converted(*d, bi, v, ret);
                             }
                             self.rt[bi].pc = pc + 1;
                         }
@@ -881,8 +809,10 @@ impl<'m> Interp<'m> {
                 }
                 Instr::Pop { stack, dest } => {
                     let v = self.pop(*stack, bi);
-                    if let Some(d) = dest {
-                        self.write_place(*d, bi, v);
+                    if let (Some(d), Some(Type::Stack(elem, _))) =
+                        (dest, self.place_type(*stack, bi))
+                    {
+                        self.write_converted(*d, bi, v, elem);
                     }
                     self.rt[bi].pc = pc + 1;
                 }
@@ -1088,329 +1018,6 @@ impl<'m> Interp<'m> {
             r.last_start = None;
         }
         self.current = None;
-    }
-
-    // ---- storage (D-stack) ----
-
-    /// Evaluates `args` (coerced to `params`, D-11) into `vals[base..]`, returning how many
-    /// were stored. The run at `base` holds the platform's largest arity, which the checker
-    /// guarantees no call exceeds; extra arguments are still evaluated (for their random
-    /// draws) but not stored.
-    fn eval_args(
-        &mut self,
-        args: &[Expr],
-        params: &[(String, Type)],
-        base: usize,
-        bi: usize,
-        port: &mut impl RobotPort,
-    ) -> usize {
-        let room = self.room_at(base);
-        let mut n = 0;
-        for (k, a) in args.iter().enumerate() {
-            let v = coerce(self.eval(a, bi, port), params.get(k));
-            if k < room {
-                self.vals[base + k] = v;
-                n = k + 1;
-            }
-        }
-        n
-    }
-
-    /// The argument run starting at `base`: the scratch run or a behavior's latched run, each
-    /// the platform's largest arity long.
-    fn room_at(&self, base: usize) -> usize {
-        self.vals
-            .len()
-            .saturating_sub(self.shape.scratch_off)
-            .min(self.vals.len().saturating_sub(base))
-    }
-
-    fn slot(&self, place: Place, bi: usize) -> (bool, usize) {
-        match place {
-            Place::Var(v) => {
-                let slot = self.shape.var_slot.get(v).copied();
-                (true, slot.map_or(usize::MAX, |s| s as usize))
-            }
-            Place::Local(l) => {
-                let Some(r) = self.shape.beh.get(bi) else {
-                    return (false, usize::MAX);
-                };
-                let off = self
-                    .shape
-                    .local_offs
-                    .get((r.offs_base as usize).saturating_add(l))
-                    .copied();
-                (
-                    false,
-                    off.map_or(usize::MAX, |o| r.local_base as usize + o as usize),
-                )
-            }
-        }
-    }
-
-    fn place_type(&self, place: Place, bi: usize) -> Option<&'m Type> {
-        match place {
-            Place::Var(v) => self.m.vars.get(v).map(|v| &v.ty),
-            Place::Local(l) => self.behavior(bi).locals.get(l).map(|l| &l.ty),
-        }
-    }
-
-    fn read_slot(&self, var: bool, s: usize) -> Value {
-        let sh = &*self.shape;
-        let store = if var {
-            &self.vals[sh.vars_off..sh.locals_off]
-        } else {
-            &self.vals[sh.locals_off..sh.locals_end]
-        };
-        store.get(s).copied().unwrap_or(Value::Unit)
-    }
-
-    fn write_slot(&mut self, var: bool, s: usize, v: Value) {
-        let sh = &*self.shape;
-        let store = if var {
-            &mut self.vals[sh.vars_off..sh.locals_off]
-        } else {
-            &mut self.vals[sh.locals_off..sh.locals_end]
-        };
-        if let Some(x) = store.get_mut(s) {
-            *x = v;
-        }
-    }
-
-    fn write_place(&mut self, place: Place, bi: usize, v: Value) {
-        let v = match v {
-            Value::Int(i) => match self.place_type(place, bi) {
-                Some(Type::Int) | None => v,
-                Some(t) if t.is_numeric() => Value::Num(i as f32),
-                Some(_) => v,
-            },
-            // A pose stored where a pos is declared keeps its position (T-rule pose-as-pos),
-            // as the firmware's typed field does.
-            Value::Pose(x, y, _) => match self.place_type(place, bi) {
-                Some(Type::Pos) | Some(Type::Option(_)) if self.place_is_pos(place, bi) => {
-                    Value::Pos(x, y)
-                }
-                _ => v,
-            },
-            _ => v,
-        };
-        let (var, s) = self.slot(place, bi);
-        self.write_slot(var, s, v);
-    }
-
-    /// Whether a place holds a `pos` or an `option<pos>`.
-    fn place_is_pos(&self, place: Place, bi: usize) -> bool {
-        match self.place_type(place, bi) {
-            Some(Type::Pos) => true,
-            Some(Type::Option(inner)) => **inner == Type::Pos,
-            _ => false,
-        }
-    }
-
-    fn push(&mut self, place: Place, bi: usize, v: Value) {
-        let (cap, _) = self
-            .place_type(place, bi)
-            .map_or((0, Value::Unit), stack_shape);
-        // Elements take the stack's declared element representation, as the firmware's
-        // typed array does (int widened to real, pose kept as its position).
-        let v = match (v, self.place_type(place, bi)) {
-            (Value::Int(i), Some(Type::Stack(e, _))) if e.is_numeric() && **e != Type::Int => {
-                Value::Num(i as f32)
-            }
-            (Value::Pose(x, y, _), Some(Type::Stack(e, _))) if **e == Type::Pos => Value::Pos(x, y),
-            _ => v,
-        };
-        let (var, s) = self.slot(place, bi);
-        let len = self.read_slot(var, s).as_i32().max(0) as u32;
-        if len < cap {
-            self.write_slot(var, s + 1 + len as usize, v);
-            self.write_slot(var, s, Value::Int(len as i32 + 1));
-        }
-    }
-
-    fn pop(&mut self, place: Place, bi: usize) -> Value {
-        let (_, zero) = self
-            .place_type(place, bi)
-            .map_or((0, Value::Unit), stack_shape);
-        let (var, s) = self.slot(place, bi);
-        let len = self.read_slot(var, s).as_i32();
-        if len <= 0 {
-            return zero;
-        }
-        self.write_slot(var, s, Value::Int(len - 1));
-        self.read_slot(var, s + len as usize)
-    }
-
-    fn stack_method(&self, m: StackMethod, place: Place, bi: usize) -> Value {
-        let (cap, zero) = self
-            .place_type(place, bi)
-            .map_or((0, Value::Unit), stack_shape);
-        let (var, s) = self.slot(place, bi);
-        let len = self.read_slot(var, s).as_i32().max(0);
-        match m {
-            StackMethod::Empty => Value::Bool(len == 0),
-            StackMethod::Full => Value::Bool(len as u32 >= cap),
-            StackMethod::Len => Value::Int(len),
-            StackMethod::Top if len > 0 => self.read_slot(var, s + len as usize),
-            _ => zero,
-        }
-    }
-
-    // ---- expressions (D-arith, D-builtin, D-random) ----
-
-    fn eval(&self, e: &Expr, bi: usize, port: &mut impl RobotPort) -> Value {
-        match &e.kind {
-            ExprKind::Const(v) => *v,
-            ExprKind::Sensor(i) => self.vals[..self.shape.n_sens]
-                .get(*i)
-                .copied()
-                .unwrap_or(Value::Unit),
-            ExprKind::Param(i) => self.m.params.get(*i).map_or(Value::Unit, |p| p.value),
-            ExprKind::Var(_) | ExprKind::Local(_) => {
-                let place = match e.kind {
-                    ExprKind::Var(v) => Place::Var(v),
-                    ExprKind::Local(l) => Place::Local(l),
-                    _ => return Value::Unit,
-                };
-                let (var, s) = self.slot(place, bi);
-                self.read_slot(var, s)
-            }
-            ExprKind::Tuple(items) => match items.as_slice() {
-                [x, y] => {
-                    let x = self.eval(x, bi, port).as_f32();
-                    Value::Pos(x, self.eval(y, bi, port).as_f32())
-                }
-                [x, y, t] => {
-                    let x = self.eval(x, bi, port).as_f32();
-                    let y = self.eval(y, bi, port).as_f32();
-                    Value::Pose(x, y, self.eval(t, bi, port).as_f32())
-                }
-                _ => Value::Unit,
-            },
-            ExprKind::Field(inner, f) => {
-                let v = self.eval(inner, bi, port);
-                match (v, f) {
-                    (Value::Pos(x, _) | Value::Pose(x, _, _), Field::X) => Value::Num(x),
-                    (Value::Pos(_, y) | Value::Pose(_, y, _), Field::Y) => Value::Num(y),
-                    (Value::Pose(_, _, t), Field::Theta) => Value::Num(t),
-                    _ => Value::Num(0.0),
-                }
-            }
-            ExprKind::Unary(op, inner) => {
-                let v = self.eval(inner, bi, port);
-                match (op, v) {
-                    (UnOp::Not, v) => Value::Bool(!v.as_bool()),
-                    (UnOp::Neg, Value::Int(i)) => Value::Int(i.wrapping_neg()),
-                    (UnOp::Neg, v) => Value::Num(-v.as_f32()),
-                }
-            }
-            ExprKind::Binary(op, a, b) => {
-                let op = *op;
-                match op {
-                    BinOp::And => Value::Bool(
-                        self.eval(a, bi, port).as_bool() && self.eval(b, bi, port).as_bool(),
-                    ),
-                    BinOp::Or => Value::Bool(
-                        self.eval(a, bi, port).as_bool() || self.eval(b, bi, port).as_bool(),
-                    ),
-                    _ => {
-                        let x = self.eval(a, bi, port);
-                        let y = self.eval(b, bi, port);
-                        use std::cmp::Ordering::*;
-                        match op {
-                            BinOp::Eq => Value::Bool(values_equal(x, y)),
-                            BinOp::Ne => Value::Bool(!values_equal(x, y)),
-                            BinOp::Lt => Value::Bool(num_cmp(x, y) == Some(Less)),
-                            BinOp::Le => Value::Bool(matches!(num_cmp(x, y), Some(Less | Equal))),
-                            BinOp::Gt => Value::Bool(num_cmp(x, y) == Some(Greater)),
-                            BinOp::Ge => {
-                                Value::Bool(matches!(num_cmp(x, y), Some(Greater | Equal)))
-                            }
-                            _ => arith(op, x, y),
-                        }
-                    }
-                }
-            }
-            ExprKind::Builtin(f, args) => self.builtin(*f, args, bi, port),
-            ExprKind::Stack(m, place) => self.stack_method(*m, *place, bi),
-        }
-    }
-
-    fn builtin(&self, f: Builtin, args: &[Expr], bi: usize, port: &mut impl RobotPort) -> Value {
-        let mut vals = [Value::Unit; 3];
-        for (slot, a) in vals.iter_mut().zip(args) {
-            *slot = self.eval(a, bi, port);
-        }
-        let [a, b, c] = vals;
-        match f {
-            Builtin::Distance => {
-                let ((x0, y0), (x1, y1)) = (xy(a), xy(b));
-                Value::Num(mathf::hypot(x1 - x0, y1 - y0))
-            }
-            Builtin::Bearing => {
-                let (x, y, t) = match a {
-                    Value::Pose(x, y, t) => (x, y, t),
-                    Value::Pos(x, y) => (x, y, 0.0),
-                    _ => (0.0, 0.0, 0.0),
-                };
-                let (tx, ty) = xy(b);
-                Value::Num(mathf::bearing(x, y, t, tx, ty))
-            }
-            Builtin::Abs => match a {
-                Value::Int(i) => Value::Int(i.wrapping_abs()),
-                v => Value::Num(mathf::abs(v.as_f32())),
-            },
-            Builtin::Min => {
-                if num_cmp(b, a) == Some(std::cmp::Ordering::Less) {
-                    b
-                } else {
-                    a
-                }
-            }
-            Builtin::Max => {
-                if num_cmp(b, a) == Some(std::cmp::Ordering::Greater) {
-                    b
-                } else {
-                    a
-                }
-            }
-            Builtin::Clamp => {
-                if num_cmp(a, b) == Some(std::cmp::Ordering::Less) {
-                    b
-                } else if num_cmp(a, c) == Some(std::cmp::Ordering::Greater) {
-                    c
-                } else {
-                    a
-                }
-            }
-            Builtin::Random => {
-                let u = port.random_unit();
-                match (a, b) {
-                    (Value::Int(lo), Value::Int(hi)) => {
-                        if hi <= lo {
-                            Value::Int(lo)
-                        } else {
-                            let span = hi as i64 - lo as i64;
-                            let k = ((span as f32 * u) as i64).clamp(0, span - 1);
-                            Value::Int((lo as i64 + k) as i32)
-                        }
-                    }
-                    _ => {
-                        let (lo, hi) = (a.as_f32(), b.as_f32());
-                        Value::Num(lo + (hi - lo) * u)
-                    }
-                }
-            }
-        }
-    }
-}
-
-/// D-11: an `int` value passed where the platform declares a `real` or a quantity is widened,
-/// so the port (and the firmware's typed `Hal`) always sees the declared representation.
-fn coerce(v: Value, param: Option<&(String, Type)>) -> Value {
-    match (v, param) {
-        (Value::Int(i), Some((_, t))) if t.is_numeric() && *t != Type::Int => Value::Num(i as f32),
-        _ => v,
     }
 }
 

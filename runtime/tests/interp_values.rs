@@ -62,7 +62,7 @@ fn d_arith_int_wraps_and_div_by_zero_is_zero() {
             ibin(BinOp::Div, i32::MIN, -1),
             bin(BinOp::Div, num(1.0), num(0.0)),
             ibin(BinOp::Lt, -1, 0),
-            bin(BinOp::Eq, int(2), num(2.0)),
+            bin(BinOp::Eq, widen(int(2)), num(2.0)),
         ],
         0,
     );

@@ -23,7 +23,7 @@ fn walk(e: &Expr, r: &mut Reads) {
         ExprKind::Param(p) => set(&mut r.params, *p),
         ExprKind::Var(v) => set(&mut r.vars, *v),
         ExprKind::Tuple(es) | ExprKind::Builtin(_, es) => es.iter().for_each(|x| walk(x, r)),
-        ExprKind::Field(x, _) | ExprKind::Unary(_, x) => walk(x, r),
+        ExprKind::Field(x, _) | ExprKind::Unary(_, x) | ExprKind::Convert(_, x) => walk(x, r),
         ExprKind::Binary(_, a, b) => {
             walk(a, r);
             walk(b, r);

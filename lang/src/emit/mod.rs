@@ -21,6 +21,11 @@ use std::path::{Path, PathBuf};
 /// `lang/src/mathf.rs`, copied verbatim into every crate so both consumers share one math.
 pub const MATHF: &str = include_str!("../mathf.rs");
 
+/// `lang/src/sem.rs`, the meaning of values (operators, comparisons, builtins), copied
+/// verbatim beside `mathf.rs`: the interpreter's evaluator and the firmware call the same
+/// functions.
+pub const SEM: &str = include_str!("../sem.rs");
+
 /// Name of the marker file that identifies a directory as one of our outputs.
 pub const MARKER: &str = ".mindartc-crate";
 
@@ -93,7 +98,7 @@ pub fn emit_rust(
         module.name
     );
     let lib = format!(
-        "//! Firmware for MBL program `{}`, emitted by mindartc. No heap, no unsafe, no dependencies.\n//! Static RAM: {} bytes (`STATE_BYTES`).\n#![no_std]\n#![forbid(unsafe_code)]\n\npub mod mathf;\nmod program;\n\npub use program::*;\n",
+        "//! Firmware for MBL program `{}`, emitted by mindartc. No heap, no unsafe, no dependencies.\n//! Static RAM: {} bytes (`STATE_BYTES`).\n#![no_std]\n#![forbid(unsafe_code)]\n\npub mod mathf;\npub mod sem;\nmod program;\n\npub use program::*;\n",
         module.name, g.state_bytes
     );
     EmittedCrate {
@@ -106,6 +111,7 @@ pub fn emit_rust(
             ("Cargo.toml".to_string(), cargo),
             ("src/lib.rs".to_string(), lib),
             ("src/mathf.rs".to_string(), MATHF.to_string()),
+            ("src/sem.rs".to_string(), SEM.to_string()),
             ("src/program.rs".to_string(), g.source),
         ],
         state_bytes: g.state_bytes,

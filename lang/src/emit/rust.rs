@@ -167,18 +167,6 @@ fn stored_lit(v: &Value, ty: &Type) -> String {
     }
 }
 
-/// Convert code of value type `from` to value type `to` (an `int` widens to `f32`, a plain
-/// value becomes `Some`).
-fn coerce(code: String, from: &Type, to: &Type) -> String {
-    match (from, to) {
-        (Type::Int, t) if is_f32(t) => format!("({code} as f32)"),
-        (Type::Option(_) | Type::NoneLit, Type::Option(_)) => code,
-        (f, Type::Option(inner)) => format!("Some({})", coerce(code, f, inner)),
-        (Type::Pose, Type::Pos) => format!("{{ let p = {code}; Pos {{ x: p.x, y: p.y }} }}"),
-        _ => code,
-    }
-}
-
 /// Stored form of value-typed code.
 fn store(code: String, ty: &Type) -> String {
     match ty {
@@ -277,62 +265,12 @@ impl Gen<'_> {
         }
     }
 
-    /// The type of the Rust code [`Gen::expr`] produces for `e`: the interpreter's dynamic type
-    /// of the value (an `int` stays an `int` until it is stored in a real place).
-    fn rty(&self, e: &Expr, s: usize, b: usize) -> Type {
-        let num = |a: Type, c: Type| {
-            if a == Type::Int && c == Type::Int {
-                Type::Int
-            } else {
-                Type::Real
-            }
-        };
-        match &e.kind {
-            ExprKind::Const(Value::Int(_)) if !is_f32(&e.ty) => Type::Int,
-            ExprKind::Const(_) => e.ty.clone(),
-            ExprKind::Sensor(i) => self.m.platform.sensors[*i].ty.clone(),
-            ExprKind::Param(i) => self.m.params[*i].ty.clone(),
-            ExprKind::Var(i) => self.m.vars[*i].ty.clone(),
-            ExprKind::Local(i) => self.place_ty(Place::Local(*i), s, b).clone(),
-            ExprKind::Tuple(items) if items.len() == 3 => Type::Pose,
-            ExprKind::Tuple(_) => Type::Pos,
-            ExprKind::Field(..) => Type::Real,
-            ExprKind::Unary(UnOp::Not, _) => Type::Bool,
-            ExprKind::Unary(UnOp::Neg, x) => num(self.rty(x, s, b), Type::Int),
-            ExprKind::Binary(op, l, r) => match op {
-                BinOp::Add | BinOp::Sub | BinOp::Mul | BinOp::Div => {
-                    num(self.rty(l, s, b), self.rty(r, s, b))
-                }
-                _ => Type::Bool,
-            },
-            ExprKind::Builtin(f, args) => match f {
-                Builtin::Distance | Builtin::Bearing => Type::Real,
-                _ => {
-                    let all_int = !args.is_empty()
-                        && args
-                            .iter()
-                            .take(if *f == Builtin::Random { 2 } else { 3 })
-                            .all(|a| self.rty(a, s, b) == Type::Int);
-                    if all_int {
-                        Type::Int
-                    } else {
-                        Type::Real
-                    }
-                }
-            },
-            ExprKind::Stack(m, p) => match m {
-                StackMethod::Empty | StackMethod::Full => Type::Bool,
-                StackMethod::Len => Type::Int,
-                _ => match self.place_ty(*p, s, b) {
-                    Type::Stack(t, _) => (**t).clone(),
-                    _ => Type::Error,
-                },
-            },
-        }
-    }
-
-    /// Rust code for `e`, of the value type of `e.ty`; `(s, b)` is the behavior whose locals are
-    /// in scope (expressions evaluate left to right, as in the interpreter).
+    /// Rust code for `e`, of the Rust value type of `e.ty` (the representation lowering
+    /// decided; conversions are the IR's `Convert` nodes). Every operator and builtin is a
+    /// call of the `sem` module, the file the interpreter's evaluator calls too; arguments of
+    /// generated calls carry no enclosing parentheses (F-1: `unused_parens`). `(s, b)` is the
+    /// behavior whose locals are in scope. Rust evaluates call arguments left to right, as
+    /// the interpreter does, so `random` draws after both of its bounds.
     fn expr(&self, e: &Expr, s: usize, b: usize) -> String {
         match &e.kind {
             ExprKind::Const(v) => value_lit(v, &e.ty),
@@ -352,7 +290,7 @@ impl Gen<'_> {
             ExprKind::Tuple(items) => {
                 let c: Vec<String> = items
                     .iter()
-                    .map(|x| coerce(self.expr(x, s, b), &self.rty(x, s, b), &Type::Real))
+                    .map(|x| bare(&self.expr(x, s, b)).to_string())
                     .collect();
                 match c.as_slice() {
                     [x, y] => format!("Pos {{ x: {x}, y: {y} }}"),
@@ -368,16 +306,25 @@ impl Gen<'_> {
                 };
                 format!("{}.{f}", self.expr(inner, s, b))
             }
-            ExprKind::Unary(UnOp::Not, x) => format!("!{}", self.expr(x, s, b)),
-            ExprKind::Unary(UnOp::Neg, x) => {
-                if self.rty(x, s, b) == Type::Int {
-                    format!("{}.wrapping_neg()", self.expr(x, s, b))
-                } else {
-                    format!("(-{})", self.expr(x, s, b))
+            ExprKind::Convert(c, x) => {
+                let code = self.expr(x, s, b);
+                match c {
+                    Conv::Widen => call("sem::widen", &[code]),
+                    Conv::PosOf => call("pos_of", &[code]),
+                    Conv::Some => call("Some", &[code]),
                 }
             }
+            ExprKind::Unary(UnOp::Not, x) => format!("!{}", operand(self.expr(x, s, b))),
+            ExprKind::Unary(UnOp::Neg, x) => {
+                let f = if x.ty == Type::Int {
+                    "sem::i_neg"
+                } else {
+                    "sem::f_neg"
+                };
+                call(f, &[self.expr(x, s, b)])
+            }
             ExprKind::Binary(op, l, r) => self.binary(*op, l, r, s, b),
-            ExprKind::Builtin(f, args) => self.builtin(*f, args, &self.rty(e, s, b), s, b),
+            ExprKind::Builtin(f, args) => self.builtin(*f, args, &e.ty, s, b),
             ExprKind::Stack(m, p) => {
                 let code = self.place_code(*p, s, b);
                 let elem = match self.place_ty(*p, s, b) {
@@ -397,92 +344,49 @@ impl Gen<'_> {
     }
 
     fn binary(&self, op: BinOp, l: &Expr, r: &Expr, s: usize, b: usize) -> String {
-        let (lt, rt) = (self.rty(l, s, b), self.rty(r, s, b));
-        let both_int = lt == Type::Int && rt == Type::Int;
-        let numeric = lt.is_numeric() && rt.is_numeric();
         let lc = self.expr(l, s, b);
         let rc = self.expr(r, s, b);
-        let (lf, rf) = (
-            coerce(lc.clone(), &lt, &Type::Real),
-            coerce(rc.clone(), &rt, &Type::Real),
-        );
-        let sym = match op {
+        let name = match op {
             BinOp::Or => return format!("({lc} || {rc})"),
             BinOp::And => return format!("({lc} && {rc})"),
-            BinOp::Eq => "==",
-            BinOp::Ne => "!=",
-            BinOp::Lt => "<",
-            BinOp::Le => "<=",
-            BinOp::Gt => ">",
-            BinOp::Ge => ">=",
-            BinOp::Add => "+",
-            BinOp::Sub => "-",
-            BinOp::Mul => "*",
-            BinOp::Div => "/",
+            BinOp::Eq => "eq",
+            BinOp::Ne => "ne",
+            BinOp::Lt => "lt",
+            BinOp::Le => "le",
+            BinOp::Gt => "gt",
+            BinOp::Ge => "ge",
+            BinOp::Add => "add",
+            BinOp::Sub => "sub",
+            BinOp::Mul => "mul",
+            BinOp::Div => "div",
         };
-        match op {
-            BinOp::Eq | BinOp::Ne | BinOp::Lt | BinOp::Le | BinOp::Gt | BinOp::Ge => {
-                if matches!(
-                    (&lt, &rt),
-                    (Type::Pos, Type::Pose) | (Type::Pose, Type::Pos)
-                ) {
-                    // The interpreter compares values structurally: a pose never equals a pos.
-                    let v = matches!(op, BinOp::Ne);
-                    return format!("{{ let _ = ({lc}, {rc}); {v} }}");
-                }
-                if both_int || !numeric {
-                    // Structural comparison of one type; a plain value meets an option as `Some`.
-                    let (lc, rc) = match (&lt, &rt) {
-                        (Type::Option(_), t) if !matches!(t, Type::Option(_) | Type::NoneLit) => {
-                            (lc, coerce(rc, &rt, &lt))
-                        }
-                        (t, Type::Option(_)) if !matches!(t, Type::Option(_) | Type::NoneLit) => {
-                            (coerce(lc, &lt, &rt), rc)
-                        }
-                        _ => (lc, rc),
-                    };
-                    format!("({lc} {sym} {rc})")
-                } else {
-                    format!("({lf} {sym} {rf})")
-                }
+        // Lowering gave both operands one representation: dispatch on the left one's.
+        match &l.ty {
+            Type::Int => call(&format!("sem::i_{name}"), &[lc, rc]),
+            t if is_f32(t) => call(&format!("sem::f_{name}"), &[lc, rc]),
+            // bool, color, pos, pose: structural equality (the derived `PartialEq`).
+            _ => {
+                let sym = if op == BinOp::Ne { "!=" } else { "==" };
+                format!("({lc} {sym} {rc})")
             }
-            BinOp::Div if both_int => format!("idiv({lc}, {rc})"),
-            BinOp::Div => format!("fdiv({lf}, {rf})"),
-            BinOp::Add if both_int => format!("{lc}.wrapping_add({rc})"),
-            BinOp::Sub if both_int => format!("{lc}.wrapping_sub({rc})"),
-            BinOp::Mul if both_int => format!("{lc}.wrapping_mul({rc})"),
-            _ => format!("({lf} {sym} {rf})"),
         }
     }
 
     fn builtin(&self, f: Builtin, args: &[Expr], ty: &Type, s: usize, b: usize) -> String {
-        let int = *ty == Type::Int;
-        let a: Vec<String> = args
-            .iter()
-            .map(|x| {
-                let c = self.expr(x, s, b);
-                match f {
-                    Builtin::Distance | Builtin::Bearing => c,
-                    _ if !int => coerce(c, &self.rty(x, s, b), &Type::Real),
-                    _ => c,
-                }
-            })
-            .collect();
-        let arg = |i: usize| {
-            a.get(i)
-                .map(|c| bare(c).to_string())
-                .unwrap_or_else(|| "0".into())
-        };
+        let mut a: Vec<String> = args.iter().map(|x| self.expr(x, s, b)).collect();
+        a.resize(3, "0".into());
+        let p = if *ty == Type::Int { "i" } else { "f" };
         match f {
-            Builtin::Distance => format!("distance({}, {})", arg(0), arg(1)),
-            Builtin::Bearing => format!("bearing({}, {})", arg(0), arg(1)),
-            Builtin::Abs if int => format!("{}.wrapping_abs()", arg(0)),
-            Builtin::Abs => format!("mathf::abs({})", arg(0)),
-            Builtin::Min => format!("min({}, {})", arg(0), arg(1)),
-            Builtin::Max => format!("max({}, {})", arg(0), arg(1)),
-            Builtin::Clamp => format!("clamp({}, {}, {})", arg(0), arg(1), arg(2)),
-            Builtin::Random if int => format!("random_int(hal, {}, {})", arg(0), arg(1)),
-            Builtin::Random => format!("random_real(hal, {}, {})", arg(0), arg(1)),
+            Builtin::Distance => call("distance", &a[..2]),
+            Builtin::Bearing => call("bearing", &a[..2]),
+            Builtin::Abs => call(&format!("sem::{p}_abs"), &a[..1]),
+            Builtin::Min => call(&format!("sem::{p}_min"), &a[..2]),
+            Builtin::Max => call(&format!("sem::{p}_max"), &a[..2]),
+            Builtin::Clamp => call(&format!("sem::{p}_clamp"), &a[..3]),
+            Builtin::Random => {
+                a[2] = "hal.random_unit()".into();
+                call(&format!("sem::{p}_random"), &a[..3])
+            }
         }
     }
 
@@ -502,7 +406,7 @@ impl Gen<'_> {
         w.line("//! make a [`Program`] with [`Program::new`] and call [`Program::tick`] every tick period.");
         w.line("//! It behaves exactly like `mindartc run` (rules D-1..D-21 of the MBL spec).");
         w.blank();
-        w.line("use super::mathf;");
+        w.line("#[allow(unused_imports)]\nuse super::{mathf, sem};");
         w.line("pub use core::task::Poll;");
         w.blank();
         w.raw(PRELUDE);
@@ -1009,11 +913,7 @@ impl Gen<'_> {
                         w.open(format!("({s}, {b}) => {{"));
                         w.line(format!(
                             "let period_ms = secs_to_ms({});",
-                            bare(&coerce(
-                                self.expr(period, s, b),
-                                &self.rty(period, s, b),
-                                &Type::Duration
-                            ))
+                            bare(&self.expr(period, s, b))
                         ));
                         w.line(format!("let t = self.tasks[{b}];"));
                         w.line("let due = t.flags & EVER_STARTED == 0 || now_ms.saturating_sub(t.last_start_ms) >= period_ms;");
@@ -1220,24 +1120,19 @@ impl Gen<'_> {
         s: usize,
         b: usize,
     ) -> (Vec<String>, Vec<String>) {
-        let params = &self.m.platform.actuators[actuator].params;
+        // Lowering converted each argument to its parameter's declared type (D-11), so the
+        // value is passed, and traced, as it is.
+        let _ = actuator;
         let mut call = Vec::new();
         let mut vals = Vec::new();
         for (i, a) in args.iter().enumerate() {
             w.line(format!(
                 "let a{i}: {} = {};",
-                value_ty(&self.rty(a, s, b)),
+                value_ty(&a.ty),
                 bare(&self.expr(a, s, b))
             ));
-            let at = self.rty(a, s, b);
-            let want = params.get(i).map(|p| &p.1).unwrap_or(&at);
-            call.push(bare(&coerce(format!("a{i}"), &self.rty(a, s, b), want)).to_string());
-            // D-11: an int passed for a declared real is widened, in the trace as at the port.
-            if at == Type::Int && want.is_numeric() && *want != Type::Int {
-                vals.push(to_value(&format!("a{i} as f32"), want));
-            } else {
-                vals.push(to_value(&format!("a{i}"), &at));
-            }
+            call.push(format!("a{i}"));
+            vals.push(to_value(&format!("a{i}"), &a.ty));
         }
         (call, vals)
     }
@@ -1247,7 +1142,7 @@ impl Gen<'_> {
         match ins {
             Instr::Assign { place, value } => {
                 let ty = self.place_ty(*place, s, b);
-                let code = coerce(self.expr(value, s, b), &self.rty(value, s, b), ty);
+                let code = self.expr(value, s, b);
                 w.line(format!(
                     "{} = {};",
                     self.place_code(*place, s, b),
@@ -1277,11 +1172,7 @@ impl Gen<'_> {
                 let (call, vals) = self.command_args(w, *actuator, args, s, b);
                 w.line(format!(
                     "let ms = secs_to_ms({});",
-                    bare(&coerce(
-                        self.expr(duration, s, b),
-                        &self.rty(duration, s, b),
-                        &Type::Duration
-                    ))
+                    bare(&self.expr(duration, s, b))
                 ));
                 w.line(format!(
                     "hal.{}({});",
@@ -1309,12 +1200,10 @@ impl Gen<'_> {
                 for (i, a) in args.iter().enumerate() {
                     w.line(format!(
                         "let a{i}: {} = {};",
-                        value_ty(&self.rty(a, s, b)),
+                        value_ty(&a.ty),
                         bare(&self.expr(a, s, b))
                     ));
-                    let at = self.rty(a, s, b);
-                    let want = o.params.get(i).map(|p| &p.1).unwrap_or(&at);
-                    call.push(bare(&coerce(format!("a{i}"), &self.rty(a, s, b), want)).to_string());
+                    call.push(format!("a{i}"));
                 }
                 call.push("now_ms".into());
                 call.push(o.takes_ms.to_string());
@@ -1341,7 +1230,7 @@ impl Gen<'_> {
                     w.line(format!(
                         "{} = {};",
                         self.place_code(*d, s, b),
-                        bare(&store(coerce("v".into(), ret, ty), ty))
+                        bare(&store(conv_code("v".into(), ret, ty), ty))
                     ));
                 }
                 w.line(next);
@@ -1351,12 +1240,9 @@ impl Gen<'_> {
             Instr::Push { stack, value } => {
                 let elem = match self.place_ty(*stack, s, b) {
                     Type::Stack(t, _) => (**t).clone(),
-                    _ => self.rty(value, s, b),
+                    _ => value.ty.clone(),
                 };
-                let code = store(
-                    coerce(self.expr(value, s, b), &self.rty(value, s, b), &elem),
-                    &elem,
-                );
+                let code = store(self.expr(value, s, b), &elem);
                 w.line(format!("let v = {};", bare(&code)));
                 w.line(format!("{}.push(v);", self.place_code(*stack, s, b)));
                 w.line(next);
@@ -1370,7 +1256,10 @@ impl Gen<'_> {
                             Type::Stack(t, _) => (**t).clone(),
                             _ => dty.clone(),
                         };
-                        let v = store(coerce(load(format!("{sc}.pop()"), &elem), &elem, dty), dty);
+                        let v = store(
+                            conv_code(load(format!("{sc}.pop()"), &elem), &elem, dty),
+                            dty,
+                        );
                         w.line(format!("{} = {};", self.place_code(*d, s, b), bare(&v)));
                     }
                     None => w.line(format!("{sc}.pop();")),
@@ -1381,11 +1270,7 @@ impl Gen<'_> {
                 w.open("if self.tasks[B].flags & STEP == 0 {");
                 w.line(format!(
                     "let ms = secs_to_ms({});",
-                    bare(&coerce(
-                        self.expr(duration, s, b),
-                        &self.rty(duration, s, b),
-                        &Type::Duration
-                    ))
+                    bare(&self.expr(duration, s, b))
                 ));
                 w.line("self.begin_step(B, now_ms, ms);");
                 w.close("}");
@@ -1415,11 +1300,11 @@ impl Gen<'_> {
             } => {
                 let p = Place::Local(*bind);
                 let ty = self.place_ty(p, s, b);
-                let inner = match &self.rty(value, s, b) {
+                let inner = match &value.ty {
                     Type::Option(t) => (**t).clone(),
                     t => t.clone(),
                 };
-                let v = if matches!(self.rty(value, s, b), Type::Option(_) | Type::NoneLit) {
+                let v = if matches!(value.ty, Type::Option(_) | Type::NoneLit) {
                     self.expr(value, s, b)
                 } else {
                     format!("Some({})", self.expr(value, s, b))
@@ -1429,7 +1314,7 @@ impl Gen<'_> {
                 w.line(format!(
                     "{} = {};",
                     self.place_code(p, s, b),
-                    bare(&store(coerce("v".into(), &inner, ty), ty))
+                    bare(&store(conv_code("v".into(), &inner, ty), ty))
                 ));
                 w.line(self.set_pc(*some));
                 w.close("}");
@@ -1476,6 +1361,46 @@ impl Gen<'_> {
                 w.line("return;");
             }
         }
+    }
+}
+
+/// Code of representation `from` as one of `to`, by the conversion table lowering uses
+/// (`ir::eval::conversions`): for values that come from the `Hal` (op results) or a stack.
+fn conv_code(code: String, from: &Type, to: &Type) -> String {
+    let mut code = code;
+    for c in crate::ir::eval::conversions(from, to) {
+        code = match c {
+            Conv::Widen => call("sem::widen", &[code]),
+            Conv::PosOf => call("pos_of", &[code]),
+            Conv::Some => call("Some", &[code]),
+        };
+    }
+    code
+}
+
+/// `f(a, b, ...)` with each argument stripped of enclosing parentheses.
+fn call(f: &str, args: &[String]) -> String {
+    let a: Vec<&str> = args.iter().map(|x| bare(x)).collect();
+    format!("{f}({})", a.join(", "))
+}
+
+/// `code` as the operand of a prefix operator: parenthesized only when it has a space outside
+/// brackets (so `!x.full()` and `!sem::f_lt(a, b)` stay bare; rustc warns about needless
+/// parentheses, F-1).
+fn operand(code: String) -> String {
+    let mut depth = 0i32;
+    let spaced = code.chars().any(|c| {
+        match c {
+            '(' | '[' | '{' => depth += 1,
+            ')' | ']' | '}' => depth -= 1,
+            _ => {}
+        }
+        c == ' ' && depth == 0
+    });
+    if spaced {
+        format!("({code})")
+    } else {
+        code
     }
 }
 

@@ -316,70 +316,12 @@ impl<'a> Cx<'a> {
 
     // ----- constant and interval evaluation -------------------------------------------------
 
-    /// The value of a constant expression (param values known), converted to `ty`.
+    /// The value of a constant expression (param values known) as type `ty`: the expression
+    /// lowered like any other, then evaluated by the one evaluator (`ir::eval`), so a folded
+    /// param or var initializer means what the same expression means at run time.
     fn const_value(&self, e: &ast::Expr, ty: &Type) -> Value {
-        let v = self.eval(e).unwrap_or_else(|| Value::zero(ty));
-        convert(v, ty)
-    }
-
-    fn eval(&self, e: &ast::Expr) -> Option<Value> {
-        use ast::ExprKind as K;
-        let ty = self.ty(e);
-        Some(match &e.kind {
-            K::Int(i) => convert(Value::Int(*i as i32), &ty),
-            K::Real(x) => Value::Num(*x as f32),
-            K::Quantity { value, unit } => Value::Num((*value * unit.to_si()) as f32),
-            K::Bool(b) => Value::Bool(*b),
-            K::None => Value::None,
-            K::Color(c) => Value::Color(crate::types::color_index(c).unwrap_or(0)),
-            K::Paren(x) => convert(self.eval(x)?, &ty),
-            K::Tuple(es) => {
-                let v: Vec<f32> = es
-                    .iter()
-                    .map(|x| self.eval(x).map(Value::as_f32))
-                    .collect::<Option<_>>()?;
-                match v.as_slice() {
-                    [x, y] => Value::Pos(*x, *y),
-                    [x, y, t] => Value::Pose(*x, *y, *t),
-                    _ => return None,
-                }
-            }
-            K::Name(id) => {
-                let p = self.param_of(id)?;
-                convert(self.params.get(p)?.value, &ty)
-            }
-            K::Field { base, field } => {
-                let b = self.eval(base)?;
-                match (b, field.name.as_str()) {
-                    (Value::Pos(x, _) | Value::Pose(x, _, _), "x") => Value::Num(x),
-                    (Value::Pos(_, y) | Value::Pose(_, y, _), "y") => Value::Num(y),
-                    (Value::Pose(_, _, t), "theta") => Value::Num(t),
-                    _ => return None,
-                }
-            }
-            K::Unary { op, operand } => {
-                let v = self.eval(operand)?;
-                match (op, v) {
-                    (ast::UnOp::Not, Value::Bool(b)) => Value::Bool(!b),
-                    (ast::UnOp::Neg, Value::Int(i)) => Value::Int(i.wrapping_neg()),
-                    (ast::UnOp::Neg, Value::Num(x)) => Value::Num(-x),
-                    _ => return None,
-                }
-            }
-            K::Binary { op, lhs, rhs } => {
-                let (a, b) = (self.eval(lhs)?, self.eval(rhs)?);
-                binary_const(*op, a, b, &ty)?
-            }
-            K::Call { callee, args } => match self.c.symbol(callee)? {
-                Symbol::Builtin(bi) => {
-                    let vs: Vec<Value> =
-                        args.iter().map(|x| self.eval(x)).collect::<Option<_>>()?;
-                    builtin_const(bi, &vs, &ty)?
-                }
-                _ => return None,
-            },
-            K::Method { .. } => return None,
-        })
+        let ir = fit_expr(self.expr(e), ty);
+        super::eval::fold(&ir, &self.params).unwrap_or_else(|| Value::zero(ty))
     }
 
     /// Interval of a numeric expression in SI units; `None` when it depends on sensors, vars or
@@ -770,6 +712,27 @@ impl<'a> Cx<'a> {
         }
     }
 
+    /// An actuator command's arguments, each as its parameter's declared type (D-11).
+    fn actuator_args(&self, actuator: ActuatorId, args: &[ast::Expr]) -> Vec<Expr> {
+        let params = self
+            .actuators
+            .get(actuator)
+            .map(|a| a.params.as_slice())
+            .unwrap_or(&[]);
+        args.iter()
+            .enumerate()
+            .map(|(k, a)| self.expr_as(a, params.get(k).map(|p| &p.1)))
+            .collect()
+    }
+
+    /// The declared type of a place (`locals`: the behavior being lowered).
+    fn place_type(&self, place: Place, locals: &[LocalIr]) -> Option<Type> {
+        match place {
+            Place::Local(l) => locals.get(l).map(|x| x.ty.clone()),
+            Place::Var(x) => self.vars.get(x).map(|x| x.ty.clone()),
+        }
+    }
+
     fn recv_place(&self, e: &ast::Expr) -> Option<Place> {
         match &e.kind {
             ast::ExprKind::Name(id) => self.place(id),
@@ -778,13 +741,21 @@ impl<'a> Cx<'a> {
         }
     }
 
+    /// The IR of an expression, with its representation type decided here (see [`Expr`]):
+    /// operands of mixed int/real arithmetic and comparisons, and int arguments of numeric
+    /// builtins whose type is real, are widened by an explicit [`Conv::Widen`].
     fn expr(&self, e: &ast::Expr) -> Expr {
         use ast::ExprKind as K;
         let ty = self.ty(e);
         let kind = match &e.kind {
-            K::Int(_) | K::Real(_) | K::Quantity { .. } | K::Bool(_) | K::None | K::Color(_) => {
-                ExprKind::Const(self.eval(e).map_or(Value::zero(&ty), |v| convert(v, &ty)))
+            K::Int(i) => ExprKind::Const(Value::Int(*i as i32)),
+            K::Real(x) => ExprKind::Const(Value::Num(*x as f32)),
+            K::Quantity { value, unit } => {
+                ExprKind::Const(Value::Num((*value * unit.to_si()) as f32))
             }
+            K::Bool(b) => ExprKind::Const(Value::Bool(*b)),
+            K::None => ExprKind::Const(Value::None),
+            K::Color(c) => ExprKind::Const(Value::Color(crate::types::color_index(c).unwrap_or(0))),
             K::Paren(x) => {
                 let mut inner = self.expr(x);
                 inner.ty = ty;
@@ -815,14 +786,32 @@ impl<'a> Cx<'a> {
                 },
                 Box::new(self.expr(operand)),
             ),
-            K::Binary { op, lhs, rhs } => ExprKind::Binary(
-                binop(*op),
-                Box::new(self.expr(lhs)),
-                Box::new(self.expr(rhs)),
-            ),
+            K::Binary { op, lhs, rhs } => {
+                let op = binop(*op);
+                let (a, b) = (self.expr(lhs), self.expr(rhs));
+                let (a, b) = match op {
+                    BinOp::And | BinOp::Or => (a, b),
+                    // D-arith: an int compared with a real widens.
+                    BinOp::Eq | BinOp::Ne | BinOp::Lt | BinOp::Le | BinOp::Gt | BinOp::Ge => {
+                        let (at, bt) = (a.ty.clone(), b.ty.clone());
+                        (fit_expr(a, &bt), fit_expr(b, &at))
+                    }
+                    // D-arith: arithmetic with a real result is f32; an int operand widens
+                    // (to a plain real: `length * 2` scales by the number 2).
+                    _ if is_f32(&ty) => (fit_expr(a, &Type::Real), fit_expr(b, &Type::Real)),
+                    _ => (a, b),
+                };
+                ExprKind::Binary(op, Box::new(a), Box::new(b))
+            }
             K::Call { callee, args } => match self.c.symbol(callee) {
                 Some(Symbol::Builtin(b)) => {
-                    ExprKind::Builtin(b, args.iter().map(|x| self.expr(x)).collect())
+                    let args = args.iter().map(|x| self.expr(x));
+                    let args = match b {
+                        Builtin::Distance | Builtin::Bearing => args.collect(),
+                        // T-10: numeric builtins take and give one type; int widens to it.
+                        _ => args.map(|a| fit_expr(a, &ty)).collect(),
+                    };
+                    ExprKind::Builtin(b, args)
                 }
                 _ => ExprKind::Const(Value::zero(&ty)),
             },
@@ -835,6 +824,45 @@ impl<'a> Cx<'a> {
         };
         Expr { kind, ty }
     }
+
+    /// The IR of `e` as a value of `want` (an argument, a stored value).
+    fn expr_as(&self, e: &ast::Expr, want: Option<&Type>) -> Expr {
+        let ir = self.expr(e);
+        match want {
+            Some(t) => fit_expr(ir, t),
+            None => ir,
+        }
+    }
+}
+
+fn is_f32(t: &Type) -> bool {
+    *t == Type::Real || t.is_quantity()
+}
+
+/// `e` as a value of type `to`: the conversions of [`super::eval::conversions`] made explicit
+/// as [`ExprKind::Convert`] nodes (a constant is converted on the spot, by the same
+/// evaluator). Unchanged when the types agree or no conversion applies.
+pub(crate) fn fit_expr(e: Expr, to: &Type) -> Expr {
+    let mut e = e;
+    for &c in super::eval::conversions(&e.ty, to) {
+        let ty = match (c, to) {
+            (Conv::Widen, Type::Option(inner)) => (**inner).clone(),
+            (Conv::Widen, t) => t.clone(),
+            (Conv::PosOf, _) => Type::Pos,
+            (Conv::Some, t) => t.clone(),
+        };
+        e = match e.kind {
+            ExprKind::Const(v) => Expr::constant(super::eval::convert(c, v), ty),
+            kind => Expr {
+                kind: ExprKind::Convert(c, Box::new(Expr { kind, ty: e.ty })),
+                ty,
+            },
+        };
+    }
+    if matches!((&e.ty, to), (Type::NoneLit, Type::Option(_))) {
+        e.ty = to.clone();
+    }
+    e
 }
 
 /// Lowering of one behavior's body.
@@ -886,13 +914,18 @@ impl Fn<'_, '_> {
         let cx = &*self.cx;
         match cx.c.symbol(callee)? {
             Symbol::Op(op) => {
-                let args = args.iter().map(|a| cx.expr(a)).collect();
+                let params = cx.ops.get(op).map(|o| o.params.as_slice()).unwrap_or(&[]);
+                let args = args
+                    .iter()
+                    .enumerate()
+                    .map(|(k, a)| cx.expr_as(a, params.get(k).map(|p| &p.1)))
+                    .collect();
                 let takes = cx.ops.get(op).map_or(0, |o| o.takes_ms);
                 self.emit(Instr::Call { op, args, dest }, span);
                 Some(W::cost(Bound::Ms(u64::from(takes))))
             }
             Symbol::Actuator(actuator) if dest.is_none() => {
-                let args = args.iter().map(|a| cx.expr(a)).collect();
+                let args = cx.actuator_args(actuator, args);
                 self.emit(Instr::Command { actuator, args }, span);
                 Some(W::ZERO)
             }
@@ -923,20 +956,13 @@ impl Fn<'_, '_> {
             }
             _ => {}
         }
-        let mut v = self.cx.expr(value);
-        // The place's type is the value's result type: an int assigned to a real widens here.
+        // D-11: the value takes the place's declared representation (an int stored in a real
+        // place widens, a pose stored in a pos keeps its position).
         let pty = match place {
             Place::Local(l) => self.locals.get(l).map(|x| x.ty.clone()),
             Place::Var(x) => self.cx.vars.get(x).map(|x| x.ty.clone()),
         };
-        if let Some(pty) = pty {
-            if matches!(v.ty, Type::Int) && (pty == Type::Real || pty.is_quantity()) {
-                if let ExprKind::Const(c) = v.kind {
-                    v.kind = ExprKind::Const(convert(c, &pty));
-                }
-                v.ty = pty;
-            }
-        }
+        let v = self.cx.expr_as(value, pty.as_ref());
         self.emit(Instr::Assign { place, value: v }, span);
         W::ZERO
     }
@@ -964,7 +990,11 @@ impl Fn<'_, '_> {
                     match method.name.as_str() {
                         "push" => {
                             if let Some(a) = args.first() {
-                                let value = self.cx.expr(a);
+                                let elem = match self.cx.place_type(stack, &self.locals) {
+                                    Some(Type::Stack(t, _)) => Some(*t),
+                                    _ => None,
+                                };
+                                let value = self.cx.expr_as(a, elem.as_ref());
                                 self.emit(Instr::Push { stack, value }, span);
                             }
                         }
@@ -981,7 +1011,7 @@ impl Fn<'_, '_> {
                 let d = self.cx.duration_ms(duration);
                 if let ast::ExprKind::Call { callee, args } = &call.kind {
                     if let Some(Symbol::Actuator(actuator)) = self.cx.c.symbol(callee) {
-                        let args = args.iter().map(|a| self.cx.expr(a)).collect();
+                        let args = self.cx.actuator_args(actuator, args);
                         let duration = self.cx.expr(duration);
                         self.emit(
                             Instr::CommandFor {
@@ -1262,15 +1292,6 @@ fn bound_to_u32(b: Bound) -> u32 {
     }
 }
 
-/// A value as type `ty`: an int becomes a number where a real or a quantity is expected.
-fn convert(v: Value, ty: &Type) -> Value {
-    match (v, ty) {
-        (Value::Int(i), t) if *t == Type::Real || t.is_quantity() => Value::Num(i as f32),
-        (v, Type::Option(inner)) => convert(v, inner),
-        (v, _) => v,
-    }
-}
-
 fn binop(op: ast::BinOp) -> BinOp {
     match op {
         ast::BinOp::Or => BinOp::Or,
@@ -1286,71 +1307,6 @@ fn binop(op: ast::BinOp) -> BinOp {
         ast::BinOp::Mul => BinOp::Mul,
         ast::BinOp::Div => BinOp::Div,
     }
-}
-
-/// Constant folding with the run-time rules (D-arith), for param defaults and var inits.
-fn binary_const(op: ast::BinOp, a: Value, b: Value, ty: &Type) -> Option<Value> {
-    use ast::BinOp as B;
-    Some(match (op, a, b) {
-        (B::And, Value::Bool(x), Value::Bool(y)) => Value::Bool(x && y),
-        (B::Or, Value::Bool(x), Value::Bool(y)) => Value::Bool(x || y),
-        (B::Add, Value::Int(x), Value::Int(y)) => Value::Int(x.wrapping_add(y)),
-        (B::Sub, Value::Int(x), Value::Int(y)) => Value::Int(x.wrapping_sub(y)),
-        (B::Mul, Value::Int(x), Value::Int(y)) => Value::Int(x.wrapping_mul(y)),
-        (B::Div, Value::Int(x), Value::Int(y)) => {
-            Value::Int(if y == 0 { 0 } else { x.wrapping_div(y) })
-        }
-        (B::Add | B::Sub | B::Mul | B::Div, x, y) => {
-            let (x, y) = (x.as_f32(), y.as_f32());
-            let r = match op {
-                B::Add => x + y,
-                B::Sub => x - y,
-                B::Mul => x * y,
-                _ if y == 0.0 => 0.0,
-                _ => x / y,
-            };
-            convert(Value::Num(r), ty)
-        }
-        (B::Eq, x, y) => Value::Bool(x == y),
-        (B::Ne, x, y) => Value::Bool(x != y),
-        (B::Lt, x, y) => Value::Bool(x.as_f32() < y.as_f32()),
-        (B::Le, x, y) => Value::Bool(x.as_f32() <= y.as_f32()),
-        (B::Gt, x, y) => Value::Bool(x.as_f32() > y.as_f32()),
-        (B::Ge, x, y) => Value::Bool(x.as_f32() >= y.as_f32()),
-        _ => return None,
-    })
-}
-
-fn builtin_const(b: Builtin, vs: &[Value], ty: &Type) -> Option<Value> {
-    Some(match (b, vs) {
-        (Builtin::Min, [a, c]) => {
-            if c.as_f32() < a.as_f32() {
-                *c
-            } else {
-                *a
-            }
-        }
-        (Builtin::Max, [a, c]) => {
-            if c.as_f32() > a.as_f32() {
-                *c
-            } else {
-                *a
-            }
-        }
-        (Builtin::Abs, [Value::Int(i)]) => Value::Int(i.wrapping_abs()),
-        (Builtin::Abs, [Value::Num(x)]) => Value::Num(crate::mathf::abs(*x)),
-        (Builtin::Clamp, [x, lo, hi]) => {
-            if x.as_f32() < lo.as_f32() {
-                *lo
-            } else if x.as_f32() > hi.as_f32() {
-                *hi
-            } else {
-                *x
-            }
-        }
-        _ => return None,
-    })
-    .map(|v| convert(v, ty))
 }
 
 fn article(t: &Type) -> &'static str {

@@ -15,6 +15,7 @@
 //!
 //! Must not know: the AST (beyond spans for diagnostics), the simulator, Rust code generation.
 
+pub mod eval;
 pub mod lower;
 
 use crate::check::{Builtin, StackMethod};
@@ -130,15 +131,10 @@ impl std::fmt::Display for Bound {
 }
 
 /// Seconds (as MBL stores a duration) to whole milliseconds, the one rounding rule every
-/// consumer uses (rule D-time): round half up, negative clamps to 0.
+/// consumer uses (rule D-time): round half up, negative clamps to 0. Defined in
+/// [`crate::sem::secs_to_ms`], which the firmware shares.
 pub fn secs_to_ms(s: f32) -> u32 {
-    if s.is_nan() || s <= 0.0 {
-        0
-    } else if s >= 4_294_967.0 {
-        u32::MAX
-    } else {
-        (s * 1000.0 + 0.5) as u32
-    }
+    crate::sem::secs_to_ms(s)
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -481,10 +477,31 @@ impl BehaviorIr {
 
 /// A typed, resolved expression. Pure except for `random` (which draws from the robot's
 /// random stream, left to right).
+///
+/// `ty` is the expression's *representation type*, decided once by lowering: the value it
+/// evaluates to is of exactly that shape (`Int` → `Value::Int`, `Real` and quantities →
+/// `Value::Num`, `Bool`, `Pos`, `Pose`, `Color`, an option → `Value::None` or its inner
+/// value's shape). Lowering inserts [`ExprKind::Convert`] wherever a value changes
+/// representation (int → real, pose → pos, a plain value → an option), so the operands of an
+/// arithmetic operator, a comparison or a numeric builtin always have one representation and
+/// no reader (evaluator, emitter) infers or coerces types again.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Expr {
     pub kind: ExprKind,
     pub ty: Type,
+}
+
+/// A change of representation, made explicit by lowering (rules T-3, D-11, D-arith).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
+pub enum Conv {
+    /// `int` → `real` or a quantity (`sem::widen`): mixed arithmetic, comparisons and numeric
+    /// builtins, and an int stored, passed or pushed where a real is declared.
+    Widen,
+    /// `pose` → `pos`: the pose's position, where a pos is declared.
+    PosOf,
+    /// `T` → `option<T>`: at run time the same value (an option is `none` or its value); the
+    /// firmware wraps it in `Some`.
+    Some,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
@@ -535,6 +552,8 @@ pub enum ExprKind {
     Builtin(Builtin, Vec<Expr>),
     /// `empty full len top` on a stack in `Place` (push/pop are instructions).
     Stack(StackMethod, Place),
+    /// The operand converted to `ty` (see [`Conv`]).
+    Convert(Conv, Box<Expr>),
 }
 
 impl Expr {

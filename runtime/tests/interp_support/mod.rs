@@ -160,6 +160,13 @@ pub fn local(i: LocalId, ty: Type) -> Expr {
         ty,
     }
 }
+/// `e` (an int) widened to a real, as lowering makes every int→real conversion explicit.
+pub fn widen(e: Expr) -> Expr {
+    Expr {
+        kind: ExprKind::Convert(Conv::Widen, Box::new(e)),
+        ty: Type::Real,
+    }
+}
 pub fn bin(op: BinOp, a: Expr, b: Expr) -> Expr {
     let ty = match op {
         BinOp::Add | BinOp::Sub | BinOp::Mul | BinOp::Div => a.ty.clone(),
