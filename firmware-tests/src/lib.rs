@@ -7,6 +7,11 @@
 #[path = "../fixtures.rs"]
 pub mod fixtures;
 
+/// A deterministic stream of board answers and a hash of what the program does (for the
+/// qemu comparison, `tests/qemu_equivalence.rs`).
+#[path = "../qemu/det.rs"]
+pub mod det;
+
 include!(concat!(env!("OUT_DIR"), "/programs.rs"));
 
 /// Where `build.rs` wrote the stand-alone crate of a program.
