@@ -1,20 +1,26 @@
-//! Issue 17, rule F-2 on a real core: the forager's firmware, built for `thumbv6m-none-eabi`
-//! and run under `qemu-system-arm` on an emulated Cortex-M3 (`lm3s6965evb`), does exactly what
-//! the same firmware does on the host: both drive the link test's probe board over one
+//! Issue 17, rule F-2 on real cores: the forager's firmware, run under `qemu-system-arm` on an
+//! emulated Cortex-M3 (`lm3s6965evb`, built for `thumbv6m-none-eabi`, soft float) and Cortex-M4F
+//! (`mps2-an386`, `thumbv7em-none-eabihf`, the FPU on), does exactly what the same firmware
+//! does on the host: both drive the link test's probe board over one
 //! deterministic stream of answers (`firmware-tests/qemu/det.rs`) and hash everything the
 //! program passes to the board (commands, op starts and aborts, every trace event, with its
 //! `now`); the hashes and counts must be equal. Under qemu the stack is also painted and the
 //! deepest word the ticks touched is reported (a measurement of this run, with this board's
 //! hashing included; not a bound).
 //!
-//! Needs the `thumbv6m-none-eabi` target and `qemu-system-arm` (Debian package
+//! Needs the two targets and `qemu-system-arm` (Debian package
 //! `qemu-system-arm`): the test installs what is missing and says loudly that it skipped when
 //! it cannot.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-const TARGET: &str = "thumbv6m-none-eabi";
+/// `(target, qemu machine, cpu)`: a Cortex-M3 running v6-M code (soft float) and a Cortex-M4F
+/// running v7E-M code with the FPU.
+const RUNS: [(&str, &str, &str); 2] = [
+    ("thumbv6m-none-eabi", "lm3s6965evb", "cortex-m3"),
+    ("thumbv7em-none-eabihf", "mps2-an386", "cortex-m4"),
+];
 const SEED: u32 = 0x5eed_1234;
 const TICKS: u32 = 3000;
 const DT_MS: u32 = 100;
@@ -33,13 +39,15 @@ fn prerequisites() -> Result<(), String> {
         .output()
         .map(|o| String::from_utf8_lossy(&o.stdout).into_owned())
         .unwrap_or_default();
-    if !targets.lines().any(|l| l == TARGET) {
-        let ok = Command::new("rustup")
-            .args(["target", "add", TARGET])
-            .status()
-            .is_ok_and(|s| s.success());
-        if !ok {
-            return Err(format!("`rustup target add {TARGET}` failed"));
+    for (target, _, _) in RUNS {
+        if !targets.lines().any(|l| l == target) {
+            let ok = Command::new("rustup")
+                .args(["target", "add", target])
+                .status()
+                .is_ok_and(|s| s.success());
+            if !ok {
+                return Err(format!("`rustup target add {target}` failed"));
+            }
         }
     }
     if !have_qemu() {
@@ -177,6 +185,13 @@ fn run() {
 
 #[no_mangle]
 pub extern "C" fn reset() -> ! {
+    #[cfg(target_abi = "eabihf")]
+    // SAFETY: turn on the FPU (CPACR: full access to CP10 and CP11) before any float code.
+    unsafe {
+        let cpacr = 0xE000_ED88 as *mut u32;
+        core::ptr::write_volatile(cpacr, core::ptr::read_volatile(cpacr) | (0xF << 20));
+        asm!("dsb", "isb", options(nostack));
+    }
     // The linker script's end of .bss; the stack grows down towards it.
     let bottom = core::ptr::addr_of!(_ebss) as usize;
     let top = sp() - 256;
@@ -227,7 +242,7 @@ fn field<'a>(line: &'a str, key: &str) -> Option<&'a str> {
 }
 
 #[test]
-fn f2_forager_under_qemu_cortex_m3_hashes_like_the_host() {
+fn f2_forager_under_qemu_on_cortex_m3_and_m4f_hashes_like_the_host() {
     if let Err(why) = prerequisites() {
         eprintln!("\n*** SKIPPED the qemu equivalence test: {why} ***\n");
         return;
@@ -255,15 +270,53 @@ fn f2_forager_under_qemu_cortex_m3_hashes_like_the_host() {
     );
     let script = root.join("qemu.ld");
     write(&script, LINKER_SCRIPT);
+    let (hash, count, states) = host_run();
+    assert!(count > 1000, "the scenario did little: {count} calls");
+    assert_eq!(states, 0b111, "the scenario visits all three states");
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    let out = Command::new(&cargo)
+    for (target, machine, cpu) in RUNS {
+        let line = run_qemu(&cargo, &tmp, &root, &script, target, machine, cpu);
+        assert_eq!(
+            field(&line, "hash"),
+            Some(format!("{hash:08x}").as_str()),
+            "{target}: {line}"
+        );
+        assert_eq!(
+            field(&line, "count"),
+            Some(count.to_string().as_str()),
+            "{target}: {line}"
+        );
+        let stack: u32 = field(&line, "tick_stack")
+            .and_then(|s| s.parse().ok())
+            .unwrap_or_else(|| panic!("{line}"));
+        // This board hashes with `core::fmt`, so its calls are deeper than the probe board's of
+        // the static bound; the figure is what this run touched, the formatting included.
+        assert!(
+            stack > 64 && stack < 8192,
+            "{target}: painted tick stack {stack} B"
+        );
+        eprintln!("qemu {machine} ({cpu}, {target}): {count} board calls hashed {hash:08x} as on the host; painted tick stack {stack} B");
+    }
+}
+
+/// Build the image for `target` and run it on `machine`; the result line it printed.
+fn run_qemu(
+    cargo: &str,
+    tmp: &Path,
+    root: &Path,
+    script: &Path,
+    target: &str,
+    machine: &str,
+    cpu: &str,
+) -> String {
+    let out = Command::new(cargo)
         .args([
             "build",
             "--offline",
             "--release",
             "--quiet",
             "--target",
-            TARGET,
+            target,
         ])
         .current_dir(&root)
         .env("CARGO_TARGET_DIR", tmp.join("target"))
@@ -276,9 +329,9 @@ fn f2_forager_under_qemu_cortex_m3_hashes_like_the_host() {
         "building the qemu image failed:\n{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let elf = tmp.join("target").join(TARGET).join("release/qemu-forager");
+    let elf = tmp.join("target").join(target).join("release/qemu-forager");
     let mut child = Command::new("qemu-system-arm")
-        .args(["-machine", "lm3s6965evb", "-cpu", "cortex-m3", "-nographic"])
+        .args(["-machine", machine, "-cpu", cpu, "-nographic"])
         .args(["-monitor", "none", "-serial", "none"])
         .args(["-semihosting-config", "enable=on,target=native"])
         .arg("-kernel")
@@ -304,28 +357,13 @@ fn f2_forager_under_qemu_cortex_m3_hashes_like_the_host() {
         String::from_utf8_lossy(&out.stdout),
         String::from_utf8_lossy(&out.stderr)
     );
-    let line = text
-        .lines()
+    text.lines()
         .find(|l| l.starts_with("MINDARTC hash="))
-        .unwrap_or_else(|| panic!("no result from qemu (status {:?}):\n{text}", out.status));
-    let (hash, count, states) = host_run();
-    assert!(count > 1000, "the scenario did little: {count} calls");
-    assert_eq!(states, 0b111, "the scenario visits all three states");
-    assert_eq!(
-        field(line, "hash"),
-        Some(format!("{hash:08x}").as_str()),
-        "{line}"
-    );
-    assert_eq!(
-        field(line, "count"),
-        Some(count.to_string().as_str()),
-        "{line}"
-    );
-    let stack: u32 = field(line, "tick_stack")
-        .and_then(|s| s.parse().ok())
-        .unwrap_or_else(|| panic!("{line}"));
-    // This board hashes with `core::fmt`, so its calls are deeper than the probe board's of the
-    // static bound; the figure is what this run touched, the board's formatting included.
-    assert!(stack > 64 && stack < 8192, "painted tick stack {stack} B");
-    eprintln!("qemu Cortex-M3: {count} board calls hashed {hash:08x} as on the host; painted tick stack {stack} B");
+        .map(str::to_string)
+        .unwrap_or_else(|| {
+            panic!(
+                "no result from qemu for {target} (status {:?}):\n{text}",
+                out.status
+            )
+        })
 }
