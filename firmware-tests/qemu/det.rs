@@ -62,7 +62,7 @@ impl Opaque for () {
 }
 impl Opaque for bool {
     fn opaque() -> bool {
-        word() % 5 == 0
+        word().is_multiple_of(5)
     }
 }
 impl Opaque for i32 {
@@ -82,7 +82,7 @@ impl Opaque for f32 {
 }
 impl<T: Opaque> Opaque for Option<T> {
     fn opaque() -> Option<T> {
-        if word() % 4 != 0 {
+        if !word().is_multiple_of(4) {
             Some(T::opaque())
         } else {
             None
@@ -91,7 +91,7 @@ impl<T: Opaque> Opaque for Option<T> {
 }
 impl<T: Opaque> Opaque for Poll<T> {
     fn opaque() -> Poll<T> {
-        if word() % 3 == 0 {
+        if word().is_multiple_of(3) {
             Poll::Ready(T::opaque())
         } else {
             Poll::Pending

@@ -318,7 +318,7 @@ fn run_qemu(
             "--target",
             target,
         ])
-        .current_dir(&root)
+        .current_dir(root)
         .env("CARGO_TARGET_DIR", tmp.join("target"))
         .env("RUSTFLAGS", format!("-C link-arg=-T{}", script.display()))
         .env_remove("CARGO_ENCODED_RUSTFLAGS")
