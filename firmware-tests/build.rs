@@ -35,11 +35,12 @@ fn write(path: &Path, text: &str) {
 
 fn main() {
     println!("cargo:rerun-if-changed=fixtures.rs");
+    println!("cargo:rerun-if-changed=exprgen.rs");
     println!("cargo:rerun-if-changed=../examples");
     let out = PathBuf::from(std::env::var("OUT_DIR").unwrap_or_else(|_| ".".into()));
     let mut index = String::new();
     let mut table = String::from("/// `(name, STATE_BYTES)` of every emitted program.\npub const PROGRAMS: &[(&str, usize)] = &[\n");
-    let mut runner = String::from("/// Run the firmware of program `name` on `port` (see each `adapter::run`).\npub fn run_firmware(\n    name: &str,\n    port: &mut mindart_runtime::scripted::ScriptedPort,\n    until_ms: u32,\n    dt_ms: u32,\n    before: &mut dyn FnMut(&mut mindart_runtime::scripted::ScriptedPort, u32),\n) -> Option<Vec<mindart_runtime::trace::TraceEvent>> {\n    match name {\n");
+    let mut runner = String::from("/// Run the firmware of program `name` on `port` (see each `adapter::run`).\npub fn run_firmware<P: mindart_runtime::port::RobotPort>(\n    name: &str,\n    port: &mut P,\n    until_ms: u32,\n    dt_ms: u32,\n    before: &mut dyn FnMut(&mut P, u32),\n) -> Option<Vec<mindart_runtime::trace::TraceEvent>> {\n    match name {\n");
     for (name, module, sources) in programs() {
         let krate = emit_rust(
             &module,

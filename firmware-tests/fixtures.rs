@@ -2,6 +2,9 @@
 //! types, so the emitter is exercised independently of the parser, checker and lowering.
 //! Shared (by `#[path]`) between `firmware-tests/build.rs` and `mindart-lang`'s emit tests.
 
+#[path = "exprgen.rs"]
+pub mod exprgen;
+
 use mindart_lang::check::{Builtin, StackMethod};
 use mindart_lang::ir::*;
 use mindart_lang::source::Span;
@@ -385,6 +388,8 @@ pub enum Origin {
     File(std::path::PathBuf),
     /// `analysis::gen::generate_program(seed, size)`.
     Generated(u64, usize),
+    /// `exprgen::program(seed, n)`: constant expressions folded and run, random draws.
+    Exprs(u64, usize),
 }
 
 /// Seeds of the generated programs emitted at build time (generated programs are not known
@@ -445,6 +450,9 @@ pub fn all_programs(examples: &std::path::Path) -> Vec<(String, Origin)> {
     for &(seed, size) in GENERATED {
         v.push((format!("gen_{seed}_{size}"), Origin::Generated(seed, size)));
     }
+    for &(seed, n) in exprgen::EXPR_PROGRAMS {
+        v.push((format!("exprs_{seed}"), Origin::Exprs(seed, n)));
+    }
     v
 }
 
@@ -456,6 +464,10 @@ pub fn load(origin: &Origin) -> Option<(Module, mindart_lang::source::SourceMap)
         Origin::Generated(seed, size) => {
             let src = mindart_lang::analysis::gen::generate_program(*seed, *size);
             mindart_lang::check::check_str(&format!("gen_{seed}_{size}.mbl"), &src)
+        }
+        Origin::Exprs(seed, n) => {
+            let (src, _) = exprgen::program(*seed, *n);
+            mindart_lang::check::check_str(&format!("exprs_{seed}.mbl"), &src)
         }
     };
     let checked = comp.checked?;

@@ -133,3 +133,40 @@ proptest! {
         prop_assert!(first_difference(&want, &got).is_none(), "{}", first_difference(&want, &got).unwrap_or_default());
     }
 }
+
+/// F-2, the port's side: on the scenario the firmware makes exactly the interpreter's calls
+/// of the port (commands with their arguments, op starts, polls and aborts, device saves and
+/// restores, random draws, sensor reads), bit for bit; the scenario produces each kind.
+#[test]
+fn f2_mini_firmware_makes_the_interpreters_port_calls() {
+    use firmware_tests::{first_log_difference, LogPort, PortCall};
+    let module = fixtures::mini();
+    let new_port =
+        || LogPort::new(ScriptedPort::from_toml(&module, SCRIPT).expect("test script binds"));
+    let mut port = new_port();
+    let mut interp = Interp::new(&module);
+    let mut now = 0;
+    while now < 30_000 {
+        port.log.push(PortCall::Tick(now));
+        apply(&mut port.inner, &Vec::new(), now);
+        interp.tick(&mut port, now, DT, &mut mindart_runtime::trace::NoTrace);
+        now += DT;
+    }
+    let want = port.log;
+    let mut port = new_port();
+    mini::adapter::run(&mut port, 30_000, DT, 0, &mut |p, now| {
+        p.log.push(PortCall::Tick(now));
+        apply(&mut p.inner, &Vec::new(), now)
+    });
+    for kind in [
+        "command", "op_start", "op_poll", "save", "restore", "random",
+    ] {
+        assert!(
+            want.iter().any(|c| c.key().starts_with(kind)),
+            "scenario never makes a {kind} call"
+        );
+    }
+    if let Some(d) = first_log_difference(&want, &port.log) {
+        panic!("{d}");
+    }
+}

@@ -1,8 +1,12 @@
 //! Differential tests over every emitted program (rule F-2): the examples that check clean, the
 //! generated programs and the fixtures, each driven by random sensor histories and seeds through
-//! the scripted port, must give the interpreter's trace event for event.
+//! the scripted port, must give the interpreter's trace event for event and make the same
+//! calls of the port: the full command log (actuator commands with their arguments, op
+//! starts, polls and aborts, device saves and restores, random draws, sensor reads).
 
-use firmware_tests::{first_difference, fixtures, run_firmware, PROGRAMS};
+use firmware_tests::{
+    first_difference, first_log_difference, fixtures, run_firmware, LogPort, PortCall, PROGRAMS,
+};
 use mindart_lang::ir::{Module, Value};
 use mindart_lang::types::Type;
 use mindart_runtime::interp::Interp;
@@ -90,31 +94,49 @@ impl Driver {
     }
 }
 
-fn both(
-    name: &str,
-    module: &Module,
-    seed: u64,
-    history: u64,
-    until: u32,
-) -> (Vec<TraceEvent>, Vec<TraceEvent>) {
+/// The interpreter's and the firmware's trace and port log for one run.
+struct Run {
+    trace: Vec<TraceEvent>,
+    log: Vec<PortCall>,
+}
+
+fn both(name: &str, module: &Module, seed: u64, history: u64, until: u32) -> (Run, Run) {
     let script = script_for(module, seed);
-    let mut port = ScriptedPort::from_toml(module, &script).expect("generic script binds");
+    let new_port =
+        || LogPort::new(ScriptedPort::from_toml(module, &script).expect("generic script binds"));
+    let mut port = new_port();
     let mut interp = Interp::new(module);
     let mut trace = VecTrace::new(0);
     let mut d = Driver { state: history };
     let mut now = 0;
     while now < until {
-        d.apply(module, &mut port, now);
+        port.log.push(PortCall::Tick(now));
+        d.apply(module, &mut port.inner, now);
         interp.tick(&mut port, now, DT, &mut trace);
         now += DT;
     }
-    let mut port = ScriptedPort::from_toml(module, &script).expect("generic script binds");
+    let want = Run {
+        trace: trace.events,
+        log: port.log,
+    };
+    let mut port = new_port();
     let mut d = Driver { state: history };
     let fw = run_firmware(name, &mut port, until, DT, &mut |p, now| {
-        d.apply(module, p, now)
+        p.log.push(PortCall::Tick(now));
+        d.apply(module, &mut p.inner, now)
     })
     .expect("every program has a firmware runner");
-    (trace.events, fw)
+    (
+        want,
+        Run {
+            trace: fw,
+            log: port.log,
+        },
+    )
+}
+
+fn difference(want: &Run, got: &Run) -> Option<String> {
+    first_difference(&want.trace, &got.trace).or_else(|| first_log_difference(&want.log, &got.log))
 }
 
 #[test]
@@ -123,9 +145,10 @@ fn f2_every_program_matches_the_interpreter() {
     assert_eq!(ms.len(), PROGRAMS.len());
     for (name, m) in ms {
         for seed in [1, 2, 3] {
+            // (some programs command nothing; their logs still hold reads, ops and draws)
             let (want, got) = both(name, m, seed, seed * 77 + 5, 60_000);
-            assert!(!want.is_empty(), "{name}: empty trace");
-            if let Some(d) = first_difference(&want, &got) {
+            assert!(!want.trace.is_empty(), "{name}: empty trace");
+            if let Some(d) = difference(&want, &got) {
                 panic!("{name} (seed {seed}): {d}");
             }
         }
@@ -139,6 +162,6 @@ proptest! {
         let ms = modules();
         let (name, m) = &ms[pick % ms.len()];
         let (want, got) = both(name, m, seed, history, 30_000);
-        prop_assert!(first_difference(&want, &got).is_none(), "{}: {}", name, first_difference(&want, &got).unwrap_or_default());
+        prop_assert!(difference(&want, &got).is_none(), "{}: {}", name, difference(&want, &got).unwrap_or_default());
     }
 }

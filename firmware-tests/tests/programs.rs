@@ -25,6 +25,13 @@ fn f1_every_clean_example_and_generated_program_is_emitted() {
         emitted.iter().filter(|n| n.starts_with("gen_")).count() >= 4,
         "{emitted:?}"
     );
+    // The expression programs check clean (a generator change that breaks them would
+    // otherwise drop them silently from the value tests).
+    assert_eq!(
+        emitted.iter().filter(|n| n.starts_with("exprs_")).count(),
+        fixtures::exprgen::EXPR_PROGRAMS.len(),
+        "{emitted:?}"
+    );
 }
 
 /// Rule F-3: the forager's firmware state is at most 1 KiB.

@@ -61,7 +61,9 @@ pub fn port_adapter(module: &Module) -> String {
         "#[allow(unused_imports)]\nuse mindart_runtime::port::{DeviceState, OpStatus, RobotPort};",
     );
     w.line("use mindart_runtime::trace::{Event as RtEvent, TraceEvent};");
-    w.line("use core::task::Poll;");
+    w.line(
+        "#[allow(unused_imports)] // a platform without ops polls nothing\nuse core::task::Poll;",
+    );
     w.blank();
     w.line("/// A board made of a `RobotPort`; keeps the program's events (when `record`).");
     w.open("pub struct PortHal<'a> {");

@@ -105,7 +105,9 @@ pub fn generate(m: &Module, analysis: Option<&Analysis>, sources: &SourceMap) ->
 
 fn f32_lit(x: f32) -> String {
     if x.is_nan() {
-        "f32::NAN".into()
+        // By its bits: a folded NaN (e.g. `inf - inf`) may carry a sign that `f32::NAN`
+        // lacks, and `-x`, `abs` and the trace keep it (D-arith, bit for bit).
+        format!("f32::from_bits({:#010x})", x.to_bits())
     } else if x.is_infinite() {
         if x > 0.0 {
             "f32::INFINITY".into()
@@ -1035,7 +1037,13 @@ impl Gen<'_> {
         w.blank();
         // abort
         w.line("/// D-7, D-19: give up op `op` in progress.");
-        w.open("fn abort_op(hal: &mut impl Hal, op: u8) {");
+        // A platform without ops names no `hal` method here (F-1: no unused variable).
+        let hal_arg = if self.hal.ops.is_empty() {
+            "_hal"
+        } else {
+            "hal"
+        };
+        w.open(format!("fn abort_op({hal_arg}: &mut impl Hal, op: u8) {{"));
         w.open("match op {");
         for (i, (_, _, abort)) in self.hal.ops.iter().enumerate() {
             w.line(format!("{i} => hal.{abort}(),"));
