@@ -170,6 +170,7 @@ pub fn probe_board(module: &Module) -> String {
         module.name
     ));
     w.line("use super::{fw, sink, Opaque};");
+    w.line("#[allow(unused_imports)] // a platform without ops polls nothing");
     w.line("use core::task::Poll;");
     w.line("#[allow(unused_imports)]\nuse fw::{Pos, Pose};");
     w.blank();
