@@ -43,7 +43,6 @@ fn behavior(
         held: vec![vec![]; n],
         code,
         sections: vec![],
-        atomic_calls: vec![],
         devices_used: vec![],
         devices_locked: vec![],
         actuators_used: vec![],
@@ -356,6 +355,7 @@ pub fn mini() -> Module {
         initial: 0,
         span: Span::default(),
         folded_params: vec![],
+        tick_ms: 100,
     }
 }
 

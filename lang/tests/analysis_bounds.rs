@@ -1,4 +1,4 @@
-//! B(H) on hand-computed programs (rules H-block, H-block-start, H-run, H-wcet, H-eff): each
+//! B(H) on hand-computed programs (rules H-block, H-block-start, H-run, H-wcet, H-time, H-tick, H-eff): each
 //! test states the numbers and why they are the worst case under rule D-winner.
 
 use mindart_lang::analysis::{self, Analysis, BehaviorFacts};
@@ -204,7 +204,8 @@ fn h_hold_atomic_op_after_an_inherit_section_adds() {
 
 /// H-restart: L's section holds `a` through a 500 ms non-atomic op; M, above H, can preempt
 /// L there and abort the op any number of times (D-15), so B(H) is unbounded. Without M the
-/// op runs once: B(H) = 500 ms.
+/// op restarts at most once, when H itself preempts L in it and then blocks (H-resume): the
+/// resume turn plus the whole op again, B(H) = 1 + 5 ticks = 600 ms.
 #[test]
 fn h_restart_restartable_op_under_a_higher_behavior_is_unbounded() {
     let prog = |with_m: bool| {
@@ -235,7 +236,7 @@ program P on R {{
     let (_, a) = analyze_src(&prog(true));
     assert_eq!(facts(&a, "H").blocking, Bound::Unbounded);
     let (_, a) = analyze_src(&prog(false));
-    assert_eq!(facts(&a, "H").blocking, Bound::Ms(500));
+    assert_eq!(facts(&a, "H").blocking, Bound::Ms(600));
 }
 
 /// H-restore: L preserves `d`, whose restore step takes 100 ms, and can be preempted inside
@@ -383,8 +384,8 @@ fn h_inversion_needs_a_preemptible_section() {
     assert!(codes(&a).is_empty());
 }
 
-/// Rule H-wcet: `repeat 3 { wait random(100ms, 200ms) }` is 3 x 200 ms = 600 ms in the worst
-/// case; a `wait until` is unbounded.
+/// Rule H-time: `repeat 3 { wait random(100ms, 200ms) }` is 3 x (2 ticks of wait + the
+/// back-edge's tick) = 9 ticks = 900 ms in the worst case; a `wait until` is unbounded.
 #[test]
 fn h_wcet_repeat_random_and_wait_until() {
     let (m, a) = analyze(
@@ -399,12 +400,12 @@ fn h_wcet_repeat_random_and_wait_until() {
 }"#,
     );
     let l = &m.states[0].behaviors[2];
-    assert_eq!(l.sections[0].wcet, Bound::Ms(600));
-    assert_eq!(l.wcet, Bound::Ms(600));
+    assert_eq!(l.sections[0].wcet, Bound::Ms(900));
+    assert_eq!(l.wcet, Bound::Ms(900));
     assert_eq!(m.states[0].behaviors[1].wcet, Bound::Unbounded);
-    assert_eq!(facts(&a, "H").blocking, Bound::Ms(600));
+    assert_eq!(facts(&a, "H").blocking, Bound::Ms(900));
     // K's unbounded section on `b` (ceiling 2) does not reach H (3).
-    assert_eq!(facts(&a, "K").blocking, Bound::Ms(600));
+    assert_eq!(facts(&a, "K").blocking, Bound::Ms(900));
 }
 
 /// Rule H-eff: under `ceiling` a locker runs at ceiling(R); under `inherit` at the highest
@@ -426,4 +427,73 @@ fn h_eff_effective_priorities() {
     assert_eq!(facts(&a, "L").effective_priority, 5);
     assert_eq!(facts(&a, "M").effective_priority, 3);
     assert_eq!(facts(&a, "H").effective_priority, 5);
+}
+
+fn lower_with(src: &str, sets: &[&str]) -> Result<Module, Vec<&'static str>> {
+    let c = check::check_str("tick.mbl", src);
+    let mut sources = c.sources;
+    let checked = c.checked.expect("checks");
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    ir::lower::lower(&checked, &mut sources, &sets)
+        .map_err(|ds| ds.iter().map(|d| d.code).collect())
+}
+
+const FIVE_WAITS: &str = r#"program P on Bench {
+    resource a: ceiling
+    PARAM
+    initial state S {
+        behavior H priority 2 when s1 { lock a { grab_a() } }
+        behavior L priority 1 when s2 { lock a { wait 10ms wait 10ms wait 10ms wait 10ms wait 10ms } }
+    }
+}"#;
+
+/// Rule H-time: the tick is 100 ms unless a `duration` param named `tick` says otherwise or
+/// `--set tick=...` overrides it (declared or not); each `wait 10ms` is one whole tick.
+#[test]
+fn h_time_tick_from_param_and_set() {
+    let src = |param: &str| format!("{PLATFORM}\n{}", FIVE_WAITS.replace("PARAM", param));
+    let b = |m: &Module| analysis::analyze(m).states[0].behaviors[0].blocking;
+    let m = lower_with(&src(""), &[]).unwrap();
+    assert_eq!((m.tick_ms, b(&m)), (100, Bound::Ms(500)));
+    let m = lower_with(&src(""), &["tick=50ms"]).unwrap();
+    assert_eq!((m.tick_ms, b(&m)), (50, Bound::Ms(250)));
+    let declared = "param tick: duration = 20ms";
+    let m = lower_with(&src(declared), &[]).unwrap();
+    assert_eq!((m.tick_ms, b(&m)), (20, Bound::Ms(100)));
+    // the declared param counts as used (it is folded into every duration): no W0412
+    assert!(m.folded_params.contains(&0));
+    let m = lower_with(&src(declared), &["tick=5ms"]).unwrap();
+    assert_eq!((m.tick_ms, b(&m)), (5, Bound::Ms(50)));
+    assert_eq!(
+        lower_with(&src(""), &["tick=3"]).unwrap_err(),
+        vec!["E0602"]
+    );
+    assert_eq!(
+        lower_with(&src(""), &["tock=3ms"]).unwrap_err(),
+        vec!["E0601"]
+    );
+}
+
+/// Rule H-time, issue 10: a loop back-edge ends the turn, so `lock a { repeat 20 { ... } }`
+/// holds `a` for 20 ticks (it was priced 0 ms); the count is evaluated as the runtime does
+/// (`i32` wrapping: `0 - 2147483647 - 2147483647 + 8` is 10 iterations, not 0).
+#[test]
+fn h_time_loop_back_edges_and_wrapping_counts() {
+    let (m, a) = analyze(
+        r#"program P on Bench {
+    resource a: ceiling
+    var n: int = 0
+    initial state S {
+        behavior H priority 3 when s1 deadline 1s { lock a { grab_a() } }
+        behavior L priority 2 when s2 { lock a { repeat 20 { n = n + 1 } } }
+        behavior K priority 1 when s3 { lock a { repeat 0 - 2147483647 - 2147483647 + 8 { wait 1s } } }
+    }
+}"#,
+    );
+    let bs = &m.states[0].behaviors;
+    assert_eq!(bs[1].sections[0].wcet, Bound::Ms(2_000));
+    assert_eq!(bs[2].sections[0].wcet, Bound::Ms(11_000));
+    assert_eq!(facts(&a, "H").start_blocking, Bound::Ms(11_000));
+    assert_eq!(facts(&a, "L").start_blocking, Bound::Ms(11_000));
+    assert_eq!(codes(&a), vec!["E0302"]);
 }

@@ -191,10 +191,11 @@ fn set_applies_overrides_to_params_and_bounds() {
     assert_eq!(p("localize_time"), Some(ir::Value::Num(18.0)));
     assert_eq!(p("count"), Some(ir::Value::Int(3)));
     assert_eq!(p("speed"), Some(ir::Value::Num(1.0)));
-    // localize's `takes` and the body's worst case follow the override: 3 x 18 s.
+    // localize's `takes` and the body's worst case follow the override: 3 x (18 s and the
+    // `repeat` back-edge's tick), rule H-time.
     let op = r.module.platform.ops.iter().find(|o| o.name == "localize");
     assert_eq!(op.map(|o| o.takes_ms), Some(18_000));
-    assert_eq!(r.module.states[0].behaviors[0].wcet, ir::Bound::Ms(54_000));
+    assert_eq!(r.module.states[0].behaviors[0].wcet, ir::Bound::Ms(54_300));
 }
 
 #[test]

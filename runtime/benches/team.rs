@@ -36,7 +36,7 @@ fn cfg(robots: usize, seed: u64) -> TeamConfig {
         layout: Layout::Uniform,
         seed,
         until_ms: u32::MAX,
-        dt_ms: 100,
+        dt_ms: Some(100),
         record_paths: false,
     }
 }

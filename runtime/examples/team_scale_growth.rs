@@ -37,7 +37,7 @@ fn team(m: &Module, n: usize, seed: u64) -> Result<Team<'_>, String> {
         layout: Layout::Uniform,
         seed,
         until_ms: u32::MAX,
-        dt_ms: 100,
+        dt_ms: Some(100),
         record_paths: false,
     };
     let mut t = Team::new(m, &sc, &cfg).map_err(|e| e.to_string())?;

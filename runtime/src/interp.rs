@@ -22,8 +22,9 @@ use mindart_lang::syntax::ast::Protocol;
 use mindart_lang::types::Type;
 use std::sync::Arc;
 
-/// Instructions one turn may execute without reaching a yield point (D-17's guard).
-pub const TURN_FUEL: u32 = 10_000;
+/// Instructions one turn may execute without reaching a yield point (D-17's guard): the
+/// timing model's budget, shared with the firmware emitter.
+pub use mindart_lang::ir::timing::TURN_FUEL;
 
 /// What was measured for one behavior (rule D-20). Times are in ms, counted in whole ticks.
 #[derive(Clone, Debug, Default, PartialEq, Eq, serde::Serialize)]

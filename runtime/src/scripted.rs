@@ -471,6 +471,17 @@ impl RobotPort for ScriptedPort {
     }
 }
 
+/// [`run_scripted`] at the module's own tick (`Module::tick_ms`, rule H-time): the `dt` its
+/// blocking bounds are counted in.
+pub fn run_scripted_at_tick<'m>(
+    module: &'m Module,
+    script: &Script,
+    until_ms: u32,
+    robot: u32,
+) -> Result<(Interp<'m>, ScriptedPort, VecTrace), ScriptError> {
+    run_scripted(module, script, until_ms, module.tick_ms, robot)
+}
+
 /// Runs `module` on one scripted robot for ticks `0, dt, 2dt, ...` below `until_ms`, recording
 /// the trace.
 pub fn run_scripted<'m>(

@@ -26,8 +26,9 @@ pub struct TeamConfig {
     pub seed: u64,
     /// Simulated-time cap, ms: the run stops here if some target is not home.
     pub until_ms: u32,
-    /// Tick length, ms (D-1's `dt`; 100 ms by default).
-    pub dt_ms: u32,
+    /// Tick length, ms (D-1's `dt`); `None`: the module's tick (`Module::tick_ms`, rule
+    /// H-time), the one its blocking bounds are counted in.
+    pub dt_ms: Option<u32>,
     /// Keep each robot's path for the SVG (costs memory on long or large runs).
     pub record_paths: bool,
 }
@@ -39,7 +40,7 @@ impl Default for TeamConfig {
             layout: Layout::Uniform,
             seed: 0,
             until_ms: 3_600_000,
-            dt_ms: 100,
+            dt_ms: None,
             record_paths: false,
         }
     }
@@ -137,7 +138,7 @@ impl<'m> Team<'m> {
             world,
             programs,
             // A zero tick would never advance time (TEAM-1): run it as 1 ms.
-            dt_ms: cfg.dt_ms.max(1),
+            dt_ms: cfg.dt_ms.unwrap_or(module.tick_ms).max(1),
             now_ms: 0,
             ticks: 0,
             robot_ticks: 0,

@@ -184,9 +184,9 @@ fn generated(seed: u64, size: usize) -> String {
 
 /// Soundness (DESIGN §8): for generated programs the checker accepts, under random sensor
 /// histories for 60 s, each behavior's longest blocking within one activation never exceeds
-/// the analysis' B(H) by more than one tick per blocking term (D-20: blocking is counted in
-/// whole ticks, so a lower behavior that finishes its section part-way through a tick still
-/// holds that tick), no deadlock is observed, and no preserved device comes back disturbed.
+/// the analysis' B(H) (D-20: blocking is counted in whole ticks, and so is B(H), rule
+/// H-time: no allowance), no deadlock is observed, and no preserved device comes back
+/// disturbed.
 fn check_sound(seed: u64, size: usize, history: u64) -> Result<bool, TestCaseError> {
     let src = generated(seed, size);
     let Ok(m) = compile("gen.mbl", &src) else {
@@ -209,14 +209,12 @@ fn check_sound(seed: u64, size: usize, history: u64) -> Result<bool, TestCaseErr
             continue;
         };
         if let Bound::Ms(b) = f.blocking {
-            let slack = 100 * (1 + f.blocking_chain.len() as u64);
             prop_assert!(
-                s.max_blocking_ms <= b + slack,
-                "{}: observed {} ms > bound {} ms (+{}):\n{}",
+                s.max_blocking_ms <= b,
+                "{}: observed {} ms > bound {} ms:\n{}",
                 f.name,
                 s.max_blocking_ms,
                 b,
-                slack,
                 src
             );
         }
@@ -276,7 +274,7 @@ fn h_block_forager_within_bound() {
             let f = a.behavior(s.state, s.behavior).unwrap();
             if let Bound::Ms(b) = f.blocking {
                 assert!(
-                    s.max_blocking_ms <= b + 100,
+                    s.max_blocking_ms <= b,
                     "{}: {} > {}",
                     f.name,
                     s.max_blocking_ms,
@@ -346,9 +344,8 @@ fn h_block_fixed_hazard_examples_within_bound() {
             for s in interp.stats() {
                 let f = a.behavior(s.state, s.behavior).unwrap();
                 if let Bound::Ms(b) = f.blocking {
-                    let slack = 100 * (1 + f.blocking_chain.len() as u64);
                     assert!(
-                        s.max_blocking_ms <= b + slack,
+                        s.max_blocking_ms <= b,
                         "{name} {}: {} > {b}",
                         f.name,
                         s.max_blocking_ms
@@ -369,16 +366,11 @@ struct Observed {
     tightest: f64,
 }
 
-/// D-20's quantisation for a bound made of `terms` terms: one tick per term, plus one.
-fn quantum(terms: usize) -> u64 {
-    100 * (1 + terms as u64)
-}
-
 /// Soundness (DESIGN §8) of one accepted program `src` under the random history `history`:
 /// no deadlock; no preserved device comes back disturbed (D-9); each behavior's longest
-/// blocking episode is within B(H) plus D-20's quantisation (H-block); and the
+/// blocking episode is within B(H) (H-block, exact: rule H-time); and the
 /// highest-priority behavior of each state, which only lower-priority work can keep from
-/// starting, starts within B_start(H) plus the quantisation (H-block-start). `None` when the
+/// starting, starts within B_start(H) (H-block-start). `None` when the
 /// checker rejects `src`.
 fn check_contended(
     src: &str,
@@ -407,14 +399,12 @@ fn check_contended(
         };
         obs.blocked |= s.max_blocking_ms > 0;
         if let Bound::Ms(b) = f.blocking {
-            let q = quantum(f.blocking_chain.len());
             prop_assert!(
-                s.max_blocking_ms <= b + q,
-                "H-block: {} observed {} ms > bound {} ms (+{}):\n{}",
+                s.max_blocking_ms <= b,
+                "H-block: {} observed {} ms > bound {} ms:\n{}",
                 f.name,
                 s.max_blocking_ms,
                 b,
-                q,
                 src
             );
             if b > 0 {
@@ -423,14 +413,12 @@ fn check_contended(
         }
         if is_top(&a, s.state, s.behavior) {
             if let Bound::Ms(b) = f.start_blocking {
-                let q = quantum(f.start_chain.len());
                 prop_assert!(
-                    s.max_ready_to_start_ms <= b + q,
-                    "H-block-start: {} ready {} ms before starting > bound {} ms (+{}):\n{}",
+                    s.max_ready_to_start_ms <= b,
+                    "H-block-start: {} ready {} ms before starting > bound {} ms:\n{}",
                     f.name,
                     s.max_ready_to_start_ms,
                     b,
-                    q,
                     src
                 );
             }
@@ -572,13 +560,11 @@ fn h_block_back_to_back_sections_of_one_lower_behavior() {
     let Bound::Ms(b) = f.blocking else {
         panic!("B(H) unbounded")
     };
-    let q = quantum(f.blocking_chain.len());
     assert!(
-        h.max_blocking_ms <= b + q,
-        "observed {} ms > B(H) {} ms + {} ms",
+        h.max_blocking_ms <= b,
+        "observed {} ms > B(H) {} ms",
         h.max_blocking_ms,
-        b,
-        q
+        b
     );
 }
 
@@ -646,18 +632,16 @@ fn h_block_h_restart_restarted_op_in_a_section_is_unbounded() {
         assert!(h.max_blocking_ms > 500, "the op was not restarted");
         return;
     };
-    let q = quantum(f.blocking_chain.len());
     assert!(
-        h.max_blocking_ms <= b + q,
-        "observed {} ms > B(H) {} ms + {} ms\n{}",
+        h.max_blocking_ms <= b,
+        "observed {} ms > B(H) {} ms\n{}",
         h.max_blocking_ms,
         b,
-        q,
         tr.to_jsonl()
     );
 }
 
-/// Behavior `name`'s measured blocking and its static bound plus D-20's quantisation.
+/// Behavior `name`'s measured blocking and its static bound (exact: rule H-time, D-20).
 fn blocking_of(m: &Module, a: &Analysis, script: &str, until_ms: u32, name: &str) -> (u64, u64) {
     let script = Script::parse(script).unwrap();
     let (interp, _, _) = run_scripted(m, &script, until_ms, 100, 0).unwrap();
@@ -673,7 +657,7 @@ fn blocking_of(m: &Module, a: &Analysis, script: &str, until_ms: u32, name: &str
     let Bound::Ms(b) = f.blocking else {
         panic!("B({name}) unbounded")
     };
-    (s.max_blocking_ms, b + quantum(f.blocking_chain.len()))
+    (s.max_blocking_ms, b)
 }
 
 /// After releasing `d0`, L goes straight on to an atomic op (no preemption point between the
@@ -719,7 +703,7 @@ fn h_block_atomic_run_after_a_section_is_not_counted() {
     let (observed, bound) = blocking_of(&m, &a, script, 3_000, "H");
     assert!(
         observed <= bound,
-        "observed {observed} ms > bound + quantisation {bound} ms"
+        "observed {observed} ms > bound {bound} ms"
     );
 }
 
@@ -790,6 +774,6 @@ fn h_block_h_restore_steps_of_a_preempted_holder_make_it_unbounded() {
     let (observed, bound) = blocking_of(&m, &a, "seed = 1\n", 20_000, "H");
     assert!(
         observed <= bound,
-        "observed {observed} ms > bound + quantisation {bound} ms"
+        "observed {observed} ms > bound {bound} ms"
     );
 }

@@ -247,8 +247,9 @@ fn d20_e0301_blocking_grows_with_the_middle_only_under_none() {
             .map(|&d| h_max_blocking(&inversion(p, d)))
             .collect();
         assert!(b.iter().all(|&x| x == b[0]), "{p:?}: {b:?}");
-        // bounded by L's 2 s section (it had 1.5 s left) plus one tick of quantisation
-        assert!(b[0] <= 2000 + 100, "{p:?}: {b:?}");
+        // within L's 2 s section (20 ticks; it had 1.5 s left), exactly: D-20 counts whole
+        // ticks and so does B(H) (rule H-time), no allowance
+        assert!(b[0] <= 2000, "{p:?}: {b:?}");
     }
 }
 

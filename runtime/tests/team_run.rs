@@ -29,7 +29,7 @@ fn cfg(robots: usize, layout: Layout, seed: u64, until_ms: u32) -> TeamConfig {
         layout,
         seed,
         until_ms,
-        dt_ms: 100,
+        dt_ms: Some(100),
         record_paths: false,
     }
 }
@@ -184,8 +184,8 @@ program P on Odd {
 }
 
 /// TEAM-8: the report carries every behavior's blocking, and the analysis' bound beside it;
-/// the observed longest episode never exceeds the bound (plus one tick of quantisation,
-/// D-20) on a real team run.
+/// the observed longest episode never exceeds the bound (exactly: B(H) is counted in whole
+/// ticks, rule H-time, as D-20 measures) on a real team run.
 #[test]
 fn team8_report_blocking_within_the_analysis_bound() {
     let c = compile_path(&repo("examples/forager.mbl"), &[]).expect("readable");
@@ -203,7 +203,7 @@ fn team8_report_blocking_within_the_analysis_bound() {
             "{row:?} has a bound"
         );
         if let Some(b) = row.bound_ms {
-            assert!(row.longest_episode_ms <= b + 100, "{row:?}");
+            assert!(row.longest_episode_ms <= b, "{row:?}");
         }
         saw_blocking |= row.longest_episode_ms > 0;
     }

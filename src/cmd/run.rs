@@ -116,7 +116,7 @@ pub fn run(a: RunArgs) -> u8 {
         },
         seed: a.seed,
         until_ms: a.until,
-        dt_ms: 100,
+        dt_ms: None,
         record_paths: a.svg.is_some(),
     };
     let result = match &a.trace {

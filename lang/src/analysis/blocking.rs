@@ -1,11 +1,14 @@
-//! Ceilings, effective priorities and the worst-case blocking bound B(H) of every behavior of
-//! a state (rules H-ceiling, H-eff, H-run, H-block in `docs/spec.md`).
+//! Effective priorities and the worst-case blocking bound B(H) of every behavior of a state
+//! (rules H-eff, H-run, H-block in `docs/spec.md`). Ceilings are lowering's
+//! (`StateIr::ceilings`, rule H-ceiling); every duration comes from the timing model
+//! (`ir::timing`, rule H-time), so each bound is a whole number of ticks.
 //!
 //! Knows the IR only. The bound is the one the runtime's soundness tests compare with the
 //! blocked time they observe, so every term here must be an upper bound on what the scheduler
 //! of rule D-winner can do; tightness comes from counting each lower-priority behavior once.
 
 use super::{BehaviorFacts, BlockingTerm, BlockingWhat, StateFacts};
+use crate::ir::timing::Clock;
 use crate::ir::{BehaviorIr, Bound, CriticalSection, DeviceId, Instr, Module, Pc, StateIr};
 use crate::syntax::ast::Protocol;
 
@@ -32,36 +35,10 @@ pub(crate) fn devices_at<'m>(module: &'m Module, ins: &Instr) -> &'m [DeviceId] 
     }
 }
 
-/// Whether the instruction is a call of an atomic op.
-pub(crate) fn is_atomic_call(module: &Module, ins: &Instr) -> bool {
-    matches!(ins, Instr::Call { op, .. } if module.platform.ops.get(*op).is_some_and(|o| o.atomic))
-}
-
-/// Whether the instruction can hand the robot to another behavior (rule D-yield), given that
-/// an atomic op keeps its behavior the winner and an op with no `takes` completes at once.
+/// Whether the instruction can hand the robot to another behavior (the timing model's
+/// preemption point, rule H-time).
 pub(crate) fn is_preemption_point(module: &Module, ins: &Instr) -> bool {
-    match ins {
-        Instr::Call { op, .. } => module
-            .platform
-            .ops
-            .get(*op)
-            .is_some_and(|o| !o.atomic && o.takes_ms > 0),
-        _ => ins.is_yield_point(),
-    }
-}
-
-/// ceiling(R) per device: the highest base priority of a behavior of the state that locks R
-/// (rule H-ceiling).
-pub fn ceilings(module: &Module, state: &StateIr) -> Vec<Option<u32>> {
-    let mut c = vec![None; module.platform.devices.len()];
-    for b in &state.behaviors {
-        for &d in &b.devices_locked {
-            if let Some(slot) = c.get_mut(d) {
-                *slot = Some(slot.map_or(b.priority, |p: u32| p.max(b.priority)));
-            }
-        }
-    }
-    c
+    Clock::of(module).instr(ins).preemption_point
 }
 
 /// Effective priorities (rule H-eff): base; raised to ceiling(R) for each `ceiling` resource it
@@ -129,30 +106,6 @@ pub fn effective_priorities(module: &Module, state: &StateIr, ceil: &[Option<u32
     }
 }
 
-/// `cont[pc]`: the longest time the behavior can keep the robot without a preemption point,
-/// from `pc` on (rule H-run). An atomic call adds its `takes`; an instruction that is a
-/// preemption point ends the run; a free `Lock` does not yield, so the run goes on through it.
-pub fn nonpreemptible_runs(module: &Module, b: &BehaviorIr) -> Vec<Bound> {
-    let n = b.code.len();
-    let mut cont = vec![Bound::ZERO; n + 1];
-    for pc in (0..n).rev() {
-        let ins = &b.code[pc];
-        cont[pc] = if is_atomic_call(module, ins) {
-            let takes = match ins {
-                Instr::Call { op, .. } => module.platform.ops.get(*op).map_or(0, |o| o.takes_ms),
-                _ => 0,
-            };
-            Bound::Ms(u64::from(takes)).add(flow_max(&cont, ins, pc, n))
-        } else if is_preemption_point(module, ins) && !matches!(ins, Instr::Lock { .. }) {
-            Bound::ZERO
-        } else {
-            flow_max(&cont, ins, pc, n)
-        };
-    }
-    cont.truncate(n);
-    cont
-}
-
 fn flow_max(cont: &[Bound], ins: &Instr, pc: Pc, n: usize) -> Bound {
     let mut m = Bound::ZERO;
     for s in ins.successors(pc) {
@@ -200,6 +153,22 @@ fn section_block(hold: &[Bound], s: &CriticalSection) -> Bound {
     s.wcet.add(tail)
 }
 
+/// What a waited-on section costs beyond its own ticks because its holder was preempted in
+/// it (rule H-resume): the waiter (or a behavior below it) paused the holder, so the holder's
+/// resume repeats its restore step (D-9), and an op it was in starts over (D-7, D-15) one
+/// turn later than it would have ended: the resume turn is then not one the holder would
+/// have spent anyway, one tick more. Only one such resume falls in one wait: the holder runs
+/// at or above the waiter's priority from there, and a behavior above that which could
+/// preempt it again makes the section unbounded (H-restart, H-restore).
+fn resume_cost(module: &Module, b: &BehaviorIr, s: &CriticalSection) -> Bound {
+    let clock = Clock::of(module);
+    let restarts = b
+        .code
+        .get(s.start + 1..s.end)
+        .is_some_and(|c| c.iter().any(|i| clock.instr(i).restarts));
+    clock.bound(Some(clock.resume_ticks(b) + u64::from(restarts)))
+}
+
 /// `hold[pc]`: the longest time the behavior keeps H out from `pc` on until it reaches a
 /// preemption point at which it holds nothing that keeps H out (rule H-hold). Like the
 /// non-preemptible run of H-run, but a `Lock` of a section that keeps H out (`keeps_out`:
@@ -210,6 +179,7 @@ fn hold_runs(
     b: &BehaviorIr,
     keeps_out: impl Fn(&CriticalSection) -> bool,
 ) -> Vec<Bound> {
+    let clock = Clock::of(module);
     let n = b.code.len();
     let mut hold = vec![Bound::ZERO; n + 1];
     for pc in (0..n).rev() {
@@ -222,16 +192,14 @@ fn hold_runs(
                 .filter(|s| keeps_out(s)),
             _ => None,
         };
+        let t = clock.instr(ins);
         hold[pc] = if let Some(s) = chained {
             let after = hold.get(s.end + 1).copied().unwrap_or(Bound::ZERO);
             s.wcet.add(after).max(flow_max(&hold, ins, pc, n))
-        } else if is_atomic_call(module, ins) {
-            let takes = match ins {
-                Instr::Call { op, .. } => module.platform.ops.get(*op).map_or(0, |o| o.takes_ms),
-                _ => 0,
-            };
-            Bound::Ms(u64::from(takes)).add(flow_max(&hold, ins, pc, n))
-        } else if is_preemption_point(module, ins) && !matches!(ins, Instr::Lock { .. }) {
+        } else if clock.is_atomic_run(ins) {
+            // An atomic op keeps its behavior the winner through its ticks (D-6).
+            clock.bound(t.ticks).add(flow_max(&hold, ins, pc, n))
+        } else if t.preemption_point && !matches!(ins, Instr::Lock { .. }) {
             Bound::ZERO
         } else {
             flow_max(&hold, ins, pc, n)
@@ -254,10 +222,11 @@ fn restarter(
     s: &CriticalSection,
     hp: u32,
 ) -> Option<usize> {
+    let clock = Clock::of(module);
     let restartable = b
         .code
         .get(s.start + 1..s.end)
-        .is_some_and(|c| c.iter().any(|i| is_restartable(module, i)));
+        .is_some_and(|c| c.iter().any(|i| clock.instr(i).restarts));
     // Each resume inside the section costs the restore step of D-9 (rule H-restore).
     let restores = preemptible(module, b, s)
         && b.preserves.iter().any(|&d| {
@@ -280,11 +249,6 @@ fn restarter(
         .map(|(i, _)| i)
 }
 
-/// A call of a non-atomic op that takes time: aborted by a preemption, it starts again.
-fn is_restartable(module: &Module, ins: &Instr) -> bool {
-    matches!(ins, Instr::Call { op, .. } if module.platform.ops.get(*op).is_some_and(|o| !o.atomic && o.takes_ms > 0))
-}
-
 /// Sections of `b` nested inside `outer` (strictly).
 fn nested<'a>(
     b: &'a BehaviorIr,
@@ -304,7 +268,7 @@ pub fn state_facts(module: &Module, sid: usize) -> StateFacts {
             behaviors: Vec::new(),
         };
     };
-    let ceil = ceilings(module, state);
+    let ceil = state.ceilings.clone();
     let eff = effective_priorities(module, state, &ceil);
     let behaviors = state
         .behaviors
@@ -485,8 +449,9 @@ fn blocking_of(
                 first = Some(t);
             }
         };
+        let clock = Clock::of(module);
         for (pc, ins) in b.code.iter().enumerate() {
-            if let (true, Instr::Call { op, .. }) = (is_atomic_call(module, ins), ins) {
+            if let (true, Instr::Call { op, .. }) = (clock.is_atomic_run(ins), ins) {
                 let span = b.spans.get(pc).copied().unwrap_or(b.span);
                 consider(Cand {
                     behavior: l,
@@ -551,7 +516,7 @@ fn blocking_of(
                         _ => Cand {
                             behavior: l,
                             what: What::Section(si),
-                            duration: section_block(cont, s),
+                            duration: section_block(cont, s).add(resume_cost(module, b, s)),
                             span: s.span,
                         },
                     };

@@ -55,7 +55,7 @@ fn inversion(module: &Module, state: &StateIr, out: &mut Vec<Diagnostic>) {
     let bs = &state.behaviors;
     let mut by_prio: Vec<usize> = (0..bs.len()).collect();
     by_prio.sort_by_key(|&i| std::cmp::Reverse(bs[i].priority));
-    let ceil = super::blocking::ceilings(module, state);
+    let ceil = state.ceilings.clone();
     let mut reported: Vec<(usize, usize, Pc)> = Vec::new();
     for r in 0..module.platform.devices.len() {
         if protocol(module, r) != Protocol::None {

@@ -1184,8 +1184,14 @@ impl Gen<'_> {
         w.line(format!("const S: usize = {s};\nconst B: usize = {b};"));
         w.line("let me = (S as u8, B as u8);");
         w.line("let _ = me;");
-        w.line("// D-17: a turn that reaches no yield point in 10 000 instructions ends there.");
-        w.open("for _ in 0..10_000 {");
+        // The turn budget is the timing model's (`ir::timing::TURN_FUEL`), shared with the
+        // interpreter.
+        let fuel = grouped(crate::ir::timing::TURN_FUEL);
+        w.line(format!(
+            "// D-17: a turn that reaches no yield point in {} instructions ends there.",
+            fuel.replace('_', " ")
+        ));
+        w.open(format!("for _ in 0..{fuel} {{"));
         w.open("match self.tasks[B].pc {");
         for (pc, ins) in beh.code.iter().enumerate() {
             if let Some(c) = beh.spans.get(pc).and_then(|sp| self.src_comment(*sp)) {
@@ -1535,3 +1541,16 @@ fn zero_stored(ty: &Type) -> String {
 }
 
 const EVENTS: &str = include_str!("events.rs.in");
+
+/// `n` with `_` between groups of three digits (`10_000`), as the emitted code writes it.
+fn grouped(n: u32) -> String {
+    let d = n.to_string();
+    let mut out = String::new();
+    for (i, c) in d.chars().enumerate() {
+        if i > 0 && (d.len() - i).is_multiple_of(3) {
+            out.push('_');
+        }
+        out.push(c);
+    }
+    out
+}

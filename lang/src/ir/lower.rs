@@ -3,8 +3,8 @@
 //! (codes E0601-E0603).
 //!
 //! Owns: flattening statements to resumable code, the per-pc lock sets, critical sections,
-//! worst-case durations (by interval evaluation with the module's param values, rule H-wcet),
-//! and the per-state ceilings. Must not know the analysis' hazards, the runtime or Rust
+//! worst-case durations (composed per statement from the timing model of `ir::timing`, rules
+//! H-time and H-wcet), the module's tick (H-tick) and the per-state ceilings (H-ceiling). Must not know the analysis' hazards, the runtime or Rust
 //! code generation; it trusts the checker (names resolve, types fit) but never panics when a
 //! table entry is missing: it falls back to a neutral value.
 
@@ -30,11 +30,12 @@ pub fn lower(
         cx.apply_overrides(sources, overrides)?;
     }
     cx.finish_platform();
+    cx.tick();
     cx.program();
     Ok(cx.module())
 }
 
-/// A value interval `[lo, hi]` for worst-case evaluation (rule H-wcet).
+/// A value interval `[lo, hi]` for folding `takes`, `restore` and `deadline` into ms.
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Iv {
     lo: f64,
@@ -128,6 +129,9 @@ struct Cx<'a> {
     states: Vec<StateIr>,
     initial: StateId,
     folded: Vec<ParamId>,
+    /// `--set tick=V` when the module declares no `tick` param (rule H-time).
+    tick_set: Option<Value>,
+    tick_ms: u32,
 }
 
 impl<'a> Cx<'a> {
@@ -148,6 +152,8 @@ impl<'a> Cx<'a> {
             states: Vec::new(),
             initial: 0,
             folded: Vec::new(),
+            tick_set: None,
+            tick_ms: timing::DEFAULT_TICK_MS,
         }
     }
 
@@ -271,6 +277,33 @@ impl<'a> Cx<'a> {
         }
     }
 
+    /// The module's tick (rule H-time): `--set tick=V`, else a `duration` param named `tick`
+    /// (which counts as used: it is folded into every duration), else 100 ms.
+    fn tick(&mut self) {
+        if let Some(p) = self
+            .params
+            .iter()
+            .position(|p| p.name == timing::TICK_PARAM && p.ty == Type::Duration)
+        {
+            if !self.folded.contains(&p) {
+                self.folded.push(p);
+            }
+        }
+        self.tick_ms = match self.tick_set {
+            Some(v) => secs_to_ms(v.as_f32()).max(1),
+            None => timing::tick_ms(&self.params),
+        };
+    }
+
+    fn clock(&self) -> timing::Clock<'_> {
+        timing::Clock {
+            tick_ms: self.tick_ms,
+            params: &self.params,
+            ops: &self.ops,
+            devices: &self.devices,
+        }
+    }
+
     fn note_folded(&mut self, e: &ast::Expr) {
         let mut ids = Vec::new();
         self.params_in(e, &mut ids);
@@ -383,7 +416,7 @@ impl<'a> Cx<'a> {
     }
 
     /// Interval of a numeric expression in SI units; `None` when it depends on sensors, vars or
-    /// locals (rule H-wcet).
+    /// locals.
     fn interval(&self, e: &ast::Expr) -> Option<Iv> {
         use ast::ExprKind as K;
         match &e.kind {
@@ -502,7 +535,8 @@ impl<'a> Cx<'a> {
             let name_span = Span::new(file, nstart, nstart + name_t.len());
             let vstart = start + name.len() + 1;
             let value_span = Span::new(file, vstart, vstart + value.len());
-            let Some(pid) = self.params.iter().position(|p| p.name == name_t) else {
+            let pid = self.params.iter().position(|p| p.name == name_t);
+            if pid.is_none() && name_t != timing::TICK_PARAM {
                 let mut d = Diagnostic::error(
                     "E0601",
                     format!("`--set`: no param named `{name_t}`"),
@@ -517,8 +551,9 @@ impl<'a> Cx<'a> {
                 }
                 errs.push(d);
                 continue;
-            };
-            let ty = self.params[pid].ty.clone();
+            }
+            // `tick` is reserved (rule H-time): a duration even when no param declares it.
+            let ty = pid.map_or(Type::Duration, |p| self.params[p].ty.clone());
             let padded = format!("{}{value}", " ".repeat(vstart));
             let mut next_id = 0u32;
             let parsed = crate::syntax::parser::parse_expr(&padded, file, &mut next_id)
@@ -537,21 +572,24 @@ impl<'a> Cx<'a> {
                     )
                     .with_help(format!("write a literal, e.g. `{name_t}={}`", example(&ty))),
                 ),
-                Ok((v, found)) => match fit(v, &found, &ty) {
-                    Some(v) => self.params[pid].value = v,
-                    None => errs.push(
-                        Diagnostic::error(
+                Ok((v, found)) => match (fit(v, &found, &ty), pid) {
+                    (Some(v), Some(pid)) => self.params[pid].value = v,
+                    (Some(v), None) => self.tick_set = Some(v),
+                    (None, _) => {
+                        let mut d = Diagnostic::error(
                             "E0602",
                             format!("`--set {name_t}`: expected {ty}, found {found}"),
                             value_span,
                             format!("this is {} {found}", article(&found)),
-                        )
-                        .with_label(
-                            self.params[pid].span,
-                            format!("`{name_t}` is declared {ty} here"),
-                        )
-                        .with_help(format!("write e.g. `{name_t}={}`", example(&ty))),
-                    ),
+                        );
+                        if let Some(pid) = pid {
+                            d = d.with_label(
+                                self.params[pid].span,
+                                format!("`{name_t}` is declared {ty} here"),
+                            );
+                        }
+                        errs.push(d.with_help(format!("write e.g. `{name_t}={}`", example(&ty))));
+                    }
                 },
             }
         }
@@ -703,22 +741,14 @@ impl<'a> Cx<'a> {
             ..
         } = f;
         sections.sort_by_key(|s| s.start);
-        let mut atomic_calls = Vec::new();
         let mut devices_used = Vec::new();
         let mut actuators_used = Vec::new();
-        for (pc, ins) in code.iter().enumerate() {
+        for ins in &code {
             match ins {
                 Instr::Call { op, .. } => {
                     if let Some(o) = self.ops.get(*op) {
                         devices_used.extend(o.devices.iter().copied());
                         actuators_used.extend(o.actuators.iter().copied());
-                        if o.atomic {
-                            atomic_calls.push(AtomicCall {
-                                pc,
-                                op: *op,
-                                wcet: Bound::Ms(u64::from(o.takes_ms)),
-                            });
-                        }
                     }
                 }
                 Instr::Command { actuator, .. } | Instr::CommandFor { actuator, .. } => {
@@ -748,7 +778,6 @@ impl<'a> Cx<'a> {
             spans,
             held,
             sections,
-            atomic_calls,
             devices_used,
             devices_locked,
             actuators_used,
@@ -859,6 +888,17 @@ impl Fn<'_, '_> {
     fn pc(&self) -> Pc {
         self.code.len()
     }
+    /// The worst case of the instruction at `pc` (rule H-time), as a cost.
+    fn cost(&self, pc: Pc) -> W {
+        W::cost(self.ticks(pc))
+    }
+    fn ticks(&self, pc: Pc) -> Bound {
+        let clock = self.cx.clock();
+        match self.code.get(pc) {
+            Some(i) => clock.bound(clock.instr(i).ticks),
+            None => Bound::ZERO,
+        }
+    }
     fn patch(&mut self, at: Pc, to: Pc) {
         match self.code.get_mut(at) {
             Some(Instr::Jump { target }) => *target = to,
@@ -887,9 +927,8 @@ impl Fn<'_, '_> {
         match cx.c.symbol(callee)? {
             Symbol::Op(op) => {
                 let args = args.iter().map(|a| cx.expr(a)).collect();
-                let takes = cx.ops.get(op).map_or(0, |o| o.takes_ms);
-                self.emit(Instr::Call { op, args, dest }, span);
-                Some(W::cost(Bound::Ms(u64::from(takes))))
+                let pc = self.emit(Instr::Call { op, args, dest }, span);
+                Some(self.cost(pc))
             }
             Symbol::Actuator(actuator) if dest.is_none() => {
                 let args = args.iter().map(|a| cx.expr(a)).collect();
@@ -978,7 +1017,7 @@ impl Fn<'_, '_> {
                 _ => W::ZERO,
             },
             S::For { call, duration } => {
-                let d = self.cx.duration_ms(duration);
+                let at = self.pc();
                 if let ast::ExprKind::Call { callee, args } = &call.kind {
                     if let Some(Symbol::Actuator(actuator)) = self.cx.c.symbol(callee) {
                         let args = args.iter().map(|a| self.cx.expr(a)).collect();
@@ -993,18 +1032,21 @@ impl Fn<'_, '_> {
                         );
                     }
                 }
-                W::cost(d)
+                if at < self.pc() {
+                    self.cost(at)
+                } else {
+                    W::ZERO
+                }
             }
             S::Wait(e) => {
-                let d = self.cx.duration_ms(e);
                 let duration = self.cx.expr(e);
-                self.emit(Instr::Wait { duration }, span);
-                W::cost(d)
+                let pc = self.emit(Instr::Wait { duration }, span);
+                self.cost(pc)
             }
             S::WaitUntil(e) => {
                 let cond = self.cx.expr(e);
-                self.emit(Instr::WaitUntil { cond }, span);
-                W::cost(Bound::Unbounded)
+                let pc = self.emit(Instr::WaitUntil { cond }, span);
+                self.cost(pc)
             }
             S::If { cond, then, els } => {
                 let cond = self.cx.expr(cond);
@@ -1053,7 +1095,6 @@ impl Fn<'_, '_> {
                 }
             }
             S::Repeat { count, body } => {
-                let n = self.cx.interval(count).map(|iv| iv.hi);
                 let counter = self.locals.len();
                 self.repeats += 1;
                 self.locals.push(LocalIr {
@@ -1062,6 +1103,8 @@ impl Fn<'_, '_> {
                 });
                 let c = Place::Local(counter);
                 let cval = self.cx.expr(count);
+                // The counter is the count as the runtime computes it (D-arith, rule H-time).
+                let n = self.cx.clock().repeat_count(&cval);
                 self.emit(
                     Instr::Assign {
                         place: c,
@@ -1103,23 +1146,22 @@ impl Fn<'_, '_> {
                     },
                     span,
                 );
-                self.emit(Instr::Yield { target: test }, span);
+                let back = self.emit(Instr::Yield { target: test }, span);
                 let end = self.pc();
                 self.patch(test, end);
+                // Each iteration is the body and its back-edge, which ends the turn (D-17);
+                // a `goto` leaves in the last one, after the body's exit path.
+                let step = self.ticks(back);
                 match n {
-                    Some(hi) if hi.is_finite() => {
-                        let k = if hi <= 0.0 {
-                            0
-                        } else {
-                            hi.floor().min(u64::MAX as f64) as u64
-                        };
-                        let per = omax(w.fall, w.exit).unwrap_or(Bound::ZERO);
+                    Some(k) => {
+                        let per = w.fall.map(|f| f.add(step));
+                        let before_last = per.unwrap_or(Bound::ZERO).times(k.saturating_sub(1));
                         W {
-                            fall: w.fall.map(|f| f.times(k)),
-                            exit: w.exit.map(|_| per.times(k)),
+                            fall: per.map(|p| p.times(k)),
+                            exit: w.exit.filter(|_| k > 0).map(|e| before_last.add(e)),
                         }
                     }
-                    _ => W::cost(Bound::Unbounded),
+                    None => W::cost(Bound::Unbounded),
                 }
             }
             S::Lock { resources, body } => {
@@ -1156,17 +1198,12 @@ impl Fn<'_, '_> {
                     },
                     span,
                 );
+                let clock = self.cx.clock();
                 let yields = (start + 1..end)
                     .filter(|&pc| {
-                        let ins = &self.code[pc];
-                        match ins {
-                            Instr::Call { op, .. } => self
-                                .cx
-                                .ops
-                                .get(*op)
-                                .is_some_and(|o| !o.atomic && o.takes_ms > 0),
-                            _ => ins.is_yield_point(),
-                        }
+                        self.code
+                            .get(pc)
+                            .is_some_and(|i| clock.instr(i).preemption_point)
                     })
                     .collect();
                 // Sorted, duplicates kept: `lock camera, camera` is E0306.
@@ -1251,6 +1288,7 @@ impl Cx<'_> {
             initial: self.initial,
             span,
             folded_params: folded,
+            tick_ms: self.tick_ms,
         }
     }
 }

@@ -11,11 +11,13 @@
 //!   edges marked, for the analysis;
 //! - facts the analysis and the runtime both need are computed once by lowering and stored as
 //!   plain data: the locks held at each instruction, critical sections with their worst-case
-//!   duration, atomic calls, per-state ceilings.
+//!   duration (in whole ticks of the module's tick, by the timing model of [`timing`]),
+//!   per-state ceilings.
 //!
 //! Must not know: the AST (beyond spans for diagnostics), the simulator, Rust code generation.
 
 pub mod lower;
+pub mod timing;
 
 use crate::check::{Builtin, StackMethod};
 use crate::source::Span;
@@ -158,6 +160,9 @@ pub struct Module {
     /// `restore`, other params' defaults), so the unused-param lint (W0412) still sees them.
     /// Sorted. Consumers other than the analysis can ignore it.
     pub folded_params: Vec<ParamId>,
+    /// The tick length, ms, every duration of the analysis is counted in and the runtime's
+    /// default `dt` (rule H-time: a `duration` param named `tick`, else 100 ms).
+    pub tick_ms: u32,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -277,15 +282,14 @@ pub struct BehaviorIr {
     pub held: Vec<Vec<DeviceId>>,
     /// The `lock` regions, outermost first.
     pub sections: Vec<CriticalSection>,
-    /// Every call of an `atomic` op.
-    pub atomic_calls: Vec<AtomicCall>,
     /// Devices the behavior uses (through ops) anywhere, sorted.
     pub devices_used: Vec<DeviceId>,
     /// Devices the behavior locks anywhere, sorted.
     pub devices_locked: Vec<DeviceId>,
     /// Actuators the behavior commands (directly or through ops), sorted.
     pub actuators_used: Vec<ActuatorId>,
-    /// Worst-case duration of the whole body when run without preemption or blocking.
+    /// Worst-case duration of the whole body when run without preemption or blocking: the
+    /// most tick boundaries from its start to its end, in ms (rule H-time).
     pub wcet: Bound,
     pub span: Span,
     pub name_span: Span,
@@ -308,20 +312,15 @@ pub struct CriticalSection {
     pub outer: Vec<DeviceId>,
     pub start: Pc,
     pub end: Pc,
-    /// Worst-case time from taking the lock to releasing it, without preemption or blocking.
+    /// Worst-case time from taking the lock to releasing it, without preemption or blocking:
+    /// the most tick boundaries between them, in ms (a whole number of ticks; rule H-time).
     pub wcet: Bound,
-    /// Yield points inside the section that are not inside an atomic op: where the holder can
-    /// be preempted while holding (wait, `for`, non-atomic timed op, loop back-edge, inner lock).
+    /// Preemption points inside the section (rule H-time): where the holder can be preempted
+    /// while holding (a timed wait or `for`, a non-atomic timed op, a loop back-edge, an inner
+    /// lock).
     pub yields: Vec<Pc>,
     /// Span of the `lock` statement's resource list (for labels).
     pub span: Span,
-}
-
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct AtomicCall {
-    pub pc: Pc,
-    pub op: OpId,
-    pub wcet: Bound,
 }
 
 /// Where a value is stored.

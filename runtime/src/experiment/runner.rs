@@ -18,7 +18,7 @@ pub struct SimRunner {
     modules: Vec<(Localization, Module)>,
     scenario: Scenario,
     cap_ms: u32,
-    dt_ms: u32,
+    dt_ms: Option<u32>,
 }
 
 /// Why a [`SimRunner`] cannot run a plan.
@@ -70,13 +70,13 @@ impl SimRunner {
             modules,
             scenario,
             cap_ms,
-            dt_ms: 100,
+            dt_ms: None,
         }
     }
 
-    /// Run with another tick length (D-1's `dt`; 100 ms by default).
+    /// Run with another tick length (D-1's `dt`; the module's tick by default).
     pub fn with_dt_ms(mut self, dt_ms: u32) -> Self {
-        self.dt_ms = dt_ms.max(1);
+        self.dt_ms = Some(dt_ms.max(1));
         self
     }
 

@@ -230,7 +230,6 @@ pub fn behavior(name: &str, priority: u32, trigger: Trigger, mut code: Vec<Instr
         spans: vec![sp(); n],
         held: vec![vec![]; n],
         sections: vec![],
-        atomic_calls: vec![],
         devices_used: vec![],
         devices_locked: vec![],
         actuators_used: vec![],
@@ -290,6 +289,7 @@ pub fn module(mut states: Vec<StateIr>, protocols: &[Protocol], vars: Vec<VarIr>
         initial: 0,
         span: sp(),
         folded_params: vec![],
+        tick_ms: 100,
     }
 }
 
