@@ -280,3 +280,26 @@ fn dot_views_of_the_forager() {
     let locks = analysis::dot(&r.module, analysis::GraphKind::Locks);
     assert!(locks.contains("camera"), "{locks}");
 }
+
+/// H-inversion, the derived case (issue 11 class 5): H waits on `camera` (inherit) held by
+/// L1, which waits on `turret` (none) held by L2, which M starves. Neither H nor M locks
+/// `turret` and M is above L1, so the direct rule does not apply; the bound's inversion does.
+#[test]
+fn h_inversion_e0301_through_a_chain() {
+    let src = r#"import "mindart"
+program P on MinDART {
+    resource camera: inherit
+    resource turret: none
+    var go: bool = false
+    initial state S {
+        behavior H priority 4 when go { lock camera { drive(0, 0) } }
+        behavior M priority 3 when go { drive(0.5, 0.5) for 5s }
+        behavior L1 priority 2 when go { lock camera { lock turret { wait 100ms } } }
+        behavior L2 priority 1 always { lock turret { go = true  wait 1s } }
+    }
+}
+"#;
+    let r = run_src("chain.mbl", src, &[]).unwrap_or_else(|(s, d)| panic!("{}", rendered(&d, &s)));
+    assert_eq!(codes(&r), vec!["E0301"]);
+    insta::assert_snapshot!("e0301_chain_human", rendered(&r.diags, &r.sources));
+}

@@ -7,7 +7,7 @@
 //! blocked time they observe, so every term here must be an upper bound on what the scheduler
 //! of rule D-winner can do; tightness comes from counting each lower-priority behavior once.
 
-use super::{BehaviorFacts, BlockingTerm, BlockingWhat, StateFacts};
+use super::{BehaviorFacts, BlockingTerm, BlockingWhat, Inversion, StateFacts};
 use crate::ir::timing::Clock;
 use crate::ir::{BehaviorIr, Bound, CriticalSection, DeviceId, Instr, Module, Pc, StateIr};
 use crate::syntax::ast::Protocol;
@@ -169,6 +169,38 @@ fn resume_cost(module: &Module, b: &BehaviorIr, s: &CriticalSection) -> Bound {
     clock.bound(Some(clock.resume_ticks(b) + u64::from(restarts)))
 }
 
+/// Whether `m` holds `d` at every instruction where it can spend time or be preempted, other
+/// than its `Lock`s, `End` and `Goto` (rule H-middle): while another behavior holds `d`, `m`
+/// can only be before (or blocked at) a `Lock`, so it runs at most the turn in which it
+/// reaches a `Lock` of `d` and blocks there.
+/// Every path from its start must reach such a `Lock` before it can finish (a behavior that
+/// can finish without it could run again and again).
+fn blocks_at_once_on(module: &Module, m: &BehaviorIr, d: DeviceId) -> bool {
+    let clock = Clock::of(module);
+    let mut seen = vec![false; m.code.len()];
+    let mut todo = vec![0];
+    while let Some(pc) = todo.pop() {
+        let Some(ins) = m.code.get(pc) else {
+            return false;
+        };
+        if std::mem::replace(&mut seen[pc], true) {
+            continue;
+        }
+        match ins {
+            Instr::Lock { resources } if resources.contains(&d) => continue,
+            Instr::End | Instr::Goto { .. } => return false,
+            _ => todo.extend(ins.successors(pc)),
+        }
+    }
+    m.code.iter().enumerate().all(|(pc, ins)| {
+        let t = clock.instr(ins);
+        matches!(ins, Instr::Lock { .. })
+            || t.finishes
+            || (!t.ends_turn && t.ticks == Some(0) && !t.preemption_point)
+            || m.held.get(pc).is_some_and(|h| h.contains(&d))
+    })
+}
+
 /// `hold[pc]`: the longest time the behavior keeps H out from `pc` on until it reaches a
 /// preemption point at which it holds nothing that keeps H out (rule H-hold). Like the
 /// non-preemptible run of H-run, but a `Lock` of a section that keeps H out (`keeps_out`:
@@ -275,8 +307,8 @@ pub fn state_facts(module: &Module, sid: usize) -> StateFacts {
         .iter()
         .enumerate()
         .map(|(h, b)| {
-            let (blocking, chain) = blocking_of(module, state, &ceil, h, false);
-            let (start_blocking, start_chain) = blocking_of(module, state, &ceil, h, true);
+            let (blocking, chain, inversions) = blocking_of(module, state, &ceil, h, false);
+            let (start_blocking, start_chain, _) = blocking_of(module, state, &ceil, h, true);
             let slack_ms = match (b.deadline_ms, start_blocking) {
                 (Some(d), Bound::Ms(bl)) => Some(i64::from(d) - bl.min(i64::MAX as u64) as i64),
                 _ => None,
@@ -291,6 +323,7 @@ pub fn state_facts(module: &Module, sid: usize) -> StateFacts {
                 blocking_chain: chain,
                 start_blocking,
                 start_chain,
+                inversions,
                 deadline_ms: b.deadline_ms,
                 slack_ms,
             }
@@ -326,14 +359,31 @@ fn reach(module: &Module, state: &StateIr, h: usize, before_start: bool) -> Vec<
             }
         }
     }
+    // A lower section keeps H out when H's waits reach it or it holds a ceiling at or above
+    // H; a lock nested in it can block its holder, and H then waits for that lock's holder
+    // too (rule H-reach: the ceiling case is issue 11's classes 1 and 2).
+    let ceiling_reaches = |d: &DeviceId| {
+        protocol(module, *d) == Protocol::Ceiling
+            && state
+                .ceilings
+                .get(*d)
+                .copied()
+                .flatten()
+                .is_some_and(|c| c >= hp)
+    };
     loop {
         let mut changed = false;
         for b in state.behaviors.iter().filter(|b| b.priority < hp) {
             for s in &b.sections {
-                if s.resources.iter().any(|d| r.contains(d)) {
+                let waited = s.resources.iter().any(|d| r.contains(d));
+                if waited || s.resources.iter().any(ceiling_reaches) {
                     for inner in nested(b, s) {
                         for &d in &inner.resources {
-                            if !r.contains(&d) {
+                            // Through a ceiling section only a lock that can be held by a
+                            // preemptible holder blocks: a `ceiling` resource's holder runs at
+                            // or above every locker of it, so a locker never finds it held.
+                            let blocks = waited || protocol(module, d) != Protocol::Ceiling;
+                            if blocks && !r.contains(&d) {
                                 r.push(d);
                                 changed = true;
                             }
@@ -424,9 +474,10 @@ fn blocking_of(
     ceil: &[Option<u32>],
     h: usize,
     before_start: bool,
-) -> (Bound, Vec<BlockingTerm>) {
+) -> (Bound, Vec<BlockingTerm>, Vec<Inversion>) {
     let hp = state.behaviors[h].priority;
     let reached = reach(module, state, h, before_start);
+    let mut inversions = Vec::new();
     let lower: Vec<usize> = (0..state.behaviors.len())
         .filter(|&l| state.behaviors[l].priority < hp)
         .collect();
@@ -491,20 +542,39 @@ fn blocking_of(
                     Protocol::Inherit => None,
                     Protocol::None | Protocol::Ceiling => Some(held_floor(module, ceil, b, s)),
                 };
-                let preempter = floor
-                    .and_then(|f| {
-                        state
-                            .behaviors
-                            .iter()
-                            .enumerate()
-                            .filter(|(_, m)| m.priority > f && m.priority < hp)
-                            .max_by_key(|(_, m)| m.priority)
-                            .map(|(i, _)| i)
-                    })
-                    .or_else(|| restarter(module, state, ceil, b, s, hp));
+                // Middle behaviors that hold `d` wherever they take time cannot starve the
+                // holder: each runs at most the one tick in which it blocks on `d` (rule
+                // H-middle); any other middle behavior can.
+                let mut stalled = 0u64;
+                let middle = floor.and_then(|f| {
+                    state
+                        .behaviors
+                        .iter()
+                        .enumerate()
+                        .filter(|(_, m)| m.priority > f && m.priority < hp)
+                        .filter(|(_, m)| {
+                            let immune = blocks_at_once_on(module, m, d);
+                            stalled += u64::from(immune);
+                            !immune
+                        })
+                        .max_by_key(|(_, m)| m.priority)
+                        .map(|(i, _)| i)
+                });
+                let stalled = Clock::of(module).bound(Some(stalled));
+                let preempter = middle.or_else(|| restarter(module, state, ceil, b, s, hp));
                 // A section with no preemption point is never seen held by a waiter: its
                 // holder keeps the robot from `Lock` to `Unlock` (that is `first`).
                 let pre = preemptible(module, b, s);
+                if let (true, Some(m)) = (pre, middle) {
+                    // A middle behavior can starve the holder while H waits: an inversion
+                    // (E0301, rule H-inversion), whatever else the bound picks.
+                    inversions.push(Inversion {
+                        holder: l,
+                        section: si,
+                        preempter: m,
+                        resource: d,
+                    });
+                }
                 if pre {
                     let t = match preempter {
                         Some(m) => Cand {
@@ -516,7 +586,9 @@ fn blocking_of(
                         _ => Cand {
                             behavior: l,
                             what: What::Section(si),
-                            duration: section_block(cont, s).add(resume_cost(module, b, s)),
+                            duration: section_block(cont, s)
+                                .add(resume_cost(module, b, s))
+                                .add(stalled),
                             span: s.span,
                         },
                     };
@@ -596,5 +668,9 @@ fn blocking_of(
         best_beh
     };
     terms.retain(|t| t.duration != Bound::ZERO);
-    (total, terms.iter().map(|c| materialize(state, c)).collect())
+    (
+        total,
+        terms.iter().map(|c| materialize(state, c)).collect(),
+        inversions,
+    )
 }

@@ -39,7 +39,7 @@ pub fn state_hazards(module: &Module, sid: usize, facts: &StateFacts) -> Vec<Dia
         return Vec::new();
     };
     let mut out = Vec::new();
-    inversion(module, state, &mut out);
+    inversion(module, state, facts, &mut out);
     deadlines(module, state, facts, &mut out);
     reentrancy(module, state, &mut out);
     deadlock(module, state, &mut out);
@@ -51,7 +51,13 @@ pub fn state_hazards(module: &Module, sid: usize, facts: &StateFacts) -> Vec<Dia
 /// E0301 (rule H-inversion): R under `none`; L < M < H; L and H lock R; M does not; L's
 /// section on R is preemptible. One diagnostic per (H, R), naming the closest such L and the
 /// highest such M.
-fn inversion(module: &Module, state: &StateIr, out: &mut Vec<Diagnostic>) {
+///
+/// Also, for every inversion the blocking bound found (`BehaviorFacts::inversions`: a lower
+/// holder H can wait on, directly, through a nested lock or through a chain, that a middle
+/// behavior can starve, whether or not the middle behavior locks the resource on some path)
+/// and that the rule above did not already report for (H, the holder's section): E0301, so
+/// an unbounded B(H) from a preempted holder never goes unreported.
+fn inversion(module: &Module, state: &StateIr, facts: &StateFacts, out: &mut Vec<Diagnostic>) {
     let bs = &state.behaviors;
     let mut by_prio: Vec<usize> = (0..bs.len()).collect();
     by_prio.sort_by_key(|&i| std::cmp::Reverse(bs[i].priority));
@@ -108,6 +114,60 @@ fn inversion(module: &Module, state: &StateIr, out: &mut Vec<Diagnostic>) {
                 .with_label(bs[m].name_span, format!("{mn} (priority {}) preempts {ln} while {hn} waits", bs[m].priority))
                 .with_note(format!("`{rn}` has protocol `none`: {ln} keeps its base priority while it holds `{rn}`"))
                 .with_help(format!("declare `resource {rn}: ceiling` (or `inherit`)")),
+            );
+        }
+    }
+    for &h in &by_prio {
+        let (Some(hb), Some(hf)) = (bs.get(h), facts.behaviors.get(h)) else {
+            continue;
+        };
+        // One per (H, resource): the holder at the lowest floor, the one a middle behavior
+        // starves first (the others on a chain wait on it).
+        let mut invs: Vec<(u32, &super::Inversion)> = hf
+            .inversions
+            .iter()
+            .filter_map(|inv| {
+                let lb = bs.get(inv.holder)?;
+                let sec = lb.sections.get(inv.section)?;
+                Some((held_floor(module, &ceil, lb, sec), inv))
+            })
+            .collect();
+        invs.sort_by_key(|(f, inv)| (inv.resource, *f, inv.holder, inv.section));
+        let mut done: Vec<DeviceId> = Vec::new();
+        for (floor, inv) in invs {
+            let (Some(lb), Some(mb)) = (bs.get(inv.holder), bs.get(inv.preempter)) else {
+                continue;
+            };
+            let Some(lsec) = lb.sections.get(inv.section) else {
+                continue;
+            };
+            let r = inv.resource;
+            if done.contains(&r) {
+                continue;
+            }
+            done.push(r);
+            if reported.contains(&(h, inv.holder, lsec.start)) {
+                continue;
+            }
+            reported.push((h, inv.holder, lsec.start));
+            let rn = dev_name(module, r);
+            let (ln, mn, hn) = (&lb.name, &mb.name, &hb.name);
+            let p = match protocol(module, r) {
+                Protocol::None => "none",
+                Protocol::Inherit => "inherit",
+                Protocol::Ceiling => "ceiling",
+            };
+            out.push(
+                Diagnostic::error(
+                    "E0301",
+                    format!("unbounded priority inversion: {hn} can wait on `{rn}` for as long as {mn} runs"),
+                    hb.name_span,
+                    format!("{hn} (priority {}) can wait, directly or through the locks it waits on, for `{rn}`", hb.priority),
+                )
+                .with_label(lsec.span, format!("held here by lower-priority {ln} (priority {}), which can be preempted inside", lb.priority))
+                .with_label(mb.name_span, format!("{mn} (priority {}) preempts {ln} while {hn} waits", mb.priority))
+                .with_note(format!("`{rn}` has protocol `{p}`: {ln} runs at priority {floor} while it holds `{rn}`, below {mn}"))
+                .with_help(format!("declare `resource {rn}: inherit` (or a `ceiling` at least {hn}'s)")),
             );
         }
     }

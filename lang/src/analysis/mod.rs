@@ -61,6 +61,10 @@ pub struct BehaviorFacts {
     /// Equal to `blocking` unless H can later wait on an `inherit` or `none` lock.
     pub start_blocking: Bound,
     pub start_chain: Vec<BlockingTerm>,
+    /// Lower holders a middle behavior can starve while this one waits on them (rule
+    /// H-inversion): each makes B(H) unbounded and is an E0301.
+    #[serde(skip)]
+    pub inversions: Vec<Inversion>,
     pub deadline_ms: Option<u32>,
     /// `deadline - start_blocking` when both are bounded (negative: E0302).
     pub slack_ms: Option<i64>,
@@ -77,6 +81,18 @@ pub struct BlockingTerm {
     pub duration: Bound,
     /// Where the term comes from (the atomic call, the `lock`), for labels.
     pub span: Span,
+}
+
+/// A preemptible section `section` of lower-priority `holder` that the blocked behavior can
+/// wait on through `resource`, while `preempter` (between the holder's floor and the waiter)
+/// can run for as long as it likes: an unbounded priority inversion (E0301).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Inversion {
+    pub holder: BehaviorId,
+    /// Index into the holder's sections.
+    pub section: usize,
+    pub preempter: BehaviorId,
+    pub resource: DeviceId,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize)]
