@@ -176,3 +176,35 @@ fn h_middle_that_blocks_at_once_costs_one_tick() {
         s.max_blocking_ms
     );
 }
+
+/// Class 7, H-restart's false alarm removed: X (above H) preempts L inside its section while
+/// H waits, aborting L's 400 ms `find_beacon` (D-15), but X then blocks on `camera` at once
+/// and stays blocked until L releases it: one more restart, not unboundedly many. B(H) is
+/// the 4-tick op + H's own preemption's restart (1) + X's lost progress (4) = 9 ticks.
+#[test]
+fn h_restart_by_a_behavior_that_blocks_at_once_is_bounded() {
+    let src = program(
+        "    resource camera: inherit",
+        &["go_h"],
+        r#"
+        behavior X priority 3 when ir_front { lock camera { drive(0, 0) } }
+        behavior H priority 2 when go_h { go_h = false  lock camera { drive(0, 0) } }
+        behavior L priority 1 every 60s { let b: option<angle> = none  lock camera { go_h = true  b = find_beacon() } }"#,
+    );
+    let m = compile("restart.mbl", &src).expect("checks");
+    let a = analyze(&m);
+    assert_eq!(facts(&m, &a, "H").blocking, Bound::Ms(900));
+    assert!(codes(&a).is_empty(), "{:?}", codes(&a));
+    let script = Script::parse(
+        "seed = 1\n[[sensor]]\nname = \"ir_front\"\nat = \"400ms\"\nvalue = true\n[[sensor]]\nname = \"ir_front\"\nat = \"500ms\"\nvalue = false\n",
+    )
+    .expect("script");
+    let (interp, port, _) = run_scripted_at_tick(&m, &script, 5_000, 0).expect("binds");
+    let h = &interp.stats()[1];
+    assert!(port.op_aborts >= 2, "{}", port.op_aborts);
+    assert!(
+        h.max_blocking_ms > 500 && h.max_blocking_ms <= 900,
+        "{}",
+        h.max_blocking_ms
+    );
+}

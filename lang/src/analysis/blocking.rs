@@ -276,9 +276,51 @@ fn restarter(
         .behaviors
         .iter()
         .enumerate()
-        .filter(|(_, m)| m.priority > f)
+        .filter(|(_, m)| m.priority > f && !stalled_on_section(module, m, s))
         .max_by_key(|(_, m)| m.priority)
         .map(|(i, _)| i)
+}
+
+/// Whether `x` is stalled (H-middle) on a resource of `s`: preempting the holder there, it
+/// blocks on that resource in the same turn and stays blocked until the holder releases it,
+/// so it costs the holder one resume and not an unbounded number (rule H-restart).
+fn stalled_on_section(module: &Module, x: &BehaviorIr, s: &CriticalSection) -> bool {
+    s.resources.iter().any(|&d| blocks_at_once_on(module, x, d))
+}
+
+/// What the behaviors above H and the holder's floor that are stalled on `s` add to it
+/// (rule H-restart): each can preempt the holder once while H waits, and the holder then
+/// repeats its restore step and starts an aborted op over (at most the op's ticks of lost
+/// progress, its start turn included); a turn lost to X alone is not the holder's.
+fn stall_cost(
+    module: &Module,
+    state: &StateIr,
+    ceil: &[Option<u32>],
+    b: &BehaviorIr,
+    s: &CriticalSection,
+    hp: u32,
+) -> Bound {
+    let clock = Clock::of(module);
+    let f = held_floor(module, ceil, b, s).max(hp);
+    let n = state
+        .behaviors
+        .iter()
+        .filter(|m| m.priority > f && stalled_on_section(module, m, s))
+        .count() as u64;
+    if n == 0 || !preemptible(module, b, s) {
+        return Bound::ZERO;
+    }
+    let op = b
+        .code
+        .get(s.start + 1..s.end)
+        .into_iter()
+        .flatten()
+        .map(|i| clock.instr(i))
+        .filter(|t| t.restarts)
+        .filter_map(|t| t.ticks)
+        .max()
+        .unwrap_or(0);
+    clock.bound(Some(n.saturating_mul(clock.resume_ticks(b) + op)))
 }
 
 /// Sections of `b` nested inside `outer` (strictly).
@@ -529,7 +571,8 @@ fn blocking_of(
                     None => Cand {
                         behavior: l,
                         what: What::Section(si),
-                        duration: section_block(cont, s),
+                        duration: section_block(cont, s)
+                            .add(stall_cost(module, state, ceil, b, s, hp)),
                         span: s.span,
                     },
                 });
@@ -588,7 +631,8 @@ fn blocking_of(
                             what: What::Section(si),
                             duration: section_block(cont, s)
                                 .add(resume_cost(module, b, s))
-                                .add(stalled),
+                                .add(stalled)
+                                .add(stall_cost(module, state, ceil, b, s, hp)),
                             span: s.span,
                         },
                     };
