@@ -46,7 +46,6 @@ fn behavior(
         held: vec![vec![]; n],
         code,
         sections: vec![],
-        atomic_calls: vec![],
         devices_used: vec![],
         devices_locked: vec![],
         actuators_used: vec![],
@@ -367,6 +366,7 @@ pub fn mini() -> Module {
         initial: 0,
         span: Span::default(),
         folded_params: vec![],
+        tick_ms: 100,
     }
 }
 

@@ -191,10 +191,11 @@ fn set_applies_overrides_to_params_and_bounds() {
     assert_eq!(p("localize_time"), Some(ir::Value::Num(18.0)));
     assert_eq!(p("count"), Some(ir::Value::Int(3)));
     assert_eq!(p("speed"), Some(ir::Value::Num(1.0)));
-    // localize's `takes` and the body's worst case follow the override: 3 x 18 s.
+    // localize's `takes` and the body's worst case follow the override: 3 x (18 s and the
+    // `repeat` back-edge's tick), rule H-time.
     let op = r.module.platform.ops.iter().find(|o| o.name == "localize");
     assert_eq!(op.map(|o| o.takes_ms), Some(18_000));
-    assert_eq!(r.module.states[0].behaviors[0].wcet, ir::Bound::Ms(54_000));
+    assert_eq!(r.module.states[0].behaviors[0].wcet, ir::Bound::Ms(54_300));
 }
 
 #[test]
@@ -447,4 +448,26 @@ fn h_closed_cycle_w0415_explain_page() {
         "{}",
         rendered(&fixed.diags, &fixed.sources)
     );
+
+/// H-inversion, the derived case (issue 11 class 5): H waits on `camera` (inherit) held by
+/// L1, which waits on `turret` (none) held by L2, which M starves. Neither H nor M locks
+/// `turret` and M is above L1, so the direct rule does not apply; the bound's inversion does.
+#[test]
+fn h_inversion_e0301_through_a_chain() {
+    let src = r#"import "mindart"
+program P on MinDART {
+    resource camera: inherit
+    resource turret: none
+    var go: bool = false
+    initial state S {
+        behavior H priority 4 when go { lock camera { drive(0, 0) } }
+        behavior M priority 3 when go { drive(0.5, 0.5) for 5s }
+        behavior L1 priority 2 when go { lock camera { lock turret { wait 100ms } } }
+        behavior L2 priority 1 always { lock turret { go = true  wait 1s } }
+    }
+}
+"#;
+    let r = run_src("chain.mbl", src, &[]).unwrap_or_else(|(s, d)| panic!("{}", rendered(&d, &s)));
+    assert_eq!(codes(&r), vec!["E0301"]);
+    insta::assert_snapshot!("e0301_chain_human", rendered(&r.diags, &r.sources));
 }

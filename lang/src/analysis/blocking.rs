@@ -1,11 +1,14 @@
-//! Ceilings, effective priorities and the worst-case blocking bound B(H) of every behavior of
-//! a state (rules H-ceiling, H-eff, H-run, H-block in `docs/spec.md`).
+//! Effective priorities and the worst-case blocking bound B(H) of every behavior of a state
+//! (rules H-eff, H-run, H-block in `docs/spec.md`). Ceilings are lowering's
+//! (`StateIr::ceilings`, rule H-ceiling); every duration comes from the timing model
+//! (`ir::timing`, rule H-time), so each bound is a whole number of ticks.
 //!
 //! Knows the IR only. The bound is the one the runtime's soundness tests compare with the
 //! blocked time they observe, so every term here must be an upper bound on what the scheduler
 //! of rule D-winner can do; tightness comes from counting each lower-priority behavior once.
 
-use super::{BehaviorFacts, BlockingTerm, BlockingWhat, StateFacts};
+use super::{BehaviorFacts, BlockingTerm, BlockingWhat, Inversion, StateFacts};
+use crate::ir::timing::Clock;
 use crate::ir::{BehaviorIr, Bound, CriticalSection, DeviceId, Instr, Module, Pc, StateIr};
 use crate::syntax::ast::Protocol;
 
@@ -32,36 +35,10 @@ pub(crate) fn devices_at<'m>(module: &'m Module, ins: &Instr) -> &'m [DeviceId] 
     }
 }
 
-/// Whether the instruction is a call of an atomic op.
-pub(crate) fn is_atomic_call(module: &Module, ins: &Instr) -> bool {
-    matches!(ins, Instr::Call { op, .. } if module.platform.ops.get(*op).is_some_and(|o| o.atomic))
-}
-
-/// Whether the instruction can hand the robot to another behavior (rule D-yield), given that
-/// an atomic op keeps its behavior the winner and an op with no `takes` completes at once.
+/// Whether the instruction can hand the robot to another behavior (the timing model's
+/// preemption point, rule H-time).
 pub(crate) fn is_preemption_point(module: &Module, ins: &Instr) -> bool {
-    match ins {
-        Instr::Call { op, .. } => module
-            .platform
-            .ops
-            .get(*op)
-            .is_some_and(|o| !o.atomic && o.takes_ms > 0),
-        _ => ins.is_yield_point(),
-    }
-}
-
-/// ceiling(R) per device: the highest base priority of a behavior of the state that locks R
-/// (rule H-ceiling).
-pub fn ceilings(module: &Module, state: &StateIr) -> Vec<Option<u32>> {
-    let mut c = vec![None; module.platform.devices.len()];
-    for b in &state.behaviors {
-        for &d in &b.devices_locked {
-            if let Some(slot) = c.get_mut(d) {
-                *slot = Some(slot.map_or(b.priority, |p: u32| p.max(b.priority)));
-            }
-        }
-    }
-    c
+    Clock::of(module).instr(ins).preemption_point
 }
 
 /// Effective priorities (rule H-eff): base; raised to ceiling(R) for each `ceiling` resource it
@@ -129,30 +106,6 @@ pub fn effective_priorities(module: &Module, state: &StateIr, ceil: &[Option<u32
     }
 }
 
-/// `cont[pc]`: the longest time the behavior can keep the robot without a preemption point,
-/// from `pc` on (rule H-run). An atomic call adds its `takes`; an instruction that is a
-/// preemption point ends the run; a free `Lock` does not yield, so the run goes on through it.
-pub fn nonpreemptible_runs(module: &Module, b: &BehaviorIr) -> Vec<Bound> {
-    let n = b.code.len();
-    let mut cont = vec![Bound::ZERO; n + 1];
-    for pc in (0..n).rev() {
-        let ins = &b.code[pc];
-        cont[pc] = if is_atomic_call(module, ins) {
-            let takes = match ins {
-                Instr::Call { op, .. } => module.platform.ops.get(*op).map_or(0, |o| o.takes_ms),
-                _ => 0,
-            };
-            Bound::Ms(u64::from(takes)).add(flow_max(&cont, ins, pc, n))
-        } else if is_preemption_point(module, ins) && !matches!(ins, Instr::Lock { .. }) {
-            Bound::ZERO
-        } else {
-            flow_max(&cont, ins, pc, n)
-        };
-    }
-    cont.truncate(n);
-    cont
-}
-
 fn flow_max(cont: &[Bound], ins: &Instr, pc: Pc, n: usize) -> Bound {
     let mut m = Bound::ZERO;
     for s in ins.successors(pc) {
@@ -200,6 +153,54 @@ fn section_block(hold: &[Bound], s: &CriticalSection) -> Bound {
     s.wcet.add(tail)
 }
 
+/// What a waited-on section costs beyond its own ticks because its holder was preempted in
+/// it (rule H-resume): the waiter (or a behavior below it) paused the holder, so the holder's
+/// resume repeats its restore step (D-9), and an op it was in starts over (D-7, D-15) one
+/// turn later than it would have ended: the resume turn is then not one the holder would
+/// have spent anyway, one tick more. Only one such resume falls in one wait: the holder runs
+/// at or above the waiter's priority from there, and a behavior above that which could
+/// preempt it again makes the section unbounded (H-restart, H-restore).
+fn resume_cost(module: &Module, b: &BehaviorIr, s: &CriticalSection) -> Bound {
+    let clock = Clock::of(module);
+    let restarts = b
+        .code
+        .get(s.start + 1..s.end)
+        .is_some_and(|c| c.iter().any(|i| clock.instr(i).restarts));
+    clock.bound(Some(clock.resume_ticks(b) + u64::from(restarts)))
+}
+
+/// Whether `m` holds `d` at every instruction where it can spend time or be preempted, other
+/// than its `Lock`s, `End` and `Goto` (rule H-middle): while another behavior holds `d`, `m`
+/// can only be before (or blocked at) a `Lock`, so it runs at most the turn in which it
+/// reaches a `Lock` of `d` and blocks there.
+/// Every path from its start must reach such a `Lock` before it can finish (a behavior that
+/// can finish without it could run again and again).
+fn blocks_at_once_on(module: &Module, m: &BehaviorIr, d: DeviceId) -> bool {
+    let clock = Clock::of(module);
+    let mut seen = vec![false; m.code.len()];
+    let mut todo = vec![0];
+    while let Some(pc) = todo.pop() {
+        let Some(ins) = m.code.get(pc) else {
+            return false;
+        };
+        if std::mem::replace(&mut seen[pc], true) {
+            continue;
+        }
+        match ins {
+            Instr::Lock { resources } if resources.contains(&d) => continue,
+            Instr::End | Instr::Goto { .. } => return false,
+            _ => todo.extend(ins.successors(pc)),
+        }
+    }
+    m.code.iter().enumerate().all(|(pc, ins)| {
+        let t = clock.instr(ins);
+        matches!(ins, Instr::Lock { .. })
+            || t.finishes
+            || (!t.ends_turn && t.ticks == Some(0) && !t.preemption_point)
+            || m.held.get(pc).is_some_and(|h| h.contains(&d))
+    })
+}
+
 /// `hold[pc]`: the longest time the behavior keeps H out from `pc` on until it reaches a
 /// preemption point at which it holds nothing that keeps H out (rule H-hold). Like the
 /// non-preemptible run of H-run, but a `Lock` of a section that keeps H out (`keeps_out`:
@@ -210,6 +211,7 @@ fn hold_runs(
     b: &BehaviorIr,
     keeps_out: impl Fn(&CriticalSection) -> bool,
 ) -> Vec<Bound> {
+    let clock = Clock::of(module);
     let n = b.code.len();
     let mut hold = vec![Bound::ZERO; n + 1];
     for pc in (0..n).rev() {
@@ -222,16 +224,14 @@ fn hold_runs(
                 .filter(|s| keeps_out(s)),
             _ => None,
         };
+        let t = clock.instr(ins);
         hold[pc] = if let Some(s) = chained {
             let after = hold.get(s.end + 1).copied().unwrap_or(Bound::ZERO);
             s.wcet.add(after).max(flow_max(&hold, ins, pc, n))
-        } else if is_atomic_call(module, ins) {
-            let takes = match ins {
-                Instr::Call { op, .. } => module.platform.ops.get(*op).map_or(0, |o| o.takes_ms),
-                _ => 0,
-            };
-            Bound::Ms(u64::from(takes)).add(flow_max(&hold, ins, pc, n))
-        } else if is_preemption_point(module, ins) && !matches!(ins, Instr::Lock { .. }) {
+        } else if clock.is_atomic_run(ins) {
+            // An atomic op keeps its behavior the winner through its ticks (D-6).
+            clock.bound(t.ticks).add(flow_max(&hold, ins, pc, n))
+        } else if t.preemption_point && !matches!(ins, Instr::Lock { .. }) {
             Bound::ZERO
         } else {
             flow_max(&hold, ins, pc, n)
@@ -254,10 +254,11 @@ fn restarter(
     s: &CriticalSection,
     hp: u32,
 ) -> Option<usize> {
+    let clock = Clock::of(module);
     let restartable = b
         .code
         .get(s.start + 1..s.end)
-        .is_some_and(|c| c.iter().any(|i| is_restartable(module, i)));
+        .is_some_and(|c| c.iter().any(|i| clock.instr(i).restarts));
     // Each resume inside the section costs the restore step of D-9 (rule H-restore).
     let restores = preemptible(module, b, s)
         && b.preserves.iter().any(|&d| {
@@ -275,14 +276,51 @@ fn restarter(
         .behaviors
         .iter()
         .enumerate()
-        .filter(|(_, m)| m.priority > f)
+        .filter(|(_, m)| m.priority > f && !stalled_on_section(module, m, s))
         .max_by_key(|(_, m)| m.priority)
         .map(|(i, _)| i)
 }
 
-/// A call of a non-atomic op that takes time: aborted by a preemption, it starts again.
-fn is_restartable(module: &Module, ins: &Instr) -> bool {
-    matches!(ins, Instr::Call { op, .. } if module.platform.ops.get(*op).is_some_and(|o| !o.atomic && o.takes_ms > 0))
+/// Whether `x` is stalled (H-middle) on a resource of `s`: preempting the holder there, it
+/// blocks on that resource in the same turn and stays blocked until the holder releases it,
+/// so it costs the holder one resume and not an unbounded number (rule H-restart).
+fn stalled_on_section(module: &Module, x: &BehaviorIr, s: &CriticalSection) -> bool {
+    s.resources.iter().any(|&d| blocks_at_once_on(module, x, d))
+}
+
+/// What the behaviors above H and the holder's floor that are stalled on `s` add to it
+/// (rule H-restart): each can preempt the holder once while H waits, and the holder then
+/// repeats its restore step and starts an aborted op over (at most the op's ticks of lost
+/// progress, its start turn included); a turn lost to X alone is not the holder's.
+fn stall_cost(
+    module: &Module,
+    state: &StateIr,
+    ceil: &[Option<u32>],
+    b: &BehaviorIr,
+    s: &CriticalSection,
+    hp: u32,
+) -> Bound {
+    let clock = Clock::of(module);
+    let f = held_floor(module, ceil, b, s).max(hp);
+    let n = state
+        .behaviors
+        .iter()
+        .filter(|m| m.priority > f && stalled_on_section(module, m, s))
+        .count() as u64;
+    if n == 0 || !preemptible(module, b, s) {
+        return Bound::ZERO;
+    }
+    let op = b
+        .code
+        .get(s.start + 1..s.end)
+        .into_iter()
+        .flatten()
+        .map(|i| clock.instr(i))
+        .filter(|t| t.restarts)
+        .filter_map(|t| t.ticks)
+        .max()
+        .unwrap_or(0);
+    clock.bound(Some(n.saturating_mul(clock.resume_ticks(b) + op)))
 }
 
 /// Sections of `b` nested inside `outer` (strictly).
@@ -304,15 +342,15 @@ pub fn state_facts(module: &Module, sid: usize) -> StateFacts {
             behaviors: Vec::new(),
         };
     };
-    let ceil = ceilings(module, state);
+    let ceil = state.ceilings.clone();
     let eff = effective_priorities(module, state, &ceil);
     let behaviors = state
         .behaviors
         .iter()
         .enumerate()
         .map(|(h, b)| {
-            let (blocking, chain) = blocking_of(module, state, &ceil, h, false);
-            let (start_blocking, start_chain) = blocking_of(module, state, &ceil, h, true);
+            let (blocking, chain, inversions) = blocking_of(module, state, &ceil, h, false);
+            let (start_blocking, start_chain, _) = blocking_of(module, state, &ceil, h, true);
             let slack_ms = match (b.deadline_ms, start_blocking) {
                 (Some(d), Bound::Ms(bl)) => Some(i64::from(d) - bl.min(i64::MAX as u64) as i64),
                 _ => None,
@@ -327,6 +365,7 @@ pub fn state_facts(module: &Module, sid: usize) -> StateFacts {
                 blocking_chain: chain,
                 start_blocking,
                 start_chain,
+                inversions,
                 deadline_ms: b.deadline_ms,
                 slack_ms,
             }
@@ -362,14 +401,31 @@ fn reach(module: &Module, state: &StateIr, h: usize, before_start: bool) -> Vec<
             }
         }
     }
+    // A lower section keeps H out when H's waits reach it or it holds a ceiling at or above
+    // H; a lock nested in it can block its holder, and H then waits for that lock's holder
+    // too (rule H-reach: the ceiling case is issue 11's classes 1 and 2).
+    let ceiling_reaches = |d: &DeviceId| {
+        protocol(module, *d) == Protocol::Ceiling
+            && state
+                .ceilings
+                .get(*d)
+                .copied()
+                .flatten()
+                .is_some_and(|c| c >= hp)
+    };
     loop {
         let mut changed = false;
         for b in state.behaviors.iter().filter(|b| b.priority < hp) {
             for s in &b.sections {
-                if s.resources.iter().any(|d| r.contains(d)) {
+                let waited = s.resources.iter().any(|d| r.contains(d));
+                if waited || s.resources.iter().any(ceiling_reaches) {
                     for inner in nested(b, s) {
                         for &d in &inner.resources {
-                            if !r.contains(&d) {
+                            // Through a ceiling section only a lock that can be held by a
+                            // preemptible holder blocks: a `ceiling` resource's holder runs at
+                            // or above every locker of it, so a locker never finds it held.
+                            let blocks = waited || protocol(module, d) != Protocol::Ceiling;
+                            if blocks && !r.contains(&d) {
                                 r.push(d);
                                 changed = true;
                             }
@@ -460,9 +516,10 @@ fn blocking_of(
     ceil: &[Option<u32>],
     h: usize,
     before_start: bool,
-) -> (Bound, Vec<BlockingTerm>) {
+) -> (Bound, Vec<BlockingTerm>, Vec<Inversion>) {
     let hp = state.behaviors[h].priority;
     let reached = reach(module, state, h, before_start);
+    let mut inversions = Vec::new();
     let lower: Vec<usize> = (0..state.behaviors.len())
         .filter(|&l| state.behaviors[l].priority < hp)
         .collect();
@@ -485,8 +542,9 @@ fn blocking_of(
                 first = Some(t);
             }
         };
+        let clock = Clock::of(module);
         for (pc, ins) in b.code.iter().enumerate() {
-            if let (true, Instr::Call { op, .. }) = (is_atomic_call(module, ins), ins) {
+            if let (true, Instr::Call { op, .. }) = (clock.is_atomic_run(ins), ins) {
                 let span = b.spans.get(pc).copied().unwrap_or(b.span);
                 consider(Cand {
                     behavior: l,
@@ -513,7 +571,8 @@ fn blocking_of(
                     None => Cand {
                         behavior: l,
                         what: What::Section(si),
-                        duration: section_block(cont, s),
+                        duration: section_block(cont, s)
+                            .add(stall_cost(module, state, ceil, b, s, hp)),
                         span: s.span,
                     },
                 });
@@ -526,20 +585,39 @@ fn blocking_of(
                     Protocol::Inherit => None,
                     Protocol::None | Protocol::Ceiling => Some(held_floor(module, ceil, b, s)),
                 };
-                let preempter = floor
-                    .and_then(|f| {
-                        state
-                            .behaviors
-                            .iter()
-                            .enumerate()
-                            .filter(|(_, m)| m.priority > f && m.priority < hp)
-                            .max_by_key(|(_, m)| m.priority)
-                            .map(|(i, _)| i)
-                    })
-                    .or_else(|| restarter(module, state, ceil, b, s, hp));
+                // Middle behaviors that hold `d` wherever they take time cannot starve the
+                // holder: each runs at most the one tick in which it blocks on `d` (rule
+                // H-middle); any other middle behavior can.
+                let mut stalled = 0u64;
+                let middle = floor.and_then(|f| {
+                    state
+                        .behaviors
+                        .iter()
+                        .enumerate()
+                        .filter(|(_, m)| m.priority > f && m.priority < hp)
+                        .filter(|(_, m)| {
+                            let immune = blocks_at_once_on(module, m, d);
+                            stalled += u64::from(immune);
+                            !immune
+                        })
+                        .max_by_key(|(_, m)| m.priority)
+                        .map(|(i, _)| i)
+                });
+                let stalled = Clock::of(module).bound(Some(stalled));
+                let preempter = middle.or_else(|| restarter(module, state, ceil, b, s, hp));
                 // A section with no preemption point is never seen held by a waiter: its
                 // holder keeps the robot from `Lock` to `Unlock` (that is `first`).
                 let pre = preemptible(module, b, s);
+                if let (true, Some(m)) = (pre, middle) {
+                    // A middle behavior can starve the holder while H waits: an inversion
+                    // (E0301, rule H-inversion), whatever else the bound picks.
+                    inversions.push(Inversion {
+                        holder: l,
+                        section: si,
+                        preempter: m,
+                        resource: d,
+                    });
+                }
                 if pre {
                     let t = match preempter {
                         Some(m) => Cand {
@@ -551,7 +629,10 @@ fn blocking_of(
                         _ => Cand {
                             behavior: l,
                             what: What::Section(si),
-                            duration: section_block(cont, s),
+                            duration: section_block(cont, s)
+                                .add(resume_cost(module, b, s))
+                                .add(stalled)
+                                .add(stall_cost(module, state, ceil, b, s, hp)),
                             span: s.span,
                         },
                     };
@@ -631,5 +712,9 @@ fn blocking_of(
         best_beh
     };
     terms.retain(|t| t.duration != Bound::ZERO);
-    (total, terms.iter().map(|c| materialize(state, c)).collect())
+    (
+        total,
+        terms.iter().map(|c| materialize(state, c)).collect(),
+        inversions,
+    )
 }
