@@ -448,6 +448,7 @@ fn h_closed_cycle_w0415_explain_page() {
         "{}",
         rendered(&fixed.diags, &fixed.sources)
     );
+}
 
 /// H-inversion, the derived case (issue 11 class 5): H waits on `camera` (inherit) held by
 /// L1, which waits on `turret` (none) held by L2, which M starves. Neither H nor M locks
