@@ -230,6 +230,11 @@ fn objdump() -> Option<PathBuf> {
 struct Frame {
     bytes: u64,
     callees: Vec<String>,
+    /// Functions this one jumps into part-way (a branch, not a call, to `<f+off>`): LLVM's
+    /// tail merging shares a block of `f` (an epilogue, a common tail) with it. Counted like
+    /// callees, except that a jump back into a function already on the path is that
+    /// function's own code running in a frame the path has already counted, not recursion.
+    tails: Vec<String>,
     unbounded: Vec<String>,
 }
 
@@ -322,8 +327,15 @@ fn frames(dis: &str) -> std::collections::HashMap<String, Frame> {
         }
         if let Some((_, t)) = ops.split_once('<') {
             let target = t.split(['>', '+']).next().unwrap_or("").to_string();
-            if !target.is_empty() && target != *me && !f.callees.contains(&target) {
-                f.callees.push(target);
+            let part_way = t.split('>').next().is_some_and(|x| x.contains('+'));
+            let is_call = matches!(base, "bl" | "blx");
+            let list = if part_way && !is_call {
+                &mut f.tails
+            } else {
+                &mut f.callees
+            };
+            if !target.is_empty() && target != *me && !list.contains(&target) {
+                list.push(target);
             }
         }
     }
@@ -354,6 +366,11 @@ fn stack_bound(
     let mut deepest = 0;
     for c in &f.callees {
         deepest = deepest.max(stack_bound(frames, c, path)?);
+    }
+    for t in &f.tails {
+        if !path.contains(t) {
+            deepest = deepest.max(stack_bound(frames, t, path)?);
+        }
     }
     path.pop();
     Ok(f.bytes + deepest)

@@ -366,4 +366,3 @@ fn mul(al: f64, ah: f64, bl: f64, bh: f64, int: bool) -> Abs {
         int,
     )
 }
-
