@@ -221,3 +221,42 @@ fn a_death_outside_the_team_is_located() {
         stderr(&o)
     );
 }
+
+const UNFORMATTED: &str = "import \"mindart\"\nprogram P on MinDART {\n initial state S {\n  behavior B priority 1 always {\n   wait 1s\n  }\n }\n}\n";
+
+#[cfg(unix)]
+#[test]
+fn fmt_edits_through_symlinks_keeps_mode_and_refuses_to_split_links() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
+    // A symlink stays a symlink; its target is formatted, with its mode.
+    let real = temp_file(dir.path(), "real.mbl", UNFORMATTED.as_bytes());
+    let _ = std::fs::set_permissions(&real, std::fs::Permissions::from_mode(0o640));
+    let link = dir.path().join("link.mbl");
+    std::os::unix::fs::symlink(&real, &link).unwrap_or_else(|e| panic!("{e}"));
+    let o = mindartc(&["fmt", s(&link)]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let lm = std::fs::symlink_metadata(&link).unwrap_or_else(|e| panic!("{e}"));
+    assert!(lm.file_type().is_symlink());
+    let text = std::fs::read_to_string(&real).unwrap_or_default();
+    assert!(text.contains("\n    initial state S"), "{text}");
+    let mode = std::fs::metadata(&real).map(|m| m.permissions().mode() & 0o777);
+    assert_eq!(mode.ok(), Some(0o640));
+    // Hard links are not split, a read-only file is not forced: refused, left as it was.
+    let a = temp_file(dir.path(), "a.mbl", UNFORMATTED.as_bytes());
+    let b = dir.path().join("b.mbl");
+    std::fs::hard_link(&a, &b).unwrap_or_else(|e| panic!("{e}"));
+    let o = mindartc(&["fmt", s(&a)]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("hard links"), "{}", stderr(&o));
+    assert_eq!(std::fs::read_to_string(&b).unwrap_or_default(), UNFORMATTED);
+    let ro = temp_file(dir.path(), "ro.mbl", UNFORMATTED.as_bytes());
+    let _ = std::fs::set_permissions(&ro, std::fs::Permissions::from_mode(0o444));
+    let o = mindartc(&["fmt", s(&ro)]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("read-only"), "{}", stderr(&o));
+    assert_eq!(
+        std::fs::read_to_string(&ro).unwrap_or_default(),
+        UNFORMATTED
+    );
+}

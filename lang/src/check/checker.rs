@@ -77,8 +77,12 @@ pub struct Checker<'a, 't> {
     pub mode: Mode,
     // Per behavior, while checking its body.
     pub locals: Vec<Local>,
-    /// Visible locals, innermost last: `(name, index into locals)`.
+    /// Visible locals, innermost last: `(name, index into locals)`. Change it only through
+    /// [`Checker::push_local`] and [`Checker::truncate_scope`], which keep `visible` in step.
     pub scope: Vec<(String, usize)>,
+    /// The visible locals of each name, innermost last: lookups are O(1), so a behavior with
+    /// tens of thousands of locals checks in near-linear time.
+    pub visible: HashMap<String, Vec<usize>>,
     /// Spans of the enclosing `lock` resource lists.
     pub lock_stack: Vec<Span>,
     /// `(from state, to state)` for every `goto`.
@@ -122,9 +126,36 @@ impl<'a, 't> Checker<'a, 't> {
             mode: Mode::Runtime,
             locals: Vec::new(),
             scope: Vec::new(),
+            visible: HashMap::new(),
             lock_stack: Vec::new(),
             gotos: Vec::new(),
             current_state: 0,
+        }
+    }
+
+    /// The innermost visible local called `name`.
+    pub fn lookup_local(&self, name: &str) -> Option<usize> {
+        self.visible.get(name).and_then(|v| v.last().copied())
+    }
+
+    /// Make local `i` visible as `name` (innermost).
+    pub fn push_local(&mut self, name: &str, i: usize) {
+        self.scope.push((name.to_string(), i));
+        self.visible.entry(name.to_string()).or_default().push(i);
+    }
+
+    /// Leave the block that began when the scope was `mark` long.
+    pub fn truncate_scope(&mut self, mark: usize) {
+        while self.scope.len() > mark {
+            let Some((name, _)) = self.scope.pop() else {
+                break;
+            };
+            if let Some(v) = self.visible.get_mut(&name) {
+                v.pop();
+                if v.is_empty() {
+                    self.visible.remove(&name);
+                }
+            }
         }
     }
 
@@ -322,6 +353,7 @@ impl<'a, 't> Checker<'a, 't> {
                                 program_params: 0,
                             },
                         );
+                        self.check_duration_value(r, "a `restore` time");
                     }
                 }
                 ast::PlatformMember::Op(o) => {
@@ -351,6 +383,7 @@ impl<'a, 't> Checker<'a, 't> {
                                 program_params: 0,
                             },
                         );
+                        self.check_duration_value(t, "a `takes` bound");
                     }
                 }
                 _ => {}

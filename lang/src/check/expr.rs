@@ -217,7 +217,7 @@ impl<'a, 't> Checker<'a, 't> {
 
     /// A name read as a value (rule T-4); `stack_ok` when it is a stack method's receiver.
     pub fn name(&mut self, id: &'a ast::Ident, stack_ok: bool) -> Type {
-        if let Some(&(_, li)) = self.scope.iter().rev().find(|(n, _)| *n == id.name) {
+        if let Some(li) = self.lookup_local(&id.name) {
             self.out.names.insert(id.span, Symbol::Local(li));
             return self
                 .locals

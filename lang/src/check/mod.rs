@@ -9,6 +9,7 @@
 //! platform is `Sensor(i)`), which is also the order the IR uses.
 
 mod checker;
+mod constval;
 mod driver;
 mod expr;
 mod stmt;

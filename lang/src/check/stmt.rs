@@ -246,7 +246,7 @@ impl<'a, 't> Checker<'a, 't> {
 
     fn check_behavior(&mut self, si: usize, bi: usize, b: &'a ast::Behavior) {
         self.locals.clear();
-        self.scope.clear();
+        self.truncate_scope(0);
         self.lock_stack.clear();
         self.mode = Mode::Runtime;
         match &b.trigger {
@@ -285,6 +285,7 @@ impl<'a, 't> Checker<'a, 't> {
                     program_params: self.program_params.len(),
                 },
             );
+            self.check_duration_value(d, "a `deadline`");
         }
         for p in &b.preserves {
             match self.globals.get(p.name.as_str()).copied() {
@@ -329,17 +330,14 @@ impl<'a, 't> Checker<'a, 't> {
         for s in &b.stmts {
             self.stmt(s);
         }
-        self.scope.truncate(mark);
+        self.truncate_scope(mark);
     }
 
     /// Declare a local in the current block (rule T-19): it may not shadow a visible name.
     fn bind_local(&mut self, name: &'a ast::Ident, ty: Type) {
         let prev_local = self
-            .scope
-            .iter()
-            .rev()
-            .find(|(n, _)| *n == name.name)
-            .and_then(|(_, i)| self.locals.get(*i))
+            .lookup_local(&name.name)
+            .and_then(|i| self.locals.get(i))
             .map(|l| l.span);
         let prev = prev_local.map(|s| (s, "local")).or_else(|| {
             self.globals.get(name.name.as_str()).and_then(|sym| {
@@ -358,7 +356,7 @@ impl<'a, 't> Checker<'a, 't> {
             span: name.span,
         });
         self.out.names.insert(name.span, Symbol::Local(i));
-        self.scope.push((name.name.clone(), i));
+        self.push_local(&name.name, i);
     }
 
     fn stmt(&mut self, s: &'a ast::Stmt) {
@@ -479,10 +477,12 @@ impl<'a, 't> Checker<'a, 't> {
                 }
                 let t = self.expr(duration);
                 self.expect(&t, &Type::Duration, duration);
+                self.check_duration_value(duration, "a `for` duration");
             }
             StmtKind::Wait(e) => {
                 let t = self.expr(e);
                 self.expect(&t, &Type::Duration, e);
+                self.check_duration_value(e, "a `wait`");
             }
             StmtKind::WaitUntil(e) => {
                 let t = self.expr(e);
@@ -525,7 +525,7 @@ impl<'a, 't> Checker<'a, 't> {
                 let mark = self.scope.len();
                 self.bind_local(name, inner);
                 self.block(then);
-                self.scope.truncate(mark);
+                self.truncate_scope(mark);
                 self.else_(els);
             }
             StmtKind::Loop(body) => {
@@ -554,6 +554,7 @@ impl<'a, 't> Checker<'a, 't> {
             StmtKind::Repeat { count, body } => {
                 let t = self.expr(count);
                 self.expect(&t, &Type::Int, count);
+                self.check_count_value(count, "a `repeat` count");
                 self.block(body);
             }
             StmtKind::Lock { resources, body } => {
@@ -629,7 +630,7 @@ impl<'a, 't> Checker<'a, 't> {
 
     /// The assignment target's type (rule T-20): vars and locals only.
     fn assign_target(&mut self, target: &'a ast::Ident) -> Option<Type> {
-        if let Some(&(_, li)) = self.scope.iter().rev().find(|(n, _)| *n == target.name) {
+        if let Some(li) = self.lookup_local(&target.name) {
             self.out.names.insert(target.span, Symbol::Local(li));
             return self.locals.get(li).map(|l| l.ty.clone());
         }

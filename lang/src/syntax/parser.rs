@@ -963,7 +963,19 @@ impl<'a> Builder<'a> {
         if let Some(suffix) = first(&ps, Rule::suffix) {
             let ssp = self.span(&suffix);
             let value = text.parse::<f64>().unwrap_or(f64::INFINITY);
+            // S-4: the number of a quantity obeys the int bound too (a whole number above
+            // 2^63-1 would not print back as written).
+            let whole_too_big = frac.is_none() && text.parse::<i64>().is_err();
             match Unit::from_suffix(suffix.as_str()) {
+                Some(unit) if whole_too_big => {
+                    self.diags.push(too_large("quantity").with_help(format!(
+                        "the number of a quantity is at most {} (64-bit); write the quantity \
+                         in a larger unit",
+                        i64::MAX
+                    )));
+                    // Keep the unit, so the error is not followed by a unit mismatch.
+                    return self.mk(ExprKind::Quantity { value: 0.0, unit }, span);
+                }
                 Some(unit) if value.is_finite() => {
                     return self.mk(ExprKind::Quantity { value, unit }, span)
                 }

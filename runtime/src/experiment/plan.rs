@@ -120,13 +120,6 @@ impl Plan {
                 self.cap_s
             ));
         }
-        if self.cap_s * 1000.0 > f64::from(u32::MAX) {
-            return Err(format!(
-                "--cap: {} s is above the limit of {} s",
-                self.cap_s,
-                u32::MAX / 1000
-            ));
-        }
         Ok(())
     }
 
@@ -338,7 +331,7 @@ fn parse(text: &str, origin: &str, base: Option<&Plan>) -> Result<Plan, PlanErro
             raw.cap_s,
             base.map(|b| b.cap_s),
             |v| {
-                if v.is_finite() && *v > 0.0 && *v * 1000.0 <= f64::from(u32::MAX) {
+                if v.is_finite() && *v > 0.0 {
                     Ok(())
                 } else {
                     Err("the cap must be a positive, finite number of seconds".into())

@@ -1,0 +1,102 @@
+//! Issue 18, the checker's side: literal durations and counts out of range are E0226 (T-23)
+//! instead of being clamped silently; locals stay near-linear. Each case is the fuzz
+//! campaign's minimized reproducer.
+
+use mindart_lang::check::{check_str, Compilation};
+use mindart_lang::diag;
+
+fn render_all(c: &Compilation) -> String {
+    let mut out = String::new();
+    for d in &c.diagnostics {
+        out.push_str(&diag::render(d, &c.sources, false));
+        out.push_str(&diag::to_json(d, &c.sources));
+        out.push_str("\n\n");
+    }
+    out
+}
+
+fn prog(members: &str, body: &str) -> String {
+    format!(
+        "import \"mindart\"\n\nprogram P on MinDART {{\n{members}\n    initial state Search {{\n        behavior Wander priority 1 always {{\n{body}\n        }}\n    }}\n}}\n"
+    )
+}
+
+fn codes(src: &str) -> Vec<&'static str> {
+    check_str("test.mbl", src)
+        .diagnostics
+        .iter()
+        .map(|d| d.code)
+        .collect()
+}
+
+#[test]
+fn t23_negative_wait_is_e0226() {
+    let c = check_str("test.mbl", &prog("", "            wait -5s"));
+    insta::assert_snapshot!(render_all(&c));
+}
+
+#[test]
+fn t23_deadline_divided_by_zero_is_e0226() {
+    let src = "import \"mindart\"\n\nprogram P on MinDART {\n    initial state S {\n        behavior B priority 1 always deadline 1s / 0 {\n            wait 1s\n        }\n    }\n}\n";
+    let c = check_str("test.mbl", src);
+    insta::assert_snapshot!(render_all(&c));
+}
+
+#[test]
+fn t23_every_site_is_checked() {
+    let deadline = |d: &str| {
+        format!("import \"mindart\"\n\nprogram P on MinDART {{\n    initial state S {{\n        behavior B priority 1 always deadline {d} {{\n            wait 1s\n        }}\n    }}\n}}\n")
+    };
+    assert_eq!(codes(&deadline("-1s")), ["E0226"]);
+    assert_eq!(codes(&deadline("5000000s")), ["E0226"]);
+    assert_eq!(codes(&deadline("(1s - 2s) * 3")), ["E0226"]);
+    assert_eq!(codes(&deadline("1s - 500ms")), Vec::<&str>::new());
+    assert_eq!(
+        codes(&prog(
+            "",
+            "            repeat -5 {\n                wait 1s\n            }"
+        )),
+        ["E0226"]
+    );
+    assert_eq!(
+        codes(&prog("", "            drive(1, 1) for -2s")),
+        ["E0226"]
+    );
+    let platform = "platform Q {\n    device d\n    op f() uses d takes -5s\n}\n";
+    assert_eq!(codes(platform), ["E0226"]);
+    let platform = "platform Q {\n    device d stateful restore 0s - 1ms\n}\n";
+    assert_eq!(codes(platform), ["E0226"]);
+}
+
+/// S-4: a quantity's number is a 64-bit int at most (it printed back as another number).
+#[test]
+fn s4_quantity_beyond_64_bits_is_e0107() {
+    assert_eq!(
+        codes(&prog("", "            wait 18446744073709551615ms")),
+        ["E0107"]
+    );
+    assert_eq!(
+        codes(&prog("", "            wait 9223372036854775807ms")),
+        ["E0226"]
+    );
+}
+
+/// Locals were a linear scan per lookup (40,000 `let`: 1.9 s in release); now a map. 100,000
+/// locals check in a few seconds even unoptimized; the quadratic scan took minutes.
+#[test]
+fn t19_many_locals_check_in_near_linear_time() {
+    let body: Vec<String> = (0..100_000)
+        .map(|i| format!("            let v{i} = {i}"))
+        .collect();
+    let src = prog("", &body.join("\n"));
+    let t = std::time::Instant::now();
+    let c = check_str("test.mbl", &src);
+    assert!(!c.has_errors(), "{}", render_all(&c));
+    assert!(t.elapsed().as_secs() < 60, "{:?}", t.elapsed());
+    // Shadowing inside a nested block is still refused.
+    let src = prog(
+        "",
+        "            let a = 1\n            if true {\n                let a = 2\n            }",
+    );
+    assert_eq!(codes(&src), ["E0203"]);
+}
