@@ -260,3 +260,86 @@ fn fmt_edits_through_symlinks_keeps_mode_and_refuses_to_split_links() {
         UNFORMATTED
     );
 }
+
+/// EXP-12: an output directory holds only what mindartc wrote (its marker lists it); a user's
+/// file is never overwritten without `--force`, and a merge into a shard directory leaves no
+/// stale `shard.txt`.
+#[test]
+fn experiment_and_merge_do_not_clobber_user_files() {
+    let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
+    let plan = temp_file(
+        dir.path(),
+        "plan.toml",
+        b"robots = [1]\nlayouts = [\"uniform\"]\nlocalization = [\"none\"]\nruns = 2\ncap_s = 60\n",
+    );
+    // A directory with the user's own runs.csv is refused, before any run, and kept.
+    let user = dir.path().join("user");
+    std::fs::create_dir(&user).unwrap_or_else(|e| panic!("{e}"));
+    let mine = temp_file(&user, "runs.csv", b"my data\n");
+    let o = mindartc(&["experiment", s(&plan), "--quiet", "--out", s(&user)]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--force"), "{}", stderr(&o));
+    assert_eq!(std::fs::read(&mine).unwrap_or_default(), b"my data\n");
+    // Shards, then a merge into the first shard's directory.
+    let mut shards = Vec::new();
+    for k in 1..=2 {
+        let d = dir.path().join(format!("s{k}"));
+        let o = mindartc(&[
+            "experiment",
+            s(&plan),
+            "--quiet",
+            "--jobs",
+            "1",
+            "--shard",
+            &format!("{k}/2"),
+            "--out",
+            s(&d),
+        ]);
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        shards.push(d);
+    }
+    let o = mindartc(&[
+        "merge",
+        s(&shards[0]),
+        s(&shards[1]),
+        "--out",
+        s(&shards[0]),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(!shards[0].join("shard.txt").exists(), "stale shard.txt");
+    assert!(shards[0].join("table1.txt").exists());
+    // Again into the same directory: it is mindartc's, so it is replaced in place.
+    let o = mindartc(&[
+        "merge",
+        s(&shards[0]),
+        s(&shards[1]),
+        "--out",
+        s(&shards[0]),
+    ]);
+    assert_ne!(o.status.code(), Some(101), "{}", stderr(&o));
+    // A user file dropped into an output directory under a name mindartc writes is kept.
+    let full = dir.path().join("full");
+    let o = mindartc(&["experiment", s(&plan), "--quiet", "--out", s(&full)]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    std::fs::remove_file(full.join("table2.txt")).unwrap_or_else(|e| panic!("{e}"));
+    let marker = std::fs::read_to_string(full.join(".mindartc-output")).unwrap_or_default();
+    assert!(marker.contains("runs.csv"), "{marker}");
+    let text = marker.replace("table2.txt\n", "");
+    std::fs::write(full.join(".mindartc-output"), text).unwrap_or_else(|e| panic!("{e}"));
+    std::fs::write(full.join("table2.txt"), "mine").unwrap_or_else(|e| panic!("{e}"));
+    let o = mindartc(&["experiment", s(&plan), "--quiet", "--out", s(&full)]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert_eq!(
+        std::fs::read_to_string(full.join("table2.txt")).unwrap_or_default(),
+        "mine"
+    );
+    let o = mindartc(&[
+        "experiment",
+        s(&plan),
+        "--quiet",
+        "--force",
+        "--out",
+        s(&full),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+}

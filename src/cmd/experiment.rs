@@ -6,7 +6,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use mindart_lang::pipeline::compile_path;
 use mindart_runtime::experiment::runner::SimRunner;
 use mindart_runtime::experiment::{
-    merge_dirs, render_tables, run_to_dir, write_output, Plan, Shard,
+    merge_dirs, render_tables, run_to_dir, write_output_with, Plan, Shard,
 };
 use mindart_runtime::sim::Scenario;
 use std::path::PathBuf;
@@ -41,6 +41,9 @@ pub struct ExperimentArgs {
     /// No progress bar
     #[arg(long)]
     quiet: bool,
+    /// Write into OUT even if it holds files mindartc did not write (they may be replaced)
+    #[arg(long)]
+    force: bool,
 }
 
 fn default_jobs() -> usize {
@@ -57,6 +60,9 @@ pub struct MergeArgs {
     /// Where to write the merged output
     #[arg(long, default_value = "experiment-out")]
     out: PathBuf,
+    /// Write into OUT even if it holds files mindartc did not write (they may be replaced)
+    #[arg(long)]
+    force: bool,
 }
 
 pub fn run(a: ExperimentArgs) -> u8 {
@@ -138,7 +144,15 @@ pub fn run(a: ExperimentArgs) -> u8 {
         bar.set_length(total as u64);
         bar.set_position(done as u64);
     };
-    let results = match run_to_dir(&plan, &runner, a.shard, a.jobs.max(1), &a.out, &progress) {
+    let results = match run_to_dir(
+        &plan,
+        &runner,
+        a.shard,
+        a.jobs.max(1),
+        &a.out,
+        a.force,
+        &progress,
+    ) {
         Ok(r) => r,
         Err(e) => return usage_error(e),
     };
@@ -160,7 +174,7 @@ pub fn merge(a: MergeArgs) -> u8 {
         Ok(r) => r,
         Err(e) => return usage_error(e),
     };
-    if let Err(e) = write_output(&results, &a.out) {
+    if let Err(e) = write_output_with(&results, &a.out, a.force) {
         return usage_error(e);
     }
     print!("{}", render_tables(&results.table1(), &results.table2()));

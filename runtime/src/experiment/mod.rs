@@ -24,7 +24,9 @@ use serde::{Deserialize, Serialize};
 
 pub use csv::CsvError;
 pub use output::{
-    merge_dirs, read_dir, write_atomic, write_output, write_plots, write_shard_output, OutputError,
+    claim_dir, merge_dirs, output_names, read_dir, shard_names, write_atomic, write_output,
+    write_output_with, write_plots, write_shard_output, write_shard_output_with, OutputError,
+    MARKER,
 };
 pub use plan::{Plan, PlanError, DEFAULT_PLAN_TOML};
 pub use shard::{Shard, ShardError};
@@ -423,13 +425,20 @@ pub fn run_to_dir(
     shard: Option<Shard>,
     threads: usize,
     out: &std::path::Path,
+    force: bool,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<Results, OutputError> {
+    // Refuse a directory that is not ours before the runs, not after them.
+    let names = match shard {
+        Some(_) => shard_names(true),
+        None => output_names(plan),
+    };
+    claim_dir(out, &names, force)?;
     let results = execute(plan, runner, shard, threads, progress);
     if shard.is_some() {
-        write_shard_output(&results, out)?;
+        write_shard_output_with(&results, out, force)?;
     } else {
-        write_output(&results, out)?;
+        write_output_with(&results, out, force)?;
     }
     Ok(results)
 }

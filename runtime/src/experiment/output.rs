@@ -36,6 +36,14 @@ pub enum OutputError {
         path: PathBuf,
         message: String,
     },
+    /// A file the output would replace that mindartc did not write (EXP-12).
+    Clobber {
+        path: PathBuf,
+    },
+    /// A non-empty directory without mindartc's marker.
+    NotOurs {
+        dir: PathBuf,
+    },
 }
 
 impl fmt::Display for OutputError {
@@ -49,6 +57,18 @@ impl fmt::Display for OutputError {
             OutputError::Plot { path, message } => {
                 write!(f, "{}: drawing failed: {message}", path.display())
             }
+            OutputError::Clobber { path } => write!(
+                f,
+                "{} exists and was not written by mindartc; not overwritten (use --force to \
+                 overwrite it)",
+                path.display()
+            ),
+            OutputError::NotOurs { dir } => write!(
+                f,
+                "{} is not empty and holds no mindartc output (no {MARKER}); choose a new or \
+                 empty directory, or use --force",
+                dir.display()
+            ),
         }
     }
 }
@@ -107,6 +127,111 @@ fn create_dir(dir: &Path) -> Result<(), OutputError> {
     fs::create_dir_all(dir).map_err(io_err(dir))
 }
 
+/// The marker of a directory mindartc writes output into: the files it wrote there, one
+/// relative path a line. Only those are ever replaced or removed without `--force`.
+pub const MARKER: &str = ".mindartc-output";
+
+/// A relative path of plain components (no `..`, no root): what a marker may name.
+fn plain_relative(name: &str) -> bool {
+    let p = Path::new(name);
+    !name.is_empty()
+        && p.components()
+            .all(|c| matches!(c, std::path::Component::Normal(_)))
+}
+
+fn read_marker(dir: &Path) -> Option<Vec<String>> {
+    let text = fs::read_to_string(dir.join(MARKER)).ok()?;
+    Some(
+        text.lines()
+            .map(str::trim)
+            .filter(|l| !l.starts_with('#') && plain_relative(l))
+            .map(str::to_string)
+            .collect(),
+    )
+}
+
+/// Check that `names` may be written into `dir` (created if needed): the directory is new,
+/// empty or marked as mindartc's, and no file to be written is one mindartc did not write.
+/// `force` skips the check. Returns the files the marker lists.
+pub fn claim_dir(dir: &Path, names: &[String], force: bool) -> Result<Vec<String>, OutputError> {
+    create_dir(dir)?;
+    let ours = read_marker(dir);
+    if force {
+        return Ok(ours.unwrap_or_default());
+    }
+    let Some(ours) = ours else {
+        let mut entries = fs::read_dir(dir).map_err(io_err(dir))?;
+        if entries.next().is_some() {
+            return Err(OutputError::NotOurs {
+                dir: dir.to_path_buf(),
+            });
+        }
+        return Ok(Vec::new());
+    };
+    for n in names {
+        let p = dir.join(n);
+        if p.symlink_metadata().is_ok() && !ours.contains(n) {
+            return Err(OutputError::Clobber { path: p });
+        }
+    }
+    Ok(ours)
+}
+
+/// After writing `written` into `dir`: remove the files of an earlier output that this one
+/// did not write again (a merged directory keeps no stale `shard.txt`), and record the marker.
+fn finish_dir(dir: &Path, previous: &[String], written: &[PathBuf]) -> Result<(), OutputError> {
+    let names: Vec<String> = written
+        .iter()
+        .filter_map(|p| p.strip_prefix(dir).ok())
+        .map(|p| p.to_string_lossy().replace('\\', "/"))
+        .collect();
+    for old in previous {
+        if !names.contains(old) {
+            let p = dir.join(old);
+            match fs::remove_file(&p) {
+                Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(io_err(&p)(e)),
+                _ => {}
+            }
+        }
+    }
+    let mut text =
+        String::from("# Files written by mindartc; it replaces or removes only these.\n");
+    for n in &names {
+        text.push_str(n);
+        text.push('\n');
+    }
+    write_atomic(&dir.join(MARKER), text.as_bytes())
+}
+
+/// The files [`write_output`] writes for `plan`, relative to the directory.
+pub fn output_names(plan: &Plan) -> Vec<String> {
+    let mut names: Vec<String> = [
+        "runs.csv",
+        "plan.toml",
+        "table1.txt",
+        "table2.txt",
+        "tables.json",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    for number in [1, 2] {
+        for &layout in &plan.layouts {
+            names.push(format!("plots/table{number}_{layout}.svg"));
+        }
+    }
+    names
+}
+
+/// The files [`write_shard_output`] writes.
+pub fn shard_names(shard: bool) -> Vec<String> {
+    let mut names = vec!["runs.csv".to_string(), "plan.toml".to_string()];
+    if shard {
+        names.push("shard.txt".to_string());
+    }
+    names
+}
+
 fn tables_json(results: &Results) -> String {
     let value = serde_json::json!({
         "plan": results.plan,
@@ -139,9 +264,18 @@ pub fn write_plots(results: &Results, dir: &Path) -> Result<Vec<PathBuf>, Output
 }
 
 /// Write the full output of (complete or merged) results into `dir`; returns the files
-/// written.
+/// written. Refuses a directory that is not new, empty or mindartc's own ([`claim_dir`]).
 pub fn write_output(results: &Results, dir: &Path) -> Result<Vec<PathBuf>, OutputError> {
-    create_dir(dir)?;
+    write_output_with(results, dir, false)
+}
+
+/// [`write_output`], with `force` overwriting whatever is in the way.
+pub fn write_output_with(
+    results: &Results,
+    dir: &Path,
+    force: bool,
+) -> Result<Vec<PathBuf>, OutputError> {
+    let previous = claim_dir(dir, &output_names(&results.plan), force)?;
     let t1 = results.table1();
     let t2 = results.table2();
     let files: [(&str, String); 5] = [
@@ -158,12 +292,22 @@ pub fn write_output(results: &Results, dir: &Path) -> Result<Vec<PathBuf>, Outpu
         written.push(path);
     }
     written.extend(write_plots(results, &dir.join("plots"))?);
+    finish_dir(dir, &previous, &written)?;
     Ok(written)
 }
 
 /// Write one shard's runs and the plan echo into `dir`, for a later [`merge_dirs`].
 pub fn write_shard_output(results: &Results, dir: &Path) -> Result<Vec<PathBuf>, OutputError> {
-    create_dir(dir)?;
+    write_shard_output_with(results, dir, false)
+}
+
+/// [`write_shard_output`], with `force` overwriting whatever is in the way.
+pub fn write_shard_output_with(
+    results: &Results,
+    dir: &Path,
+    force: bool,
+) -> Result<Vec<PathBuf>, OutputError> {
+    let previous = claim_dir(dir, &shard_names(results.shard.is_some()), force)?;
     let mut files = vec![
         ("runs.csv", results.to_csv_string()),
         ("plan.toml", results.plan.to_toml()),
@@ -177,6 +321,7 @@ pub fn write_shard_output(results: &Results, dir: &Path) -> Result<Vec<PathBuf>,
         write_atomic(&path, text.as_bytes())?;
         written.push(path);
     }
+    finish_dir(dir, &previous, &written)?;
     Ok(written)
 }
 
