@@ -343,3 +343,29 @@ fn experiment_and_merge_do_not_clobber_user_files() {
     ]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
 }
+
+/// `build -o DIR` into a crate it wrote earlier replaces its own files and keeps the user's.
+#[test]
+fn build_keeps_files_it_did_not_write() {
+    let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
+    let out = dir.path().join("fw");
+    let o = mindartc(&["build", "examples/forager.mbl", "-o", s(&out)]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    std::fs::write(out.join("src/extra.rs"), "// mine").unwrap_or_else(|e| panic!("{e}"));
+    std::fs::write(out.join("NOTES.md"), "mine").unwrap_or_else(|e| panic!("{e}"));
+    std::fs::write(out.join("src/program.rs"), "stale").unwrap_or_else(|e| panic!("{e}"));
+    let o = mindartc(&["build", "examples/forager.mbl", "-o", s(&out)]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert_eq!(
+        std::fs::read_to_string(out.join("src/extra.rs")).unwrap_or_default(),
+        "// mine"
+    );
+    assert_eq!(
+        std::fs::read_to_string(out.join("NOTES.md")).unwrap_or_default(),
+        "mine"
+    );
+    assert_ne!(
+        std::fs::read_to_string(out.join("src/program.rs")).unwrap_or_default(),
+        "stale"
+    );
+}

@@ -96,7 +96,8 @@ fn f5_write_crate_refuses_a_foreign_directory_unless_forced() {
         "refusal must not touch the directory"
     );
     write_crate(&k, &dir, true).expect("forced write");
-    assert!(!dir.join("precious.txt").exists() && dir.join("src/program.rs").exists());
+    // Forced, the crate's files are written beside the user's, which are kept (issue 18).
+    assert!(dir.join("precious.txt").exists() && dir.join("src/program.rs").exists());
     // Our own output is replaced without --force, and nothing is left beside it.
     write_crate(&k, &dir, false).expect("rewrite of our own crate");
     let siblings: Vec<_> = std::fs::read_dir(tmp.path())

@@ -112,13 +112,31 @@ pub fn emit_rust(
     }
 }
 
+/// Replace the crate's files in an existing directory one by one (temporary file beside each,
+/// then rename), leaving every other file there alone.
+fn update_in_place(krate: &EmittedCrate, dir: &Path) -> Result<(), EmitError> {
+    use std::io::Write;
+    for (rel, contents) in &krate.files {
+        let path = dir.join(rel);
+        let d = path.parent().unwrap_or(dir);
+        std::fs::create_dir_all(d).map_err(io(d))?;
+        let mut tmp = tempfile::NamedTempFile::new_in(d).map_err(io(d))?;
+        tmp.write_all(contents.as_bytes()).map_err(io(&path))?;
+        tmp.persist(&path)
+            .map_err(|e| EmitError::Io(path.clone(), e.error))?;
+    }
+    Ok(())
+}
+
 fn io(p: &Path) -> impl FnOnce(std::io::Error) -> EmitError + '_ {
     move |e| EmitError::Io(p.to_path_buf(), e)
 }
 
 /// Write atomically: build the crate in a temp dir beside `dir`, then rename it into place.
 /// Refuses to replace an existing non-empty directory that is not one of our outputs (marker
-/// file [`MARKER`]) unless `force`.
+/// file [`MARKER`]) unless `force`. Into an existing directory only the crate's own files are
+/// replaced, each atomically: files the user added there (`Cargo.lock`, `target/`, a
+/// `src/extra.rs`) are kept.
 pub fn write_crate(krate: &EmittedCrate, dir: &Path, force: bool) -> Result<(), EmitError> {
     let parent = match dir.parent() {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
@@ -132,6 +150,9 @@ pub fn write_crate(krate: &EmittedCrate, dir: &Path, force: bool) -> Result<(), 
         if !empty && !dir.join(MARKER).is_file() && !force {
             return Err(EmitError::NotOurs(dir.to_path_buf()));
         }
+    }
+    if dir.exists() {
+        return update_in_place(krate, dir);
     }
     std::fs::create_dir_all(&parent).map_err(io(&parent))?;
     let tmp = tempfile::Builder::new()
