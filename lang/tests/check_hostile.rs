@@ -100,3 +100,25 @@ fn t19_many_locals_check_in_near_linear_time() {
     );
     assert_eq!(codes(&src), ["E0203"]);
 }
+
+/// W0412/W0413 "declared here" ended after the newline and the next line's indentation: a
+/// span ends at its last token.
+#[test]
+fn w0413_declared_here_ends_at_the_declaration() {
+    let src = prog(
+        "    var unread: bool = false\n    param unused: duration = 1s",
+        "            wait 1s",
+    );
+    let c = mindart_lang::pipeline::compile_str("test.mbl", &src, &[]);
+    let mut seen = Vec::new();
+    for d in &c.diagnostics {
+        if d.code == "W0413" || d.code == "W0412" {
+            seen.push(c.sources.snippet(d.primary.span).to_string());
+        }
+    }
+    seen.sort();
+    assert_eq!(
+        seen,
+        ["param unused: duration = 1s", "var unread: bool = false"]
+    );
+}

@@ -819,12 +819,13 @@ fn exp12_run_to_dir_writes_by_shard() {
     let plan = small_plan();
     let runner = FakeRunner::for_plan(&plan);
     let whole = scratch("run-to-dir-whole");
-    experiment::run_to_dir(&plan, &runner, None, 2, &whole, &|_, _| {}).unwrap();
+    experiment::run_to_dir(&plan, &runner, None, 2, &whole, false, &|_, _| {}).unwrap();
     assert!(whole.join("table2.txt").exists() && whole.join("plots").is_dir());
     assert!(!whole.join("shard.txt").exists());
     let part = scratch("run-to-dir-shard");
     let shard = Shard::new(1, 4).unwrap();
-    let r = experiment::run_to_dir(&plan, &runner, Some(shard), 2, &part, &|_, _| {}).unwrap();
+    let r =
+        experiment::run_to_dir(&plan, &runner, Some(shard), 2, &part, false, &|_, _| {}).unwrap();
     assert!(part.join("shard.txt").exists() && part.join("runs.csv").exists());
     assert!(!part.join("table1.txt").exists());
     assert_eq!(read_dir(&part).unwrap(), r);

@@ -81,3 +81,23 @@ fn d_sim_set_cannot_inject_tables() {
     insta::assert_snapshot!(format!("{e1:?}\n{e2:?}"));
     assert!(s.set("arena.obstacles", "[]").is_ok());
 }
+
+/// EXP-6: shards of two different splits (1/2 and 1/3) are named, not "job 0 appears in two
+/// parts".
+#[test]
+fn exp6_merge_names_shards_of_different_splits() {
+    use mindart_runtime::experiment::{merge, Plan, Results, Shard};
+    let plan = Plan::paper();
+    let part = |k, n| Results {
+        plan: plan.clone(),
+        shard: Shard::new(k, n).ok(),
+        runs: Vec::new(),
+    };
+    let e = merge(&[part(1, 2), part(1, 3)])
+        .map(|_| ())
+        .map_err(|e| e.to_string());
+    assert_eq!(
+        e,
+        Err("part 2 is shard 1/3 but part 1 is shard 1/2: the shards of one merge split the plan the same way (K/2 for every part)".to_string())
+    );
+}

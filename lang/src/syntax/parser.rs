@@ -236,9 +236,13 @@ impl<'a> Builder<'a> {
         }
     }
 
+    /// The pair's span without the layout pest's implicit whitespace may leave at its end
+    /// (an optional tail that matched nothing): a declaration's span ends at its last token.
     fn span(&self, p: &Pair<'_, Rule>) -> Span {
         let s = p.as_span();
-        Span::new(self.file, self.base + s.start(), self.base + s.end())
+        let trailing = s.as_str().len() - s.as_str().trim_end().len();
+        let end = (s.end() - trailing).max(s.start());
+        Span::new(self.file, self.base + s.start(), self.base + end)
     }
 
     fn id(&mut self) -> ExprId {

@@ -451,6 +451,14 @@ pub enum MergeError {
     PlanMismatch {
         index: usize,
     },
+    /// Part `index` (0-based) is a shard of another split (`K/N` with another N) than the
+    /// first shard among the parts.
+    SplitMismatch {
+        index: usize,
+        shard: Shard,
+        first_index: usize,
+        first: Shard,
+    },
     /// Two parts both hold this job.
     Duplicate {
         job: usize,
@@ -475,7 +483,23 @@ impl fmt::Display for MergeError {
                 "part {} was run with a different plan than part 1",
                 index + 1
             ),
-            MergeError::Duplicate { job } => write!(f, "job {job} appears in two parts"),
+            MergeError::SplitMismatch {
+                index,
+                shard,
+                first_index,
+                first,
+            } => write!(
+                f,
+                "part {} is shard {shard} but part {} is shard {first}: the shards of one merge \
+                 split the plan the same way (K/{} for every part)",
+                index + 1,
+                first_index + 1,
+                first.n()
+            ),
+            MergeError::Duplicate { job } => write!(
+                f,
+                "job {job} appears in two parts (a shard given twice, or shards that overlap)"
+            ),
             MergeError::Missing { jobs, count } => {
                 let list: Vec<String> = jobs.iter().map(|j| j.to_string()).collect();
                 write!(
@@ -500,6 +524,22 @@ pub fn merge(parts: &[Results]) -> Result<Results, MergeError> {
     let first = parts.first().ok_or(MergeError::NoParts)?;
     if let Some(index) = parts.iter().position(|p| p.plan != first.plan) {
         return Err(MergeError::PlanMismatch { index });
+    }
+    let mut split: Option<(usize, Shard)> = None;
+    for (index, p) in parts.iter().enumerate() {
+        let Some(shard) = p.shard else { continue };
+        match split {
+            None => split = Some((index, shard)),
+            Some((first_index, first)) if first.n() != shard.n() => {
+                return Err(MergeError::SplitMismatch {
+                    index,
+                    shard,
+                    first_index,
+                    first,
+                })
+            }
+            Some(_) => {}
+        }
     }
     let expected = jobs(&first.plan);
     let mut slots: Vec<Option<JobResult>> = vec![None; expected.len()];
