@@ -218,3 +218,17 @@ fn s17_chain_at_the_limit_compiles_on_a_small_stack() {
         .map(|h| h.join());
     assert!(matches!(c, Ok(Ok((false, true)))), "{c:?}");
 }
+
+/// Issue 18, class 6: `import "mindart" /* x */ // y` gained a blank line on every run, and the
+/// line comment moved to a line of its own.
+#[test]
+fn fmt_block_then_line_comment_stays_trailing_and_idempotent() {
+    let src = "import \"mindart\" /* x */ // y\n\nprogram P on MinDART {\n    initial state S {\n        behavior B priority 1 always {\n            wait 1s // w\n        }\n    }\n}\n";
+    let once = format_source(src).unwrap_or_default();
+    assert!(
+        once.starts_with("import \"mindart\"  /* x */  // y\n\nprogram"),
+        "{once}"
+    );
+    let twice = format_source(&once).unwrap_or_default();
+    assert_eq!(once, twice);
+}

@@ -60,7 +60,9 @@ struct Fmt<'a> {
     indent: usize,
     events: Vec<(u32, Event<'a>)>,
     next: usize,
-    /// The last line already carries a trailing comment.
+    /// The last line ends in a comment nothing may follow: a line comment, or a line that is
+    /// a comment of its own. (A trailing block comment may be followed by another comment:
+    /// `import "mindart" /* x */ // y` keeps both on the line.)
     last_has_comment: bool,
 }
 
@@ -116,7 +118,8 @@ impl<'a> Fmt<'a> {
                             l.push_str("  ");
                             l.push_str(&text);
                         }
-                        self.last_has_comment = true;
+                        // Only a line comment (or a block comment spanning lines) ends the line.
+                        self.last_has_comment = text.starts_with("//") || text.contains('\n');
                     } else {
                         self.line(text);
                         // An own-line comment is a line of its own: nothing may trail it.
