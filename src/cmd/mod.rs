@@ -75,15 +75,13 @@ pub fn emit_diagnostics(
 
 /// `4999900` as `4,999,900`.
 pub fn thousands(n: usize) -> String {
-    let s = n.to_string();
-    let mut out = String::new();
-    for (i, c) in s.chars().enumerate() {
-        if i > 0 && (s.len() - i) % 3 == 0 {
-            out.push(',');
-        }
-        out.push(c);
-    }
-    out
+    let digits: Vec<char> = n.to_string().chars().rev().collect();
+    let groups: Vec<String> = digits
+        .chunks(3)
+        .map(|g| g.iter().rev().collect::<String>())
+        .rev()
+        .collect();
+    groups.join(",")
 }
 
 pub fn plural(n: usize) -> &'static str {

@@ -434,11 +434,9 @@ fn check_recursion(toks: &[Tok], src: &str, file: FileId, diags: &mut Vec<Diagno
         let next = toks.get(k + 1);
         match t.kind {
             TokKind::Open(_) => frames.push((0, 0)),
-            TokKind::Close(_) => {
-                if frames.len() > 1 {
-                    if let Some((c, a)) = frames.pop() {
-                        extra -= c + a;
-                    }
+            TokKind::Close(_) if frames.len() > 1 => {
+                if let Some((c, a)) = frames.pop() {
+                    extra -= c + a;
                 }
             }
             TokKind::Word => {
