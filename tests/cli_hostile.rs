@@ -221,3 +221,151 @@ fn a_death_outside_the_team_is_located() {
         stderr(&o)
     );
 }
+
+const UNFORMATTED: &str = "import \"mindart\"\nprogram P on MinDART {\n initial state S {\n  behavior B priority 1 always {\n   wait 1s\n  }\n }\n}\n";
+
+#[cfg(unix)]
+#[test]
+fn fmt_edits_through_symlinks_keeps_mode_and_refuses_to_split_links() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
+    // A symlink stays a symlink; its target is formatted, with its mode.
+    let real = temp_file(dir.path(), "real.mbl", UNFORMATTED.as_bytes());
+    let _ = std::fs::set_permissions(&real, std::fs::Permissions::from_mode(0o640));
+    let link = dir.path().join("link.mbl");
+    std::os::unix::fs::symlink(&real, &link).unwrap_or_else(|e| panic!("{e}"));
+    let o = mindartc(&["fmt", s(&link)]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let lm = std::fs::symlink_metadata(&link).unwrap_or_else(|e| panic!("{e}"));
+    assert!(lm.file_type().is_symlink());
+    let text = std::fs::read_to_string(&real).unwrap_or_default();
+    assert!(text.contains("\n    initial state S"), "{text}");
+    let mode = std::fs::metadata(&real).map(|m| m.permissions().mode() & 0o777);
+    assert_eq!(mode.ok(), Some(0o640));
+    // Hard links are not split, a read-only file is not forced: refused, left as it was.
+    let a = temp_file(dir.path(), "a.mbl", UNFORMATTED.as_bytes());
+    let b = dir.path().join("b.mbl");
+    std::fs::hard_link(&a, &b).unwrap_or_else(|e| panic!("{e}"));
+    let o = mindartc(&["fmt", s(&a)]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("hard links"), "{}", stderr(&o));
+    assert_eq!(std::fs::read_to_string(&b).unwrap_or_default(), UNFORMATTED);
+    let ro = temp_file(dir.path(), "ro.mbl", UNFORMATTED.as_bytes());
+    let _ = std::fs::set_permissions(&ro, std::fs::Permissions::from_mode(0o444));
+    let o = mindartc(&["fmt", s(&ro)]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("read-only"), "{}", stderr(&o));
+    assert_eq!(
+        std::fs::read_to_string(&ro).unwrap_or_default(),
+        UNFORMATTED
+    );
+}
+
+/// EXP-12: an output directory holds only what mindartc wrote (its marker lists it); a user's
+/// file is never overwritten without `--force`, and a merge into a shard directory leaves no
+/// stale `shard.txt`.
+#[test]
+fn experiment_and_merge_do_not_clobber_user_files() {
+    let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
+    let plan = temp_file(
+        dir.path(),
+        "plan.toml",
+        b"robots = [1]\nlayouts = [\"uniform\"]\nlocalization = [\"none\"]\nruns = 2\ncap_s = 60\n",
+    );
+    // A directory with the user's own runs.csv is refused, before any run, and kept.
+    let user = dir.path().join("user");
+    std::fs::create_dir(&user).unwrap_or_else(|e| panic!("{e}"));
+    let mine = temp_file(&user, "runs.csv", b"my data\n");
+    let o = mindartc(&["experiment", s(&plan), "--quiet", "--out", s(&user)]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--force"), "{}", stderr(&o));
+    assert_eq!(std::fs::read(&mine).unwrap_or_default(), b"my data\n");
+    // Shards, then a merge into the first shard's directory.
+    let mut shards = Vec::new();
+    for k in 1..=2 {
+        let d = dir.path().join(format!("s{k}"));
+        let o = mindartc(&[
+            "experiment",
+            s(&plan),
+            "--quiet",
+            "--jobs",
+            "1",
+            "--shard",
+            &format!("{k}/2"),
+            "--out",
+            s(&d),
+        ]);
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        shards.push(d);
+    }
+    let o = mindartc(&[
+        "merge",
+        s(&shards[0]),
+        s(&shards[1]),
+        "--out",
+        s(&shards[0]),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(!shards[0].join("shard.txt").exists(), "stale shard.txt");
+    assert!(shards[0].join("table1.txt").exists());
+    // Again into the same directory: it is mindartc's, so it is replaced in place.
+    let o = mindartc(&[
+        "merge",
+        s(&shards[0]),
+        s(&shards[1]),
+        "--out",
+        s(&shards[0]),
+    ]);
+    assert_ne!(o.status.code(), Some(101), "{}", stderr(&o));
+    // A user file dropped into an output directory under a name mindartc writes is kept.
+    let full = dir.path().join("full");
+    let o = mindartc(&["experiment", s(&plan), "--quiet", "--out", s(&full)]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    std::fs::remove_file(full.join("table2.txt")).unwrap_or_else(|e| panic!("{e}"));
+    let marker = std::fs::read_to_string(full.join(".mindartc-output")).unwrap_or_default();
+    assert!(marker.contains("runs.csv"), "{marker}");
+    let text = marker.replace("table2.txt\n", "");
+    std::fs::write(full.join(".mindartc-output"), text).unwrap_or_else(|e| panic!("{e}"));
+    std::fs::write(full.join("table2.txt"), "mine").unwrap_or_else(|e| panic!("{e}"));
+    let o = mindartc(&["experiment", s(&plan), "--quiet", "--out", s(&full)]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert_eq!(
+        std::fs::read_to_string(full.join("table2.txt")).unwrap_or_default(),
+        "mine"
+    );
+    let o = mindartc(&[
+        "experiment",
+        s(&plan),
+        "--quiet",
+        "--force",
+        "--out",
+        s(&full),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+}
+
+/// `build -o DIR` into a crate it wrote earlier replaces its own files and keeps the user's.
+#[test]
+fn build_keeps_files_it_did_not_write() {
+    let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
+    let out = dir.path().join("fw");
+    let o = mindartc(&["build", "examples/forager.mbl", "-o", s(&out)]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    std::fs::write(out.join("src/extra.rs"), "// mine").unwrap_or_else(|e| panic!("{e}"));
+    std::fs::write(out.join("NOTES.md"), "mine").unwrap_or_else(|e| panic!("{e}"));
+    std::fs::write(out.join("src/program.rs"), "stale").unwrap_or_else(|e| panic!("{e}"));
+    let o = mindartc(&["build", "examples/forager.mbl", "-o", s(&out)]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert_eq!(
+        std::fs::read_to_string(out.join("src/extra.rs")).unwrap_or_default(),
+        "// mine"
+    );
+    assert_eq!(
+        std::fs::read_to_string(out.join("NOTES.md")).unwrap_or_default(),
+        "mine"
+    );
+    assert_ne!(
+        std::fs::read_to_string(out.join("src/program.rs")).unwrap_or_default(),
+        "stale"
+    );
+}

@@ -24,7 +24,9 @@ use serde::{Deserialize, Serialize};
 
 pub use csv::CsvError;
 pub use output::{
-    merge_dirs, read_dir, write_atomic, write_output, write_plots, write_shard_output, OutputError,
+    claim_dir, merge_dirs, output_names, read_dir, shard_names, write_atomic, write_output,
+    write_output_with, write_plots, write_shard_output, write_shard_output_with, OutputError,
+    MARKER,
 };
 pub use plan::{Plan, PlanError, DEFAULT_PLAN_TOML};
 pub use shard::{Shard, ShardError};
@@ -423,13 +425,20 @@ pub fn run_to_dir(
     shard: Option<Shard>,
     threads: usize,
     out: &std::path::Path,
+    force: bool,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<Results, OutputError> {
+    // Refuse a directory that is not ours before the runs, not after them.
+    let names = match shard {
+        Some(_) => shard_names(true),
+        None => output_names(plan),
+    };
+    claim_dir(out, &names, force)?;
     let results = execute(plan, runner, shard, threads, progress);
     if shard.is_some() {
-        write_shard_output(&results, out)?;
+        write_shard_output_with(&results, out, force)?;
     } else {
-        write_output(&results, out)?;
+        write_output_with(&results, out, force)?;
     }
     Ok(results)
 }
@@ -441,6 +450,14 @@ pub enum MergeError {
     /// Part `index` (0-based) was run with a different plan than part 0.
     PlanMismatch {
         index: usize,
+    },
+    /// Part `index` (0-based) is a shard of another split (`K/N` with another N) than the
+    /// first shard among the parts.
+    SplitMismatch {
+        index: usize,
+        shard: Shard,
+        first_index: usize,
+        first: Shard,
     },
     /// Two parts both hold this job.
     Duplicate {
@@ -466,7 +483,23 @@ impl fmt::Display for MergeError {
                 "part {} was run with a different plan than part 1",
                 index + 1
             ),
-            MergeError::Duplicate { job } => write!(f, "job {job} appears in two parts"),
+            MergeError::SplitMismatch {
+                index,
+                shard,
+                first_index,
+                first,
+            } => write!(
+                f,
+                "part {} is shard {shard} but part {} is shard {first}: the shards of one merge \
+                 split the plan the same way (K/{} for every part)",
+                index + 1,
+                first_index + 1,
+                first.n()
+            ),
+            MergeError::Duplicate { job } => write!(
+                f,
+                "job {job} appears in two parts (a shard given twice, or shards that overlap)"
+            ),
             MergeError::Missing { jobs, count } => {
                 let list: Vec<String> = jobs.iter().map(|j| j.to_string()).collect();
                 write!(
@@ -491,6 +524,22 @@ pub fn merge(parts: &[Results]) -> Result<Results, MergeError> {
     let first = parts.first().ok_or(MergeError::NoParts)?;
     if let Some(index) = parts.iter().position(|p| p.plan != first.plan) {
         return Err(MergeError::PlanMismatch { index });
+    }
+    let mut split: Option<(usize, Shard)> = None;
+    for (index, p) in parts.iter().enumerate() {
+        let Some(shard) = p.shard else { continue };
+        match split {
+            None => split = Some((index, shard)),
+            Some((first_index, first)) if first.n() != shard.n() => {
+                return Err(MergeError::SplitMismatch {
+                    index,
+                    shard,
+                    first_index,
+                    first,
+                })
+            }
+            Some(_) => {}
+        }
     }
     let expected = jobs(&first.plan);
     let mut slots: Vec<Option<JobResult>> = vec![None; expected.len()];
