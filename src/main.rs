@@ -48,6 +48,9 @@ enum Command {
     Merge(cmd::experiment::MergeArgs),
     /// Emit a no_std Rust firmware crate for a program
     Build(cmd::build::BuildArgs),
+    /// Explore every schedule of one robot: exact worst-case blocking, hazards with shortest
+    /// replayable counterexamples
+    Verify(cmd::verify::VerifyArgs),
 }
 
 fn main() -> ExitCode {
@@ -68,6 +71,7 @@ fn main() -> ExitCode {
         Command::Experiment(a) => cmd::experiment::run(a),
         Command::Merge(a) => cmd::experiment::merge(a),
         Command::Build(a) => cmd::build::run(a),
+        Command::Verify(a) => cmd::verify::run(a),
     };
     ExitCode::from(code)
 }

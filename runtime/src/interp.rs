@@ -1403,6 +1403,102 @@ impl<'m> Interp<'m> {
             }
         }
     }
+
+    // ---- read-only views for the model checker (`crate::verify`) ----
+
+    /// Appends a normalized key of everything a future tick can depend on to `out`: the
+    /// current state, per behavior of it its status, pc, timers (relative to `now`), op and
+    /// lock state, the `every` due time (capped at the period when it is a constant), every
+    /// var, local, latched argument and saved device state, and the lock table. What is only
+    /// measured is left out: the statistics, and each activation's ready time and blocking
+    /// (read them with [`Interp::activation`]). Two interpreters with equal keys do the same
+    /// on equal port answers.
+    pub fn state_key(&self, out: &mut Vec<u8>) {
+        let now = self.now;
+        let rel = |t: Option<u32>| t.map_or(u32::MAX, |t| t.saturating_sub(now));
+        out.extend_from_slice(&(self.state as u32).to_le_bytes());
+        out.extend_from_slice(&self.current.map_or(u32::MAX, |c| c as u32).to_le_bytes());
+        for bi in self.lo..self.hi {
+            let r = &self.rt[bi];
+            out.push(r.status as u8 | (r.paused as u8) << 2 | (r.op_active as u8) << 3);
+            out.extend_from_slice(&r.blocked_on.unwrap_or(u32::MAX).to_le_bytes());
+            out.extend_from_slice(&(r.pc as u32).to_le_bytes());
+            out.extend_from_slice(&rel(r.wake).to_le_bytes());
+            out.extend_from_slice(&rel(r.restore_wake).to_le_bytes());
+            out.extend_from_slice(&r.cmd_len.to_le_bytes());
+            if let Trigger::Every { period, .. } = &self.behavior(bi).trigger {
+                let cap = match &period.kind {
+                    ExprKind::Const(v) => secs_to_ms(v.as_f32()),
+                    ExprKind::Param(p) => self
+                        .m
+                        .params
+                        .get(*p)
+                        .map_or(u32::MAX, |p| secs_to_ms(p.value.as_f32())),
+                    _ => u32::MAX,
+                };
+                let since = r
+                    .last_start
+                    .map_or(u32::MAX, |t| now.saturating_sub(t).min(cap));
+                out.extend_from_slice(&since.to_le_bytes());
+            }
+        }
+        for v in &self.vals[self.shape.n_sens..self.shape.scratch_off] {
+            let (tag, a, b, c) = match *v {
+                Value::Unit => (0u8, 0, 0, 0),
+                Value::Bool(x) => (1, x as u32, 0, 0),
+                Value::Int(i) => (2, i as u32, 0, 0),
+                Value::Num(x) => (3, x.to_bits(), 0, 0),
+                Value::Pos(x, y) => (4, x.to_bits(), y.to_bits(), 0),
+                Value::Pose(x, y, t) => (5, x.to_bits(), y.to_bits(), t.to_bits()),
+                Value::Color(c) => (6, c as u32, 0, 0),
+                Value::None => (7, 0, 0, 0),
+            };
+            out.push(tag);
+            for w in [a, b, c] {
+                out.extend_from_slice(&w.to_le_bytes());
+            }
+        }
+        for d in &self.devs {
+            out.extend_from_slice(&d.holder.unwrap_or(u32::MAX).to_le_bytes());
+        }
+    }
+
+    /// The current state's behavior `b` (index in its state) as the checker sees it.
+    pub fn activation(&self, b: usize) -> Option<Activation> {
+        let r = self.rt.get(self.lo + b).filter(|_| self.lo + b < self.hi)?;
+        Some(Activation {
+            ready: r.status == Status::Ready,
+            started: r.status == Status::Started,
+            paused: r.paused,
+            blocked_on: r.blocked_on.map(|d| d as DeviceId),
+            pc: r.pc,
+            ready_since: r.ready_since,
+            blocking_ms: r.activation_blocking,
+        })
+    }
+
+    /// The behavior (index in the current state) that ran most recently and was not paused
+    /// since, if it is still started.
+    pub fn current(&self) -> Option<usize> {
+        self.current
+            .filter(|&c| c >= self.lo && c < self.hi)
+            .map(|c| c - self.lo)
+    }
+}
+
+/// One behavior's activation as the model checker reads it ([`Interp::activation`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Activation {
+    pub ready: bool,
+    pub started: bool,
+    pub paused: bool,
+    /// D-13: the resource it is blocked on.
+    pub blocked_on: Option<DeviceId>,
+    pub pc: Pc,
+    /// `now` of the tick it became ready in (D-3).
+    pub ready_since: u32,
+    /// D-20: the blocking of this activation so far, ms.
+    pub blocking_ms: u64,
 }
 
 /// D-11: an `int` value passed where the platform declares a `real` or a quantity is widened,

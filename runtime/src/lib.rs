@@ -12,3 +12,4 @@ pub mod scripted;
 pub mod sim;
 pub mod team;
 pub mod trace;
+pub mod verify;

@@ -3,6 +3,9 @@
 //!
 //! ```toml
 //! seed = 7                                         # the robot's `random` stream
+//! random = [0.0, 0.5]                              # the first draws; then the stream
+//! until = "2s"                                     # `mindartc run --script`: ticks below this
+//! tick = "100ms"                                   # ... of this length (default 100ms)
 //! [[sensor]]
 //! name = "ir_front"
 //! at = "3s"                                        # from this time on (until the next step)
@@ -12,6 +15,7 @@
 //! duration = "2s"                                  # default: the op's `takes` bound
 //! results = ["none", [1.0, 2.0, 0.5]]              # one per completion; the last repeats
 //! sets = "turret"                                  # the op leaves this device at its 1st argument
+//! durations = ["300ms", "100ms"]                   # per start (k-th start); then `duration`
 //! [[device]]
 //! name = "turret"
 //! at = "4s"
@@ -59,6 +63,10 @@ pub struct OpScript {
     #[serde(default)]
     pub results: Vec<Spanned<toml::Value>>,
     pub sets: Option<Spanned<String>>,
+    /// Per start of the op, in order: how long that run takes (capped at `takes`). Starts
+    /// past the list take `duration`. Counterexamples of `mindartc verify` use it.
+    #[serde(default)]
+    pub durations: Vec<Spanned<ScriptTime>>,
 }
 
 #[derive(Clone, Debug, Deserialize)]
@@ -81,6 +89,13 @@ pub struct Script {
     pub op: Vec<OpScript>,
     #[serde(default)]
     pub device: Vec<DeviceStep>,
+    /// The robot's first `random` draws, each in `[0, 1)`; later draws come from `seed`.
+    #[serde(default)]
+    pub random: Vec<f32>,
+    /// How long `mindartc run --script` runs (ticks at `0, tick, 2 tick, ...` below it).
+    pub until: Option<Spanned<ScriptTime>>,
+    /// The tick length for `mindartc run --script` (default 100 ms).
+    pub tick: Option<Spanned<ScriptTime>>,
 }
 
 /// A script that cannot be read or does not fit the module's platform; `span` points into the
@@ -108,10 +123,33 @@ fn err<T>(message: String, span: Range<usize>) -> Result<T, ScriptError> {
 
 impl Script {
     pub fn parse(text: &str) -> Result<Script, ScriptError> {
-        toml::from_str(text).map_err(|e| ScriptError {
+        let s: Script = toml::from_str(text).map_err(|e| ScriptError {
             message: e.message().to_string(),
             span: e.span(),
-        })
+        })?;
+        if let Some(u) = s.random.iter().find(|u| !(0.0..1.0).contains(*u)) {
+            return Err(ScriptError {
+                message: format!("random draw {u} is not in [0, 1)"),
+                span: None,
+            });
+        }
+        Ok(s)
+    }
+
+    /// `until` in ms (None when the script does not say).
+    pub fn until_ms(&self) -> Result<Option<u32>, ScriptError> {
+        self.until.as_ref().map(parse_time).transpose()
+    }
+
+    /// `tick` in ms (default 100; at least 1).
+    pub fn tick_ms(&self) -> Result<u32, ScriptError> {
+        Ok(self
+            .tick
+            .as_ref()
+            .map(parse_time)
+            .transpose()?
+            .unwrap_or(100)
+            .max(1))
     }
 }
 
@@ -204,6 +242,8 @@ fn to_value(v: &toml::Value, ty: &Type) -> Option<Value> {
 
 struct OpPlan {
     duration_ms: u32,
+    /// Per start: its duration (then `duration_ms`).
+    durations: Vec<u32>,
     results: Vec<Value>,
     sets: Option<DeviceId>,
 }
@@ -229,6 +269,9 @@ pub struct ScriptedPort {
     plans: Vec<OpPlan>,
     ret_zero: Vec<Value>,
     completions: Vec<usize>,
+    starts: Vec<usize>,
+    random: Vec<f32>,
+    next_random: usize,
     /// The op in progress: `(op, done at, first argument)`.
     active: Option<(OpId, u32, f32)>,
     rng: ChaCha8Rng,
@@ -287,6 +330,7 @@ impl ScriptedPort {
             .iter()
             .map(|o| OpPlan {
                 duration_ms: o.takes_ms,
+                durations: Vec::new(),
                 results: Vec::new(),
                 sets: None,
             })
@@ -308,6 +352,14 @@ impl ScriptedPort {
                 } else {
                     d
                 };
+            }
+            for d in &o.durations {
+                let d = parse_time(d)?;
+                plan.durations.push(if ir.takes_ms > 0 {
+                    d.min(ir.takes_ms)
+                } else {
+                    d
+                });
             }
             let ret = ir.ret.clone().unwrap_or(Type::Unit);
             for r in &o.results {
@@ -337,7 +389,10 @@ impl ScriptedPort {
                 .map(|o| o.ret.as_ref().map_or(Value::Unit, Value::zero))
                 .collect(),
             completions: vec![0; plans.len()],
+            starts: vec![0; plans.len()],
             plans,
+            random: script.random.clone(),
+            next_random: 0,
             active: None,
             rng: ChaCha8Rng::seed_from_u64(script.seed),
             record: true,
@@ -416,7 +471,13 @@ impl RobotPort for ScriptedPort {
 
     fn op_start(&mut self, op: OpId, args: &[Value], now_ms: u32, bound_ms: u32) {
         self.op_starts += 1;
-        let d = self.plans.get(op).map_or(bound_ms, |p| p.duration_ms);
+        let k = self.starts.get(op).copied().unwrap_or(0);
+        if let Some(n) = self.starts.get_mut(op) {
+            *n += 1;
+        }
+        let d = self.plans.get(op).map_or(bound_ms, |p| {
+            p.durations.get(k).copied().unwrap_or(p.duration_ms)
+        });
         let first = args.first().map_or(0.0, |a| a.as_f32());
         self.active = Some((op, now_ms.saturating_add(d), first));
     }
@@ -467,6 +528,10 @@ impl RobotPort for ScriptedPort {
     }
 
     fn random_unit(&mut self) -> f32 {
+        if let Some(&u) = self.random.get(self.next_random) {
+            self.next_random += 1;
+            return u;
+        }
         self.rng.random::<f32>()
     }
 }

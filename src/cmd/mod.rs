@@ -7,6 +7,8 @@ pub mod explain;
 pub mod fmt;
 pub mod graph;
 pub mod run;
+mod run_script;
+pub mod verify;
 
 use mindart_lang::diag::{self, Diagnostic};
 use mindart_lang::source::SourceMap;

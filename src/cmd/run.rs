@@ -48,10 +48,17 @@ pub struct RunArgs {
     /// Print the summary as JSON on stdout
     #[arg(long)]
     json: bool,
+    /// Run one robot on the scripted port instead of the simulator: sensors, op durations,
+    /// op results and random draws come from this TOML script (the format of
+    /// runtime/src/scripted.rs; `mindartc verify --out` writes such scripts). The script's
+    /// `until` and `tick` set the run's length (else `--until`, 100 ms ticks); prints each
+    /// behavior's measurements (JSON with `--json`) and writes `--trace`
+    #[arg(long, value_name = "FILE.toml", conflicts_with_all = ["scenario", "svg", "layout"])]
+    script: Option<PathBuf>,
 }
 
 /// `600s`, `250ms`, `20min`, or a bare number of seconds, to milliseconds.
-fn parse_duration_ms(s: &str) -> Result<u32, String> {
+pub fn parse_duration_ms(s: &str) -> Result<u32, String> {
     let s = s.trim();
     let (num, scale) = if let Some(n) = s.strip_suffix("ms") {
         (n, 1.0)
@@ -90,6 +97,9 @@ pub fn run(a: RunArgs) -> u8 {
         );
         return EXIT_ERRORS;
     };
+    if let Some(script) = &a.script {
+        return super::run_script::run(module, script, a.until, a.trace.as_deref(), a.json);
+    }
     let mut scenario = match &a.scenario {
         None => Scenario::default_scenario(),
         Some(p) => match std::fs::read_to_string(p) {

@@ -1,0 +1,251 @@
+//! The nondeterministic port: a [`RobotPort`] whose every answer is a *choice point*. Within
+//! one tick the search prescribes a prefix of choice indices; past the prefix the port takes
+//! choice 0 and records each point's domain size, so the search can enumerate the tick's
+//! whole choice tree (see `search.rs`). It also logs the values it gave, which `script.rs`
+//! turns into a sensor script that the real scripted port replays.
+//!
+//! Owns the abstraction of unbounded data (rule V-3 of `docs/spec.md`): the representative
+//! values of each sensor, op result and random draw.
+
+use crate::port::{DeviceState, OpStatus, RobotPort};
+use mindart_lang::ir::{ActuatorId, DeviceId, Module, OpId, SensorId, Value};
+use mindart_lang::types::Type;
+
+/// The random draws the port offers (V-3): both ends of `[0, 1)` and the middle.
+pub const RANDOM_DRAWS: [f32; 3] = [0.0, 0.5, 0.999_999_94];
+
+/// The representative values of a sensor or op result of type `ty` (V-3): every value of
+/// `bool` and of `option<bool>`; `none` and the zero value for other options; `0` and `1` for
+/// numbers (`int`, `real`, quantities); the zero value for everything else.
+pub fn representatives(ty: &Type) -> Vec<Value> {
+    match ty {
+        Type::Bool => vec![Value::Bool(false), Value::Bool(true)],
+        Type::Int => vec![Value::Int(0), Value::Int(1)],
+        Type::Real | Type::Length | Type::Duration | Type::Angle => {
+            vec![Value::Num(0.0), Value::Num(1.0)]
+        }
+        Type::Option(inner) => {
+            let mut v = vec![Value::None];
+            match **inner {
+                Type::Bool => v.extend([Value::Bool(false), Value::Bool(true)]),
+                ref t => v.push(Value::zero(t)),
+            }
+            v
+        }
+        t => vec![Value::zero(t)],
+    }
+}
+
+/// What the port answered at one choice point (for the exported script).
+#[derive(Clone, Debug, PartialEq)]
+pub enum Answer {
+    Sensor(SensorId, Value),
+    /// An op started (its duration is logged when it ends or is aborted).
+    OpStart(OpId, u32),
+    /// The op in progress ended after `duration` ms with `result`.
+    OpDone(OpId, u32, Value),
+    OpAbort(OpId),
+    Random(f32),
+}
+
+/// One op in progress: `(op, started at, bound)`.
+type Active = (OpId, u32, u32);
+
+/// The nondeterministic port. Clone it with the interpreter: the op in progress is part of
+/// the search state.
+#[derive(Clone)]
+pub struct NondetPort {
+    /// Representatives per sensor; a sensor not in the current read set gets its first one.
+    sensor_values: Vec<Vec<Value>>,
+    /// Per state: whether each sensor is read by that state's code; per state and behavior:
+    /// by that behavior's trigger.
+    code_reads: Vec<Vec<bool>>,
+    trigger_reads: Vec<Vec<Vec<bool>>>,
+    /// This tick's read set (V-3): code reads, and triggers of behaviors not started.
+    read: Vec<bool>,
+    results: Vec<Vec<Value>>,
+    state: usize,
+    active: Option<Active>,
+    /// Prescribed choice indices for this tick and how many were used.
+    choices: Vec<u8>,
+    pos: usize,
+    /// Domain size of each choice point this tick met.
+    pub domains: Vec<u8>,
+    /// Whether to log answers (only when exporting or replaying a path).
+    pub log: Option<Vec<Answer>>,
+}
+
+impl NondetPort {
+    pub fn new(m: &Module) -> NondetPort {
+        let p = &m.platform;
+        let n = p.sensors.len();
+        let code_reads = m
+            .states
+            .iter()
+            .map(|st| {
+                let mut set = vec![false; n];
+                for b in &st.behaviors {
+                    crate::verify::walk::sensors_of_code(b, &mut set);
+                }
+                set
+            })
+            .collect();
+        let trigger_reads = m
+            .states
+            .iter()
+            .map(|st| {
+                st.behaviors
+                    .iter()
+                    .map(|b| {
+                        let mut set = vec![false; n];
+                        crate::verify::walk::sensors_of_trigger(b, &mut set);
+                        set
+                    })
+                    .collect()
+            })
+            .collect();
+        NondetPort {
+            sensor_values: p.sensors.iter().map(|s| representatives(&s.ty)).collect(),
+            code_reads,
+            trigger_reads,
+            read: vec![false; n],
+            results: p
+                .ops
+                .iter()
+                .map(|o| o.ret.as_ref().map_or(vec![Value::Unit], representatives))
+                .collect(),
+            state: m.initial,
+            active: None,
+            choices: Vec::new(),
+            pos: 0,
+            domains: Vec::new(),
+            log: None,
+        }
+    }
+
+    /// Prepares a tick of `interp` that follows the choice indices `choices`.
+    pub fn begin_tick(&mut self, interp: &crate::interp::Interp, choices: &[u8]) {
+        let state = interp.state();
+        self.state = state;
+        self.read.clear();
+        match self.code_reads.get(state) {
+            Some(c) => self.read.extend_from_slice(c),
+            None => self.read.resize(self.sensor_values.len(), false),
+        }
+        if let Some(ts) = self.trigger_reads.get(state) {
+            for (b, t) in ts.iter().enumerate() {
+                if interp.activation(b).is_some_and(|a| a.started) {
+                    continue;
+                }
+                for (r, &x) in self.read.iter_mut().zip(t) {
+                    *r |= x;
+                }
+            }
+        }
+        self.choices.clear();
+        self.choices.extend_from_slice(choices);
+        self.pos = 0;
+        self.domains.clear();
+    }
+
+    /// The choices this tick actually took (prefix plus zeros), one per choice point.
+    pub fn taken(&self) -> Vec<u8> {
+        (0..self.domains.len())
+            .map(|i| self.choices.get(i).copied().unwrap_or(0))
+            .collect()
+    }
+
+    fn choose(&mut self, n: usize) -> usize {
+        let n = n.clamp(1, u8::MAX as usize);
+        let c = self.choices.get(self.pos).copied().unwrap_or(0) as usize;
+        self.pos += 1;
+        self.domains.push(n as u8);
+        c.min(n - 1)
+    }
+
+    fn note(&mut self, a: Answer) {
+        if let Some(l) = self.log.as_mut() {
+            l.push(a);
+        }
+    }
+
+    /// Appends the port's part of the search state: the op in progress, relative to `now`.
+    pub fn state_key(&self, now: u32, out: &mut Vec<u8>) {
+        match self.active {
+            None => out.push(0),
+            Some((op, start, _)) => {
+                out.push(1);
+                out.extend_from_slice(&(op as u32).to_le_bytes());
+                out.extend_from_slice(&now.saturating_sub(start).to_le_bytes());
+            }
+        }
+    }
+}
+
+impl RobotPort for NondetPort {
+    fn read_sensor(&mut self, sensor: SensorId) -> Value {
+        let read = self.read.get(sensor).copied().unwrap_or(false);
+        let n = self.sensor_values.get(sensor).map_or(0, Vec::len);
+        let k = if read && n > 1 { self.choose(n) } else { 0 };
+        let v = self
+            .sensor_values
+            .get(sensor)
+            .and_then(|vs| vs.get(k))
+            .copied()
+            .unwrap_or(Value::Unit);
+        if read {
+            self.note(Answer::Sensor(sensor, v));
+        }
+        v
+    }
+
+    fn command(&mut self, _actuator: ActuatorId, _args: &[Value]) {}
+
+    fn op_start(&mut self, op: OpId, _args: &[Value], now_ms: u32, bound_ms: u32) {
+        self.active = Some((op, now_ms, bound_ms));
+        self.note(Answer::OpStart(op, now_ms));
+    }
+
+    fn op_poll(&mut self, op: OpId, now_ms: u32) -> OpStatus {
+        let (start, bound) = match self.active {
+            Some((a, s, b)) if a == op => (s, b),
+            _ => (now_ms, 0),
+        };
+        let elapsed = now_ms.saturating_sub(start);
+        // Done at any poll up to the bound, and at the latest at the bound (V-3).
+        if elapsed < bound && self.choose(2) == 0 {
+            return OpStatus::Running;
+        }
+        self.active = None;
+        let n = self.results.get(op).map_or(0, Vec::len);
+        let k = if n > 1 { self.choose(n) } else { 0 };
+        let v = self
+            .results
+            .get(op)
+            .and_then(|r| r.get(k))
+            .copied()
+            .unwrap_or(Value::Unit);
+        self.note(Answer::OpDone(op, elapsed, v));
+        OpStatus::Done(v)
+    }
+
+    fn op_abort(&mut self, op: OpId) {
+        if matches!(self.active, Some((a, _, _)) if a == op) {
+            self.active = None;
+        }
+        self.note(Answer::OpAbort(op));
+    }
+
+    fn save_device(&mut self, _device: DeviceId) -> DeviceState {
+        DeviceState::default()
+    }
+
+    fn restore_device(&mut self, _device: DeviceId, _state: DeviceState) {}
+
+    fn random_unit(&mut self) -> f32 {
+        let k = self.choose(RANDOM_DRAWS.len());
+        let u = RANDOM_DRAWS[k.min(RANDOM_DRAWS.len() - 1)];
+        self.note(Answer::Random(u));
+        u
+    }
+}
