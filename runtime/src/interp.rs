@@ -1412,10 +1412,20 @@ impl<'m> Interp<'m> {
     /// var, local, latched argument and saved device state, and the lock table. What is only
     /// measured is left out: the statistics, and each activation's ready time and blocking
     /// (read them with [`Interp::activation`]). Two interpreters with equal keys do the same
-    /// on equal port answers.
-    pub fn state_key(&self, out: &mut Vec<u8>) {
+    /// on equal port answers. Times `horizon_ms` or more after `now` are all written alike
+    /// (nothing at or past the horizon is looked at).
+    pub fn state_key(&self, horizon_ms: u32, out: &mut Vec<u8>) {
         let now = self.now;
-        let rel = |t: Option<u32>| t.map_or(u32::MAX, |t| t.saturating_sub(now));
+        let rel = |t: Option<u32>| {
+            t.map_or(u32::MAX, |t| {
+                let d = t.saturating_sub(now);
+                if d >= horizon_ms {
+                    u32::MAX - 1
+                } else {
+                    d
+                }
+            })
+        };
         out.extend_from_slice(&(self.state as u32).to_le_bytes());
         out.extend_from_slice(&self.current.map_or(u32::MAX, |c| c as u32).to_le_bytes());
         for bi in self.lo..self.hi {

@@ -169,14 +169,22 @@ impl NondetPort {
         }
     }
 
-    /// Appends the port's part of the search state: the op in progress, relative to `now`.
-    pub fn state_key(&self, now: u32, out: &mut Vec<u8>) {
+    /// Appends the port's part of the search state: the op in progress, relative to `now`
+    /// (only whether its bound is reached matters, so a bound at or past the horizon,
+    /// `horizon_ms` after `now`, is written alike).
+    pub fn state_key(&self, now: u32, horizon_ms: u32, out: &mut Vec<u8>) {
         match self.active {
             None => out.push(0),
-            Some((op, start, _)) => {
+            Some((op, start, bound)) => {
                 out.push(1);
                 out.extend_from_slice(&(op as u32).to_le_bytes());
-                out.extend_from_slice(&now.saturating_sub(start).to_le_bytes());
+                let elapsed = now.saturating_sub(start);
+                let e = if bound.saturating_sub(elapsed) >= horizon_ms {
+                    u32::MAX
+                } else {
+                    elapsed
+                };
+                out.extend_from_slice(&e.to_le_bytes());
             }
         }
     }

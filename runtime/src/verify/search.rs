@@ -164,7 +164,8 @@ pub fn explore(m: &Module, lim: &Limits) -> Explored {
         cores: 1,
     };
     // Per key, the measurement vectors seen, none dominated by another (V-2).
-    let mut visited: HashMap<Box<[u8]>, Vec<Box<[u64]>>> = HashMap::new();
+    // With each, where in the next level's frontier its state waits (this level only).
+    let mut visited: HashMap<Box<[u8]>, Vec<(Box<[u64]>, u32, usize)>> = HashMap::new();
     let mut meas = Vec::new();
     let root = Live {
         node: 0,
@@ -173,21 +174,22 @@ pub fn explore(m: &Module, lim: &Limits) -> Explored {
         mon: Monitor::new(m),
     };
     let mut key = Vec::new();
-    root.interp.state_key(&mut key);
-    root.port.state_key(0, &mut key);
+    let span = max_depth * dt;
+    root.interp.state_key(span, &mut key);
+    root.port.state_key(0, span, &mut key);
     root.mon.state_key(&mut key);
     measures(&root.interp, m, 0, &mut meas);
     visited.insert(
         key.clone().into_boxed_slice(),
-        vec![meas.clone().into_boxed_slice()],
+        vec![(meas.clone().into_boxed_slice(), 0, 0)],
     );
-    let mut frontier = vec![root];
+    let mut frontier = vec![Some(root)];
     let mut before = Vec::new();
     let mut wait_before = Vec::new();
     'levels: for depth in 0..max_depth {
         let now = depth * dt;
-        let mut next = Vec::new();
-        for live in frontier.drain(..) {
+        let mut next: Vec<Option<Live>> = Vec::new();
+        for live in frontier.drain(..).flatten() {
             let state = live.interp.state();
             let n_beh = m.states.get(state).map_or(0, |s| s.behaviors.len());
             before.clear();
@@ -225,18 +227,37 @@ pub fn explore(m: &Module, lim: &Limits) -> Explored {
                 let taken = port.taken();
                 let domains = port.domains.clone();
                 key.clear();
-                interp.state_key(&mut key);
-                port.state_key(now + dt, &mut key);
+                let left = span.saturating_sub(now + dt);
+                interp.state_key(left, &mut key);
+                port.state_key(now + dt, left, &mut key);
                 mon.state_key(&mut key);
                 measures(&interp, m, now + dt, &mut meas);
+                let level = depth + 1;
                 let fresh = match visited.get_mut(key.as_slice()) {
-                    None => true,
+                    None => {
+                        visited.insert(
+                            key.clone().into_boxed_slice(),
+                            vec![(meas.clone().into_boxed_slice(), level, next.len())],
+                        );
+                        ex.key_bytes += key.len() + meas.len() * 8;
+                        true
+                    }
                     Some(seen) => {
-                        if seen.iter().any(|v| dominates(v, &meas)) {
+                        if seen.iter().any(|(v, _, _)| dominates(v, &meas)) {
                             false
                         } else {
-                            seen.retain(|v| !dominates(&meas, v));
-                            seen.push(meas.clone().into_boxed_slice());
+                            // A state of this level it dominates need not be expanded.
+                            seen.retain(|(v, l, i)| {
+                                let gone = dominates(&meas, v);
+                                if gone && *l == level {
+                                    if let Some(x) = next.get_mut(*i) {
+                                        *x = None;
+                                    }
+                                }
+                                !gone
+                            });
+                            seen.push((meas.clone().into_boxed_slice(), level, next.len()));
+                            ex.key_bytes += meas.len() * 8;
                             true
                         }
                     }
@@ -270,21 +291,13 @@ pub fn explore(m: &Module, lim: &Limits) -> Explored {
                 }
                 if fresh {
                     let nid = id();
-                    ex.key_bytes += meas.len() * 8;
-                    if !visited.contains_key(key.as_slice()) {
-                        ex.key_bytes += key.len();
-                        visited.insert(
-                            key.clone().into_boxed_slice(),
-                            vec![meas.clone().into_boxed_slice()],
-                        );
-                    }
                     ex.states += 1;
-                    next.push(Live {
+                    next.push(Some(Live {
                         node: nid,
                         interp,
                         port,
                         mon,
-                    });
+                    }));
                     if ex.states >= lim.max_states {
                         ex.truncated = true;
                         break 'levels;
@@ -310,7 +323,7 @@ pub fn explore(m: &Module, lim: &Limits) -> Explored {
             }
         }
         frontier = next;
-        if frontier.is_empty() {
+        if frontier.iter().all(Option::is_none) {
             ex.depth = max_depth;
             break;
         }
