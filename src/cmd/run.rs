@@ -52,7 +52,8 @@ pub struct RunArgs {
     /// op results and random draws come from this TOML script (the format of
     /// runtime/src/scripted.rs; `mindartc verify --out` writes such scripts). The script's
     /// `until` and `tick` set the run's length (else `--until`, 100 ms ticks); prints each
-    /// behavior's measurements (JSON with `--json`) and writes `--trace`
+    /// behavior's measurements (JSON with `--json`) and writes `--trace`. Programs with
+    /// hazard errors (E03xx) run too
     #[arg(long, value_name = "FILE.toml", conflicts_with_all = ["scenario", "svg", "layout"])]
     script: Option<PathBuf>,
 }
@@ -90,6 +91,20 @@ pub fn run(a: RunArgs) -> u8 {
         Err(e) => return usage_error(format!("cannot read {}: {e}", a.file.display())),
     };
     emit_diagnostics(&c.diagnostics, &c.sources, Format::Human);
+    if let Some(script) = &a.script {
+        // A scripted replay runs programs with hazards (E03xx): replaying `verify`'s
+        // counterexamples of them is what it is for.
+        return match super::run_script::runnable(&c) {
+            Some(m) => super::run_script::run(m, script, a.until, a.trace.as_deref(), a.json),
+            None => {
+                eprintln!(
+                    "error: {}: not run: the program does not compile",
+                    a.file.display()
+                );
+                EXIT_ERRORS
+            }
+        };
+    }
     let Some((module, analysis)) = c.clean() else {
         eprintln!(
             "error: {}: not run: the program does not check clean",
@@ -97,9 +112,6 @@ pub fn run(a: RunArgs) -> u8 {
         );
         return EXIT_ERRORS;
     };
-    if let Some(script) = &a.script {
-        return super::run_script::run(module, script, a.until, a.trace.as_deref(), a.json);
-    }
     let mut scenario = match &a.scenario {
         None => Scenario::default_scenario(),
         Some(p) => match std::fs::read_to_string(p) {

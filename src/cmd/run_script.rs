@@ -9,6 +9,15 @@ use mindart_runtime::trace::VecTrace;
 use std::fmt::Write as _;
 use std::path::Path;
 
+/// The module, unless an error other than a hazard (E03xx) stops it.
+pub fn runnable(c: &mindart_lang::pipeline::Compiled) -> Option<&Module> {
+    let stop = c
+        .diagnostics
+        .iter()
+        .any(|d| d.severity == mindart_lang::diag::Severity::Error && !d.code.starts_with("E03"));
+    c.module.as_ref().filter(|_| !stop)
+}
+
 pub fn run(m: &Module, script: &Path, until: u32, trace: Option<&Path>, json: bool) -> u8 {
     let text = match std::fs::read_to_string(script) {
         Ok(t) => t,
