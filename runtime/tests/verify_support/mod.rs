@@ -1,0 +1,288 @@
+//! The bounded-exhaustive soundness harness of `check` against `verify` (rule V-11 of
+//! docs/spec.md): an enumerator of every program of a small shape grammar, and the
+//! comparison of the static facts (`B(H)`, `B_start(H)`, hazard codes) with what `verify`
+//! finds exactly within its horizon.
+
+use mindart_lang::analysis::Analysis;
+use mindart_lang::diag::Severity;
+use mindart_lang::ir::{Bound, Module};
+use mindart_lang::pipeline::compile_str;
+use mindart_runtime::verify::{verify, Options};
+use std::collections::BTreeMap;
+
+/// The statement shapes a behavior body is made of (each uses the MinDART turret and/or
+/// camera): non-atomic and atomic ops, sections, nested locks, waits, repeats.
+pub const BODIES: &[&str] = &[
+    "aim_turret(0deg)",
+    "lock turret {\n                aim_turret(0deg)\n            }",
+    "lock turret {\n                aim_turret(0deg)\n            }\n            wait 200ms\n            lock turret {\n                aim_turret(0deg)\n            }",
+    "lock camera, turret {\n                b = find_beacon()\n            }",
+    "lock camera {\n                lock turret {\n                    aim_turret(0deg)\n                }\n            }",
+    "lock turret {\n                wait 100ms\n                lock camera {\n                    b = find_beacon()\n                }\n            }",
+    "fix = localize()",
+    "lock camera, turret {\n                fix = localize()\n            }",
+    "repeat 2 {\n                aim_turret(0deg)\n            }",
+    "wait 300ms",
+];
+
+pub const H_TRIGGERS: &[&str] = &["when ir_front", "every 1s"];
+pub const L_TRIGGERS: &[&str] = &["always", "when ir_left"];
+pub const PROTOCOLS: &[&str] = &["none", "inherit", "ceiling"];
+
+/// One program of the grammar.
+#[derive(Clone, Debug)]
+pub struct Shape {
+    pub protocol: &'static str,
+    /// `(trigger, body, preserves turret)` per behavior, highest priority first.
+    pub behaviors: Vec<(&'static str, &'static str, bool)>,
+}
+
+impl Shape {
+    pub fn source(&self) -> String {
+        let mut s = format!(
+            "import \"mindart\"\nprogram G on MinDART {{\n    var fix: option<pose> = none\n    resource camera: {p}\n    resource turret: {p}\n    initial state S {{\n",
+            p = self.protocol
+        );
+        let n = self.behaviors.len();
+        for (i, (trig, body, pres)) in self.behaviors.iter().enumerate() {
+            let name = ["A", "B", "C", "D"].get(i).copied().unwrap_or("E");
+            let pres = if *pres { " preserves turret" } else { "" };
+            s.push_str(&format!(
+                "        behavior {name} priority {} {trig}{pres} {{\n            let b: option<angle> = none\n            {body}\n        }}\n",
+                n - i
+            ));
+        }
+        s.push_str("    }\n}\n");
+        s
+    }
+}
+
+/// Every program of the grammar with two behaviors: 10 × 10 bodies, 2 × 2 triggers,
+/// the low behavior preserving the turret or not, 3 protocols: 2 400 programs.
+pub fn two_behaviors() -> Vec<Shape> {
+    let mut out = Vec::new();
+    for &protocol in PROTOCOLS {
+        for &ht in H_TRIGGERS {
+            for &lt in L_TRIGGERS {
+                for &hb in BODIES {
+                    for &lb in BODIES {
+                        for pres in [false, true] {
+                            out.push(Shape {
+                                protocol,
+                                behaviors: vec![(ht, hb, false), (lt, lb, pres)],
+                            });
+                        }
+                    }
+                }
+            }
+        }
+    }
+    out
+}
+
+/// Three behaviors: a middle one (`when bump_front`) with one of three bodies between two of
+/// the two-behavior grammar's (first trigger each, no preserves): 10 × 3 × 10 × 3 = 900.
+pub fn three_behaviors() -> Vec<Shape> {
+    let mut out = Vec::new();
+    for &protocol in PROTOCOLS {
+        for &hb in BODIES {
+            for &mb in &[BODIES[0], BODIES[1], BODIES[9]] {
+                for &lb in BODIES {
+                    out.push(Shape {
+                        protocol,
+                        behaviors: vec![
+                            ("when ir_front", hb, false),
+                            ("when bump_front", mb, false),
+                            ("always", lb, false),
+                        ],
+                    });
+                }
+            }
+        }
+    }
+    out
+}
+
+/// What disagreed, by class.
+#[derive(Clone, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Finding {
+    /// `B(H)` (plus D-20's quantisation allowance) is below verify's exact worst case.
+    BoundBelowExact {
+        behavior: String,
+        bound: Bound,
+        exact: u64,
+    },
+    /// The same for `B_start(H)`.
+    StartBoundBelowExact {
+        behavior: String,
+        bound: Bound,
+        exact: u64,
+    },
+    /// verify found a hazard whose code check does not report.
+    MissedHazard(&'static str),
+    /// check reports a hazard verify does not find within the horizon.
+    Unconfirmed(String),
+    /// The search hit its state limit.
+    Truncated,
+    /// verify's own search and replay disagree.
+    Spurious(&'static str),
+}
+
+impl Finding {
+    pub fn class(&self) -> String {
+        match self {
+            Finding::BoundBelowExact { .. } => "B(H) below exact".into(),
+            Finding::StartBoundBelowExact { .. } => "B_start(H) below exact".into(),
+            Finding::MissedHazard(c) => format!("missed {c}"),
+            Finding::Unconfirmed(c) => format!("unconfirmed {c}"),
+            Finding::Truncated => "truncated".into(),
+            Finding::Spurious(c) => format!("spurious {c}"),
+        }
+    }
+    /// Whether this is a soundness violation of check (not merely imprecision).
+    pub fn unsound(&self) -> bool {
+        matches!(
+            self,
+            Finding::BoundBelowExact { .. }
+                | Finding::StartBoundBelowExact { .. }
+                | Finding::MissedHazard(_)
+                | Finding::Spurious(_)
+        )
+    }
+}
+
+fn allowance(terms: usize, dt: u64) -> u64 {
+    (terms as u64 + 1) * dt
+}
+
+/// Compiles `src`, verifies it within `horizon_ms` and compares (V-11).
+pub fn compare(src: &str, horizon_ms: u32) -> Result<Vec<Finding>, String> {
+    let c = compile_str("g.mbl", src, &[]);
+    let stop: Vec<_> = c
+        .diagnostics
+        .iter()
+        .filter(|d| d.severity == Severity::Error && !d.code.starts_with("E03"))
+        .map(|d| format!("{} {}", d.code, d.message))
+        .collect();
+    let (Some(m), Some(an)) = (c.module.as_ref(), c.analysis.as_ref()) else {
+        return Err(format!("does not lower: {stop:?}"));
+    };
+    if !stop.is_empty() {
+        return Err(format!("does not check: {stop:?}"));
+    }
+    let codes: Vec<&str> = c
+        .diagnostics
+        .iter()
+        .filter(|d| d.code.starts_with("E030") && d.code != "E0306")
+        .map(|d| d.code)
+        .collect();
+    Ok(findings(m, an, &codes, horizon_ms))
+}
+
+fn findings(m: &Module, an: &Analysis, codes: &[&str], horizon_ms: u32) -> Vec<Finding> {
+    let opts = Options {
+        horizon_ms: Some(horizon_ms),
+        max_states: 200_000,
+        ..Options::default()
+    };
+    let r = verify(m, &opts, &|_| String::new());
+    let dt = r.dt_ms as u64;
+    let mut out = Vec::new();
+    if r.truncated {
+        out.push(Finding::Truncated);
+    }
+    for b in &r.behaviors {
+        let Some(f) = an
+            .states
+            .iter()
+            .find(|s| s.name == b.state)
+            .and_then(|s| s.behaviors.iter().find(|x| x.name == b.behavior))
+        else {
+            continue;
+        };
+        if let Bound::Ms(ms) = f.blocking {
+            if ms + allowance(f.blocking_chain.len(), dt) < b.blocking_ms {
+                out.push(Finding::BoundBelowExact {
+                    behavior: b.behavior.clone(),
+                    bound: f.blocking,
+                    exact: b.blocking_ms,
+                });
+            }
+        }
+        if let Bound::Ms(ms) = f.start_blocking {
+            if ms + allowance(f.start_chain.len(), dt) < b.start_blocking_ms {
+                out.push(Finding::StartBoundBelowExact {
+                    behavior: b.behavior.clone(),
+                    bound: f.start_blocking,
+                    exact: b.start_blocking_ms,
+                });
+            }
+        }
+    }
+    let mut found: Vec<&'static str> = r.violations.iter().map(|v| v.code).collect();
+    found.sort_unstable();
+    found.dedup();
+    for c in &found {
+        if !codes.contains(c) {
+            out.push(Finding::MissedHazard(c));
+        }
+    }
+    for c in codes {
+        if !found.contains(c) {
+            out.push(Finding::Unconfirmed((*c).to_string()));
+        }
+    }
+    for v in &r.spurious {
+        out.push(Finding::Spurious(v.code));
+    }
+    out.sort();
+    out.dedup();
+    out
+}
+
+/// The harness's summary: counts by class and the smallest offenders' sources.
+#[derive(Default)]
+pub struct Summary {
+    pub programs: usize,
+    pub not_checked: usize,
+    pub by_class: BTreeMap<String, usize>,
+    /// Per class, up to 2 offenders (source and findings), shortest source first.
+    pub examples: BTreeMap<String, Vec<(String, Vec<Finding>)>>,
+}
+
+impl Summary {
+    pub fn add(&mut self, src: String, r: Result<Vec<Finding>, String>) {
+        self.programs += 1;
+        let fs = match r {
+            Ok(fs) => fs,
+            Err(_) => {
+                self.not_checked += 1;
+                return;
+            }
+        };
+        for f in &fs {
+            let class = f.class();
+            *self.by_class.entry(class.clone()).or_default() += 1;
+            let ex = self.examples.entry(class).or_default();
+            ex.push((src.clone(), fs.clone()));
+            ex.sort_by_key(|(s, _)| s.len());
+            ex.truncate(2);
+        }
+    }
+
+    pub fn render(&self) -> String {
+        let mut s = format!(
+            "{} programs ({} do not check)\n",
+            self.programs, self.not_checked
+        );
+        for (c, n) in &self.by_class {
+            s.push_str(&format!("  {n:>6}  {c}\n"));
+        }
+        for (c, ex) in &self.examples {
+            for (src, fs) in ex {
+                s.push_str(&format!("\n--- {c}: {fs:?}\n{src}"));
+            }
+        }
+        s
+    }
+}
