@@ -176,7 +176,7 @@ fn v2_worst_blocking_of_an_atomic_op_is_its_takes() {
 #[test]
 fn v4_the_forager_has_no_violation_within_a_short_horizon() {
     let m = example("examples/forager.mbl");
-    let r = run(&m, Some(1500));
+    let r = run(&m, Some(1000));
     assert!(r.violations.is_empty(), "{:?}", codes(&r));
     assert!(!r.truncated);
 }

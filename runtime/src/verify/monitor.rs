@@ -47,7 +47,8 @@ pub fn winner(
 }
 
 /// V-5a after a tick whose winner was `w`: every behavior blocked on a `none` resource whose
-/// holder has a lower base priority than `w`, which has a lower one than the waiter.
+/// holder has a lower base priority than `w`, which has a lower one than the waiter and does
+/// not lock that resource.
 pub fn inversions(m: &Module, interp: &Interp, state: usize, w: usize, out: &mut Vec<Kind>) {
     if interp.state() != state {
         return;
@@ -68,7 +69,13 @@ pub fn inversions(m: &Module, interp: &Interp, state: usize, w: usize, out: &mut
         let Some((_, l)) = interp.lock_holder(r) else {
             continue;
         };
-        if none && prio(l) < prio(w) && prio(w) < prio(h) {
+        // An M that locks R itself only runs until it blocks on R: that is not the
+        // inversion H-inversion describes (M needs nothing of L's and runs freely).
+        let m_needs_r = st
+            .behaviors
+            .get(w)
+            .is_some_and(|x| x.devices_locked.contains(&r));
+        if none && !m_needs_r && prio(l) < prio(w) && prio(w) < prio(h) {
             out.push(Kind::Inversion {
                 behavior: h,
                 device: r,
