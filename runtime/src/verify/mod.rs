@@ -63,7 +63,7 @@ pub fn default_horizon(m: &Module, dt: u32) -> u32 {
             .unwrap_or(0);
         for b in &st.behaviors {
             if let Bound::Ms(ms) = b.wcet {
-                total += ms as u64;
+                total += ms;
             }
             total += b.code.len() as u64 * dt as u64;
         }
@@ -459,8 +459,8 @@ impl Report {
         for v in &self.violations {
             let _ = writeln!(
                 s,
-                "\n{}[{}]: {}\n  --> {}\n  shortest schedule, {} ticks:",
-                "violation", v.code, v.message, v.location, v.ticks
+                "\nviolation[{}]: {}\n  --> {}\n  shortest schedule, {} ticks:",
+                v.code, v.message, v.location, v.ticks
             );
             for l in &v.timeline {
                 let _ = writeln!(s, "  {l}");

@@ -98,6 +98,10 @@ impl Explored {
     }
 }
 
+/// A measurement vector reached for a key, with the level and the index in that level's
+/// frontier of its state.
+type Seen = (Box<[u64]>, u32, usize);
+
 struct Live<'m> {
     node: u32,
     interp: Interp<'m>,
@@ -165,7 +169,7 @@ pub fn explore(m: &Module, lim: &Limits) -> Explored {
     };
     // Per key, the measurement vectors seen, none dominated by another (V-2).
     // With each, where in the next level's frontier its state waits (this level only).
-    let mut visited: HashMap<Box<[u8]>, Vec<(Box<[u64]>, u32, usize)>> = HashMap::new();
+    let mut visited: HashMap<Box<[u8]>, Vec<Seen>> = HashMap::new();
     let mut meas = Vec::new();
     let root = Live {
         node: 0,
