@@ -10,6 +10,7 @@
 use crate::port::{DeviceState, OpStatus, RobotPort};
 use mindart_lang::ir::{ActuatorId, DeviceId, Module, OpId, SensorId, Value};
 use mindart_lang::types::Type;
+use std::rc::Rc;
 
 /// The random draws the port offers (V-3): both ends of `[0, 1)` and the middle.
 pub const RANDOM_DRAWS: [f32; 3] = [0.0, 0.5, 0.999_999_94];
@@ -56,14 +57,23 @@ type Active = (OpId, u32, u32);
 #[derive(Clone)]
 pub struct NondetPort {
     /// Representatives per sensor; a sensor not in the current read set gets its first one.
-    sensor_values: Vec<Vec<Value>>,
+    sensor_values: Rc<Vec<Vec<Value>>>,
     /// Per state: whether each sensor is read by that state's code; per state and behavior:
     /// by that behavior's trigger.
-    code_reads: Vec<Vec<bool>>,
-    trigger_reads: Vec<Vec<Vec<bool>>>,
+    code_reads: Rc<Vec<Vec<bool>>>,
+    trigger_reads: Rc<Vec<Vec<Vec<bool>>>>,
+    /// Per state and behavior: its trigger's condition when it is a pure boolean
+    /// combination of sensors.
+    pure: Rc<Vec<Vec<Option<mindart_lang::ir::Expr>>>>,
+    is_bool: Rc<Vec<bool>>,
+    /// This tick's trigger-only bool sensors (V-3), and one valuation (bit k for
+    /// `grouped[k]`) per distinct vector of the outcomes of the triggers that read them.
+    grouped: Vec<usize>,
+    classes: Vec<u32>,
+    class: Option<u32>,
     /// This tick's read set (V-3): code reads, and triggers of behaviors not started.
     read: Vec<bool>,
-    results: Vec<Vec<Value>>,
+    results: Rc<Vec<Vec<Value>>>,
     state: usize,
     active: Option<Active>,
     /// Prescribed choice indices for this tick and how many were used.
@@ -104,16 +114,32 @@ impl NondetPort {
                     .collect()
             })
             .collect();
+        let pure = m
+            .states
+            .iter()
+            .map(|st| {
+                st.behaviors
+                    .iter()
+                    .map(|b| crate::verify::walk::pure_trigger(b).cloned())
+                    .collect()
+            })
+            .collect();
         NondetPort {
-            sensor_values: p.sensors.iter().map(|s| representatives(&s.ty)).collect(),
-            code_reads,
-            trigger_reads,
+            sensor_values: Rc::new(p.sensors.iter().map(|s| representatives(&s.ty)).collect()),
+            code_reads: Rc::new(code_reads),
+            trigger_reads: Rc::new(trigger_reads),
+            pure: Rc::new(pure),
+            is_bool: Rc::new(p.sensors.iter().map(|s| s.ty == Type::Bool).collect()),
+            grouped: Vec::new(),
+            classes: Vec::new(),
+            class: None,
             read: vec![false; n],
-            results: p
-                .ops
-                .iter()
-                .map(|o| o.ret.as_ref().map_or(vec![Value::Unit], representatives))
-                .collect(),
+            results: Rc::new(
+                p.ops
+                    .iter()
+                    .map(|o| o.ret.as_ref().map_or(vec![Value::Unit], representatives))
+                    .collect(),
+            ),
             state: m.initial,
             active: None,
             choices: Vec::new(),
@@ -142,10 +168,88 @@ impl NondetPort {
                 }
             }
         }
+        self.group_trigger_sensors(interp);
         self.choices.clear();
         self.choices.extend_from_slice(choices);
         self.pos = 0;
         self.domains.clear();
+    }
+
+    /// V-3: the bool sensors this tick reads only in pure boolean triggers of behaviors not
+    /// started are branched on by class: one valuation per distinct vector of those
+    /// triggers' outcomes (nothing else of the tick reads them, so valuations of one class
+    /// give the same tick).
+    fn group_trigger_sensors(&mut self, interp: &crate::interp::Interp) {
+        self.grouped.clear();
+        self.classes.clear();
+        self.class = None;
+        let state = self.state;
+        let (Some(pure), Some(treads)) = (self.pure.get(state), self.trigger_reads.get(state))
+        else {
+            return;
+        };
+        let n = self.read.len();
+        let live: Vec<usize> = (0..pure.len())
+            .filter(|&b| !interp.activation(b).is_some_and(|a| a.started))
+            .collect();
+        // Sensors that must be branched on one by one: read by code, by an impure trigger,
+        // or not bool; and, to a fixpoint, every sensor of a pure trigger reading one.
+        let mut single: Vec<bool> = match self.code_reads.get(state) {
+            Some(c) => c.clone(),
+            None => vec![false; n],
+        };
+        for (s, x) in single.iter_mut().enumerate() {
+            *x |= !self.is_bool.get(s).copied().unwrap_or(false);
+        }
+        for &b in &live {
+            if pure[b].is_none() {
+                for (x, &r) in single.iter_mut().zip(&treads[b]) {
+                    *x |= r;
+                }
+            }
+        }
+        loop {
+            let mut changed = false;
+            for &b in &live {
+                let t = &treads[b];
+                if pure[b].is_some() && t.iter().zip(&single).any(|(&r, &x)| r && x) {
+                    for (x, &r) in single.iter_mut().zip(t) {
+                        if r && !*x {
+                            *x = true;
+                            changed = true;
+                        }
+                    }
+                }
+            }
+            if !changed {
+                break;
+            }
+        }
+        self.grouped
+            .extend((0..n).filter(|&s| self.read[s] && !single[s]));
+        if self.grouped.len() < 2 || self.grouped.len() > 16 {
+            self.grouped.clear();
+            return;
+        }
+        let conds: Vec<&mindart_lang::ir::Expr> =
+            live.iter().filter_map(|&b| pure[b].as_ref()).collect();
+        let mut seen: Vec<Vec<bool>> = Vec::new();
+        for v in 0u32..(1 << self.grouped.len()) {
+            let g = &self.grouped;
+            let val = |s: usize| {
+                g.iter()
+                    .position(|&x| x == s)
+                    .is_some_and(|k| v >> k & 1 == 1)
+            };
+            let out: Vec<bool> = conds
+                .iter()
+                .map(|e| crate::verify::walk::eval_pure(e, &val))
+                .collect();
+            if !seen.contains(&out) {
+                seen.push(out);
+                self.classes.push(v);
+            }
+        }
     }
 
     /// The choices this tick actually took (prefix plus zeros), one per choice point.
@@ -192,6 +296,20 @@ impl NondetPort {
 
 impl RobotPort for NondetPort {
     fn read_sensor(&mut self, sensor: SensorId) -> Value {
+        if let Some(k) = self.grouped.iter().position(|&s| s == sensor) {
+            let class = match self.class {
+                Some(c) => c,
+                None => {
+                    let i = self.choose(self.classes.len());
+                    let c = self.classes.get(i).copied().unwrap_or(0);
+                    self.class = Some(c);
+                    c
+                }
+            };
+            let v = Value::Bool(class >> k & 1 == 1);
+            self.note(Answer::Sensor(sensor, v));
+            return v;
+        }
         let read = self.read.get(sensor).copied().unwrap_or(false);
         let n = self.sensor_values.get(sensor).map_or(0, Vec::len);
         let k = if read && n > 1 { self.choose(n) } else { 0 };

@@ -74,3 +74,46 @@ pub fn sensors_of_code(b: &BehaviorIr, set: &mut [bool]) {
         }
     }
 }
+
+/// Whether `e` is a boolean combination (`not`, `and`, `or`) of sensors and bool constants.
+pub fn is_pure_sensor_bool(e: &Expr) -> bool {
+    use mindart_lang::ir::{BinOp, UnOp, Value};
+    match &e.kind {
+        ExprKind::Sensor(_) | ExprKind::Const(Value::Bool(_)) => true,
+        ExprKind::Unary(UnOp::Not, x) => is_pure_sensor_bool(x),
+        ExprKind::Binary(BinOp::And | BinOp::Or, a, b) => {
+            is_pure_sensor_bool(a) && is_pure_sensor_bool(b)
+        }
+        _ => false,
+    }
+}
+
+/// Evaluates a pure boolean sensor expression (see [`is_pure_sensor_bool`]).
+pub fn eval_pure(e: &Expr, sensor: &dyn Fn(usize) -> bool) -> bool {
+    use mindart_lang::ir::{BinOp, UnOp, Value};
+    match &e.kind {
+        ExprKind::Sensor(i) => sensor(*i),
+        ExprKind::Const(Value::Bool(b)) => *b,
+        ExprKind::Unary(UnOp::Not, x) => !eval_pure(x, sensor),
+        ExprKind::Binary(BinOp::And, a, b) => eval_pure(a, sensor) && eval_pure(b, sensor),
+        ExprKind::Binary(BinOp::Or, a, b) => eval_pure(a, sensor) || eval_pure(b, sensor),
+        _ => false,
+    }
+}
+
+/// The sensor condition of a trigger, if it reads sensors only through one pure boolean
+/// expression (`when E`, or `every P when E` with a sensor-free period).
+pub fn pure_trigger(b: &BehaviorIr) -> Option<&Expr> {
+    match &b.trigger {
+        Trigger::When(e) if is_pure_sensor_bool(e) => Some(e),
+        Trigger::Every {
+            period,
+            when: Some(e),
+        } if is_pure_sensor_bool(e)
+            && matches!(period.kind, ExprKind::Const(_) | ExprKind::Param(_)) =>
+        {
+            Some(e)
+        }
+        _ => None,
+    }
+}
