@@ -21,23 +21,24 @@ fn exhaustive_summary() {
     println!("{}", sum.render());
 }
 
-/// The subset that passes today: two behaviors under `ceiling`, the high one `when
-/// ir_front`, the low one `always`, neither preserving: B(H), B_start(H) are at least the
-/// exact worst case and every hazard verify shows is one check reports.
+/// The subset that passes today: every program of both grammars under `ceiling` (800 with
+/// two behaviors, 300 with three): B(H), B_start(H) are at least the exact worst case and
+/// every hazard verify shows is one check reports. (Under `none` and `inherit` B(H) is
+/// below the exact worst case in 242 programs today: the restore step and the restarted op
+/// of a preserving holder that H itself preempted are not counted.)
 #[test]
-fn v11_ceiling_two_behaviors_are_sound() {
+fn v11_every_ceiling_program_is_sound() {
     let mut sum = Summary::default();
-    for shape in two_behaviors().into_iter().filter(|s| {
-        s.protocol == "ceiling"
-            && s.behaviors[0].0 == "when ir_front"
-            && s.behaviors[1].0 == "always"
-            && !s.behaviors[1].2
-    }) {
+    for shape in two_behaviors()
+        .into_iter()
+        .chain(three_behaviors())
+        .filter(|s| s.protocol == "ceiling")
+    {
         let src = shape.source();
         let r = compare(&src, HORIZON_MS);
         sum.add(src, r);
     }
-    assert_eq!(sum.programs, 100);
+    assert_eq!(sum.programs, 1100);
     assert_eq!(sum.not_checked, 0, "{}", sum.render());
     let unsound: Vec<_> = sum
         .examples

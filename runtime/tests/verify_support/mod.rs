@@ -246,6 +246,8 @@ pub struct Summary {
     pub programs: usize,
     pub not_checked: usize,
     pub by_class: BTreeMap<String, usize>,
+    /// Per class and protocol (of the program's resources).
+    pub by_protocol: BTreeMap<(String, String), usize>,
     /// Per class, up to 2 offenders (source and findings), shortest source first.
     pub examples: BTreeMap<String, Vec<(String, Vec<Finding>)>>,
 }
@@ -260,9 +262,18 @@ impl Summary {
                 return;
             }
         };
+        let protocol = src
+            .lines()
+            .find_map(|l| l.trim().strip_prefix("resource turret: "))
+            .unwrap_or("?")
+            .to_string();
         for f in &fs {
             let class = f.class();
             *self.by_class.entry(class.clone()).or_default() += 1;
+            *self
+                .by_protocol
+                .entry((class.clone(), protocol.clone()))
+                .or_default() += 1;
             let ex = self.examples.entry(class).or_default();
             ex.push((src.clone(), fs.clone()));
             ex.sort_by_key(|(s, _)| s.len());
@@ -277,6 +288,9 @@ impl Summary {
         );
         for (c, n) in &self.by_class {
             s.push_str(&format!("  {n:>6}  {c}\n"));
+        }
+        for ((c, p), n) in &self.by_protocol {
+            s.push_str(&format!("  {n:>6}  {c} under {p}\n"));
         }
         for (c, ex) in &self.examples {
             for (src, fs) in ex {
