@@ -28,7 +28,8 @@ pub struct VerifyArgs {
     /// examines)
     file: PathBuf,
     /// Explore ticks below this time (e.g. `10s`, `2500ms`); default: the sum of every
-    /// initial-state behavior's bounded worst case plus a tick per instruction, in [1s, 60s]
+    /// initial-state behavior's bounded worst case plus a tick per instruction, plus the
+    /// longest constant `every` period when at most twice that sum, clamped to [1s, 60s]
     #[arg(long, value_parser = super::run::parse_duration_ms)]
     horizon: Option<u32>,
     /// Report only this behavior (the search still explores all of them)
