@@ -50,6 +50,7 @@ enum Command {
     Build(cmd::build::BuildArgs),
     /// Explore every schedule of one robot: exact worst-case blocking, hazards with shortest
     /// replayable counterexamples
+    #[command(long_about = cmd::verify::LONG_ABOUT)]
     Verify(cmd::verify::VerifyArgs),
 }
 

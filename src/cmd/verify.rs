@@ -9,20 +9,21 @@ use mindart_lang::pipeline::compile_path;
 use mindart_runtime::verify::{verify, Options};
 use std::path::PathBuf;
 
-#[derive(clap::Args)]
-#[command(
-    long_about = "Explore every schedule of the tick semantics for one robot: every sensor \
+/// `mindartc verify --help`: what is explored, reported and replayed; the exit codes.
+pub const LONG_ABOUT: &str =
+    "Explore every schedule of the tick semantics for one robot: every sensor \
         value a behavior reads (bool sensors exactly, other types by representatives), every \
         op duration up to its `takes` (tick by tick), every op result and random draw \
         (representatives), nondeterministic at every tick, up to the horizon.\n\n\
         Reports per behavior the exact worst-case blocking within the horizon (D-20: whole \
-        activation, and before start), and every deadline miss (E0302), re-entrancy (E0303), \
+        activation, and before start), and every priority inversion (E0301), deadline miss (E0302), re-entrancy (E0303), \
         deadlock (E0304) and device race (E0305), each with its shortest schedule as a \
         timeline. Every counterexample is replayed by the interpreter on the scripted port; \
         one it does not reproduce is listed as spurious, never as a violation.\n\n\
         Exit codes: 0 no violation, 1 a violation (or the program does not compile), 2 usage \
-        or I/O error, or the state limit was reached (the result is incomplete)."
-)]
+        or I/O error, or the state limit was reached (the result is incomplete).";
+
+#[derive(clap::Args)]
 pub struct VerifyArgs {
     /// The program (syntax, names and types must check; hazard errors are what verify
     /// examines)
