@@ -48,6 +48,14 @@ pub struct RunArgs {
     /// Print the summary as JSON on stdout
     #[arg(long)]
     json: bool,
+    /// Run one robot on the scripted port instead of the simulator: sensors, op durations,
+    /// op results and random draws come from this TOML script (the format of
+    /// runtime/src/scripted.rs; `mindartc verify --out` writes such scripts). The script's
+    /// `until` and `tick` set the run's length (else `--until`, 100 ms ticks); prints each
+    /// behavior's measurements (JSON with `--json`) and writes `--trace`. Programs with
+    /// hazard errors (E03xx) run too
+    #[arg(long, value_name = "FILE.toml", conflicts_with_all = ["scenario", "svg", "layout"])]
+    script: Option<PathBuf>,
 }
 
 /// A team size within the resource limit (docs/spec.md), refused before anything is allocated.
@@ -60,7 +68,7 @@ fn parse_robots(s: &str) -> Result<usize, String> {
 }
 
 /// `600s`, `250ms`, `20min`, or a bare number of seconds, to milliseconds.
-fn parse_duration_ms(s: &str) -> Result<u32, String> {
+pub fn parse_duration_ms(s: &str) -> Result<u32, String> {
     let s = s.trim();
     let (num, scale) = if let Some(n) = s.strip_suffix("ms") {
         (n, 1.0)
@@ -92,6 +100,20 @@ pub fn run(a: RunArgs) -> u8 {
         Err(e) => return usage_error(format!("cannot read {}: {e}", a.file.display())),
     };
     emit_diagnostics(&c.diagnostics, &c.sources, Format::Human);
+    if let Some(script) = &a.script {
+        // A scripted replay runs programs with hazards (E03xx): replaying `verify`'s
+        // counterexamples of them is what it is for.
+        return match super::run_script::runnable(&c) {
+            Some(m) => super::run_script::run(m, script, a.until, a.trace.as_deref(), a.json),
+            None => {
+                eprintln!(
+                    "error: {}: not run: the program does not compile",
+                    a.file.display()
+                );
+                EXIT_ERRORS
+            }
+        };
+    }
     let Some((module, analysis)) = c.clean() else {
         eprintln!(
             "error: {}: not run: the program does not check clean",

@@ -1,0 +1,121 @@
+//! Static walks over a behavior's IR for the model checker: which sensors it reads (the read
+//! set of rule V-3, so the search branches only on sensors some expression of the state
+//! reads).
+
+use mindart_lang::ir::{BehaviorIr, Expr, ExprKind, Instr, Trigger};
+
+fn sensors_of_expr(e: &Expr, set: &mut [bool]) {
+    match &e.kind {
+        ExprKind::Sensor(i) => {
+            if let Some(x) = set.get_mut(*i) {
+                *x = true;
+            }
+        }
+        ExprKind::Const(_)
+        | ExprKind::Param(_)
+        | ExprKind::Var(_)
+        | ExprKind::Local(_)
+        | ExprKind::Stack(..) => {}
+        ExprKind::Tuple(xs) | ExprKind::Builtin(_, xs) => {
+            for x in xs {
+                sensors_of_expr(x, set);
+            }
+        }
+        ExprKind::Field(x, _) | ExprKind::Unary(_, x) | ExprKind::Convert(_, x) => {
+            sensors_of_expr(x, set)
+        }
+        ExprKind::Binary(_, a, b) => {
+            sensors_of_expr(a, set);
+            sensors_of_expr(b, set);
+        }
+    }
+}
+
+/// Marks in `set` every sensor `b`'s trigger reads.
+pub fn sensors_of_trigger(b: &BehaviorIr, set: &mut [bool]) {
+    match &b.trigger {
+        Trigger::Always => {}
+        Trigger::When(e) => sensors_of_expr(e, set),
+        Trigger::Every { period, when } => {
+            sensors_of_expr(period, set);
+            if let Some(w) = when {
+                sensors_of_expr(w, set);
+            }
+        }
+    }
+}
+
+/// Marks in `set` every sensor `b`'s code reads.
+pub fn sensors_of_code(b: &BehaviorIr, set: &mut [bool]) {
+    for ins in &b.code {
+        match ins {
+            Instr::Assign { value: e, .. }
+            | Instr::Push { value: e, .. }
+            | Instr::Wait { duration: e }
+            | Instr::WaitUntil { cond: e }
+            | Instr::Branch { cond: e, .. }
+            | Instr::BranchSome { value: e, .. } => sensors_of_expr(e, set),
+            Instr::Command { args, .. } | Instr::Call { args, .. } => {
+                for a in args {
+                    sensors_of_expr(a, set);
+                }
+            }
+            Instr::CommandFor { args, duration, .. } => {
+                for a in args {
+                    sensors_of_expr(a, set);
+                }
+                sensors_of_expr(duration, set);
+            }
+            Instr::Pop { .. }
+            | Instr::Jump { .. }
+            | Instr::Yield { .. }
+            | Instr::Lock { .. }
+            | Instr::Unlock { .. }
+            | Instr::Goto { .. }
+            | Instr::End => {}
+        }
+    }
+}
+
+/// Whether `e` is a boolean combination (`not`, `and`, `or`) of sensors and bool constants.
+pub fn is_pure_sensor_bool(e: &Expr) -> bool {
+    use mindart_lang::ir::{BinOp, UnOp, Value};
+    match &e.kind {
+        ExprKind::Sensor(_) | ExprKind::Const(Value::Bool(_)) => true,
+        ExprKind::Unary(UnOp::Not, x) => is_pure_sensor_bool(x),
+        ExprKind::Binary(BinOp::And | BinOp::Or, a, b) => {
+            is_pure_sensor_bool(a) && is_pure_sensor_bool(b)
+        }
+        _ => false,
+    }
+}
+
+/// Evaluates a pure boolean sensor expression (see [`is_pure_sensor_bool`]).
+pub fn eval_pure(e: &Expr, sensor: &dyn Fn(usize) -> bool) -> bool {
+    use mindart_lang::ir::{BinOp, UnOp, Value};
+    match &e.kind {
+        ExprKind::Sensor(i) => sensor(*i),
+        ExprKind::Const(Value::Bool(b)) => *b,
+        ExprKind::Unary(UnOp::Not, x) => !eval_pure(x, sensor),
+        ExprKind::Binary(BinOp::And, a, b) => eval_pure(a, sensor) && eval_pure(b, sensor),
+        ExprKind::Binary(BinOp::Or, a, b) => eval_pure(a, sensor) || eval_pure(b, sensor),
+        _ => false,
+    }
+}
+
+/// The sensor condition of a trigger, if it reads sensors only through one pure boolean
+/// expression (`when E`, or `every P when E` with a sensor-free period).
+pub fn pure_trigger(b: &BehaviorIr) -> Option<&Expr> {
+    match &b.trigger {
+        Trigger::When(e) if is_pure_sensor_bool(e) => Some(e),
+        Trigger::Every {
+            period,
+            when: Some(e),
+        } if is_pure_sensor_bool(e)
+            && matches!(period.kind, ExprKind::Const(_) | ExprKind::Param(_)) =>
+        {
+            Some(e)
+        }
+        _ => None,
+    }
+}
