@@ -122,3 +122,22 @@ fn w0413_declared_here_ends_at_the_declaration() {
         ["param unused: duration = 1s", "var unread: bool = false"]
     );
 }
+
+/// T-23 with D-arith: the checker evaluates a literal count with the run-time semantics
+/// (`crate::sem`, `i32` wrapping), so a count that wraps to a positive `i32` is accepted as
+/// the count the interpreter and the firmware run (10 here), and one that wraps negative is
+/// refused; the folder, the timing model and the runtime agree on both.
+#[test]
+fn t23_counts_are_checked_as_the_i32_they_wrap_to() {
+    let rep = |n: &str| {
+        prog(
+            "",
+            &format!("            repeat {n} {{\n                wait 1s\n            }}"),
+        )
+    };
+    assert_eq!(
+        codes(&rep("0 - 2147483647 - 2147483647 + 8")),
+        Vec::<&str>::new()
+    );
+    assert_eq!(codes(&rep("2147483647 + 1")), ["E0226"]);
+}
