@@ -92,19 +92,28 @@ fn v5_e0303_fail_shows_the_turret_clobber_and_fixed_does_not() {
     assert!(run(&fixed, None).violations.is_empty());
 }
 
-/// E0304's example cannot deadlock under the tick semantics: each behavior takes both locks
-/// in one turn (D-13: a free `Lock` continues), so neither holds one while the other holds
-/// the other. verify finds none; `check`'s E0304 is conservative here.
+/// E0304's example deadlocks (Sweep aims the turret between its two locks: a preemption
+/// point, H-deadlock), with a replayable schedule; the fixed example (one lock order) cannot.
 #[test]
-fn v7_e0304_examples_cannot_deadlock_in_the_tick_semantics() {
-    for f in [
-        "examples/hazards/e0304_fail.mbl",
-        "examples/hazards/e0304_fixed.mbl",
-    ] {
-        let r = run(&example(f), None);
-        assert!(r.violations.is_empty(), "{f}: {:?}", codes(&r));
-        assert!(!r.truncated);
-    }
+fn v7_e0304_fail_deadlocks_and_fixed_does_not() {
+    let m = example("examples/hazards/e0304_fail.mbl");
+    let r = run(&m, None);
+    assert_eq!(codes(&r), ["E0304"]);
+    assert_replays(&m, &r);
+    let fixed = run(&example("examples/hazards/e0304_fixed.mbl"), None);
+    assert!(fixed.violations.is_empty(), "{:?}", codes(&fixed));
+    assert!(!fixed.truncated);
+}
+
+/// Opposite lock orders with no preemption point between the acquisitions cannot deadlock
+/// under the tick semantics: each behavior takes both locks in one turn (D-13: a free `Lock`
+/// continues). verify finds none, and `check` gives only the W0415 warning (H-closed-cycle).
+#[test]
+fn v7_a_lock_order_cycle_with_no_gap_cannot_deadlock() {
+    let m = example("lang/tests/programs/hazards/e0304_no_gap.mbl");
+    let r = run(&m, None);
+    assert!(r.violations.is_empty(), "{:?}", codes(&r));
+    assert!(!r.truncated);
 }
 
 #[test]
