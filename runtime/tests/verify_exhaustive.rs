@@ -1,6 +1,6 @@
 //! Bounded-exhaustive soundness of `check` against `verify` (rule V-11 of docs/spec.md) over
-//! every program of the shape grammar in `verify_support`. The full run is ignored (it
-//! documents where the analysis is unsound or imprecise today and prints a summary):
+//! every program of the shape grammar in `verify_support`. `v11_every_program_is_sound` asserts
+//! soundness; the ignored summary prints the imprecision and the tightness of B(H):
 //! `cargo test --release -p mindart-runtime --test verify_exhaustive -- --ignored --nocapture`.
 
 mod verify_support;
@@ -21,24 +21,20 @@ fn exhaustive_summary() {
     println!("{}", sum.render());
 }
 
-/// The subset that passes today: every program of both grammars under `ceiling` (800 with
-/// two behaviors, 300 with three): B(H), B_start(H) are at least the exact worst case and
-/// every hazard verify shows is one check reports. (Under `none` and `inherit` B(H) is
-/// below the exact worst case in 242 programs today: the restore step and the restarted op
-/// of a preserving holder that H itself preempted are not counted.)
+/// Every program of both grammars (2,200 with two behaviors, 1,100 with three; each protocol):
+/// B(H) and B_start(H) are at least verify's exact worst case with no allowance (bounds are
+/// whole ticks, H-time, D-20), every hazard verify shows is one check reports, and no
+/// counterexample is spurious. What check reports and verify does not confirm within the
+/// horizon is imprecision, counted by the ignored summary above (docs/benchmarks.md).
 #[test]
-fn v11_every_ceiling_program_is_sound() {
+fn v11_every_program_is_sound() {
     let mut sum = Summary::default();
-    for shape in two_behaviors()
-        .into_iter()
-        .chain(three_behaviors())
-        .filter(|s| s.protocol == "ceiling")
-    {
+    for shape in two_behaviors().into_iter().chain(three_behaviors()) {
         let src = shape.source();
         let r = compare(&src, HORIZON_MS);
         sum.add(src, r);
     }
-    assert_eq!(sum.programs, 1100);
+    assert_eq!(sum.programs, 3300);
     assert_eq!(sum.not_checked, 0, "{}", sum.render());
     let unsound: Vec<_> = sum
         .examples

@@ -300,13 +300,21 @@ fn stall_cost(
     s: &CriticalSection,
     hp: u32,
 ) -> Bound {
-    let clock = Clock::of(module);
     let f = held_floor(module, ceil, b, s).max(hp);
     let n = state
         .behaviors
         .iter()
         .filter(|m| m.priority > f && stalled_on_section(module, m, s))
         .count() as u64;
+    preempted_cost(module, b, s, n)
+}
+
+/// What `n` preemptions of the holder `b` inside `s` while H waits cost it (rules H-restart,
+/// H-middle): each repeats its restore step (D-9) and starts an aborted op over, losing at
+/// most the op's ticks of progress, its start turn included (D-7, D-15). Zero when `s` has no
+/// preemption point (it is never seen held).
+fn preempted_cost(module: &Module, b: &BehaviorIr, s: &CriticalSection, n: u64) -> Bound {
+    let clock = Clock::of(module);
     if n == 0 || !preemptible(module, b, s) {
         return Bound::ZERO;
     }
@@ -320,7 +328,9 @@ fn stall_cost(
         .filter_map(|t| t.ticks)
         .max()
         .unwrap_or(0);
-    clock.bound(Some(n.saturating_mul(clock.resume_ticks(b) + op)))
+    clock.bound(Some(
+        n.saturating_mul(clock.resume_ticks(b).saturating_add(op)),
+    ))
 }
 
 /// Sections of `b` nested inside `outer` (strictly).
@@ -603,7 +613,11 @@ fn blocking_of(
                         .max_by_key(|(_, m)| m.priority)
                         .map(|(i, _)| i)
                 });
-                let stalled = Clock::of(module).bound(Some(stalled));
+                // Each stalled middle behavior runs its one tick, and that tick preempts the
+                // holder: its restore step and the progress of an aborted op are lost too.
+                let stalled = Clock::of(module)
+                    .bound(Some(stalled))
+                    .add(preempted_cost(module, b, s, stalled));
                 let preempter = middle.or_else(|| restarter(module, state, ceil, b, s, hp));
                 // A section with no preemption point is never seen held by a waiter: its
                 // holder keeps the robot from `Lock` to `Unlock` (that is `first`).

@@ -106,7 +106,7 @@ pub fn three_behaviors() -> Vec<Shape> {
 /// What disagreed, by class.
 #[derive(Clone, Debug, PartialEq, Eq, PartialOrd, Ord)]
 pub enum Finding {
-    /// `B(H)` (plus D-20's quantisation allowance) is below verify's exact worst case.
+    /// `B(H)` is below verify's exact worst case (no allowance: bounds are in whole ticks).
     BoundBelowExact {
         behavior: String,
         bound: Bound,
@@ -124,6 +124,10 @@ pub enum Finding {
     Unconfirmed(String),
     /// The search hit its state limit.
     Truncated,
+    /// Tightness, not a fault: how far `B(H)` is above verify's exact worst case, bucketed
+    /// in ticks (`"exact"`, `"+1 tick"`, `"+2..4 ticks"`, `"+5.. ticks"`, `"unbounded"`), for
+    /// every behavior that has any blocking (bound or exact above 0).
+    Slack(&'static str),
     /// verify's own search and replay disagree.
     Spurious(&'static str),
 }
@@ -136,6 +140,7 @@ impl Finding {
             Finding::MissedHazard(c) => format!("missed {c}"),
             Finding::Unconfirmed(c) => format!("unconfirmed {c}"),
             Finding::Truncated => "truncated".into(),
+            Finding::Slack(b) => format!("tightness: B(H) {b}"),
             Finding::Spurious(c) => format!("spurious {c}"),
         }
     }
@@ -149,10 +154,6 @@ impl Finding {
                 | Finding::Spurious(_)
         )
     }
-}
-
-fn allowance(terms: usize, dt: u64) -> u64 {
-    (terms as u64 + 1) * dt
 }
 
 /// Compiles `src`, verifies it within `horizon_ms` and compares (V-11).
@@ -186,8 +187,10 @@ fn findings(m: &Module, an: &Analysis, codes: &[&str], horizon_ms: u32) -> Vec<F
         ..Options::default()
     };
     let r = verify(m, &opts, &|_| String::new());
-    let dt = r.dt_ms as u64;
     let mut out = Vec::new();
+    // A bound holds for the schedules that do not deadlock: a program that check rejects
+    // with E0304 and in which verify confirms the deadlock has no finite worst case to meet.
+    let deadlocks = codes.contains(&"E0304") && r.violations.iter().any(|v| v.code == "E0304");
     if r.truncated {
         out.push(Finding::Truncated);
     }
@@ -200,8 +203,26 @@ fn findings(m: &Module, an: &Analysis, codes: &[&str], horizon_ms: u32) -> Vec<F
         else {
             continue;
         };
+        if deadlocks {
+            continue;
+        }
+        let dt = u64::from(r.dt_ms.max(1));
+        match f.blocking {
+            Bound::Unbounded => out.push(Finding::Slack("unbounded")),
+            Bound::Ms(ms) if ms > 0 || b.blocking_ms > 0 => {
+                let ticks = ms.saturating_sub(b.blocking_ms) / dt;
+                out.push(Finding::Slack(match ticks {
+                    0 => "exact",
+                    1 => "+1 tick",
+                    2..=4 => "+2..4 ticks",
+                    _ => "+5.. ticks",
+                }));
+            }
+            Bound::Ms(_) => {}
+        }
+        // D-20 and H-time: bounds are whole ticks the runtime cannot exceed; no allowance.
         if let Bound::Ms(ms) = f.blocking {
-            if ms + allowance(f.blocking_chain.len(), dt) < b.blocking_ms {
+            if ms < b.blocking_ms {
                 out.push(Finding::BoundBelowExact {
                     behavior: b.behavior.clone(),
                     bound: f.blocking,
@@ -210,7 +231,7 @@ fn findings(m: &Module, an: &Analysis, codes: &[&str], horizon_ms: u32) -> Vec<F
             }
         }
         if let Bound::Ms(ms) = f.start_blocking {
-            if ms + allowance(f.start_chain.len(), dt) < b.start_blocking_ms {
+            if ms < b.start_blocking_ms {
                 out.push(Finding::StartBoundBelowExact {
                     behavior: b.behavior.clone(),
                     bound: f.start_blocking,
@@ -236,7 +257,8 @@ fn findings(m: &Module, an: &Analysis, codes: &[&str], horizon_ms: u32) -> Vec<F
         out.push(Finding::Spurious(v.code));
     }
     out.sort();
-    out.dedup();
+    // One tightness entry per behavior; any other finding once per program.
+    out.dedup_by(|a, b| a == b && !matches!(a, Finding::Slack(_)));
     out
 }
 
