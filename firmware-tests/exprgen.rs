@@ -264,7 +264,12 @@ pub fn program(seed: u64, n: usize) -> (String, Vec<Ty>) {
     let mut exprs = Vec::new();
     for k in 0..n {
         let ty = [Ty::Int, Ty::Real, Ty::Angle, Ty::Bool][r.below(4)];
-        let e = gen(ty, &mut r, 4);
+        // The parser refuses expressions nested past `MAX_EXPR_DEPTH` (E0110, S-16), and each
+        // bracket of a `distance` of lengths is several levels: draw again until it fits.
+        let mut e = gen(ty, &mut r, 4);
+        while bracket_depth(&e) > MAX_BRACKETS {
+            e = gen(ty, &mut r, 4);
+        }
         src.push_str(&format!("    param e{k}: {} = {e}\n", ty.name()));
         tys.push(ty);
         exprs.push(e);
@@ -292,3 +297,21 @@ pub fn program(seed: u64, n: usize) -> (String, Vec<Ty>) {
 
 /// Seeds of the expression programs emitted at build time, and their sizes.
 pub const EXPR_PROGRAMS: &[(u64, usize)] = &[(1, 120), (2, 120), (3, 120)];
+
+/// Brackets a generated expression may nest: well inside the parser's E0110 limit.
+const MAX_BRACKETS: usize = 10;
+
+fn bracket_depth(e: &str) -> usize {
+    let (mut d, mut m) = (0usize, 0usize);
+    for c in e.chars() {
+        match c {
+            '(' => {
+                d += 1;
+                m = m.max(d);
+            }
+            ')' => d = d.saturating_sub(1),
+            _ => {}
+        }
+    }
+    m
+}
