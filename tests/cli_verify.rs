@@ -124,3 +124,52 @@ fn run_script_points_at_a_bad_script_line() {
         "{err}"
     );
 }
+
+/// `check --explain-schedule` (V-10): each E0301..E0304 that check reports comes with the
+/// shortest schedule of the same engine as `verify`; the JSON form says whether it was
+/// confirmed and carries the replayable script.
+#[test]
+fn v10_check_explain_schedule_shows_the_shortest_schedule() {
+    let o = mindartc(&[
+        "check",
+        "examples/hazards/e0301_fail.mbl",
+        "--explain-schedule",
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert!(
+        err.contains("note[E0301]: a shortest schedule that realizes it, 3 ticks"),
+        "{err}"
+    );
+    assert!(err.contains("<-- E0301"), "{err}");
+    let o = mindartc(&[
+        "check",
+        "examples/hazards/e0304_fail.mbl",
+        "--explain-schedule",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    let out = stdout(&o);
+    let line = out
+        .lines()
+        .find(|l| l.contains("\"schedule\""))
+        .unwrap_or_else(|| panic!("no schedule line in {out}"));
+    let v: serde_json::Value = match serde_json::from_str(line) {
+        Ok(v) => v,
+        Err(e) => panic!("not JSON: {e}: {line}"),
+    };
+    assert_eq!(v["schedule"]["code"], "E0304");
+    assert_eq!(v["schedule"]["confirmed"], true);
+    assert!(v["schedule"]["script"]
+        .as_str()
+        .is_some_and(|s| s.contains("[[sensor]]") || s.contains("tick")));
+    // A clean program prints no schedule.
+    let o = mindartc(&[
+        "check",
+        "examples/hazards/e0301_fixed.mbl",
+        "--explain-schedule",
+    ]);
+    assert_eq!(o.status.code(), Some(0));
+    assert!(!String::from_utf8_lossy(&o.stderr).contains("note[E03"));
+}

@@ -22,6 +22,11 @@ pub struct CheckArgs {
     /// Override a platform or program param for the analysis, e.g. `localize_time=18s`
     #[arg(long = "set", value_name = "NAME=VALUE")]
     set: Vec<String>,
+    /// For each E0301, E0302, E0303 or E0304, show the shortest schedule that realizes it,
+    /// found by the engine of `mindartc verify` (default horizon) and replayed by the
+    /// interpreter; says so when no schedule within the horizon shows it
+    #[arg(long)]
+    explain_schedule: bool,
 }
 
 pub fn run(a: CheckArgs) -> u8 {
@@ -43,6 +48,11 @@ pub fn run(a: CheckArgs) -> u8 {
                 }
             }
         }
+        if a.explain_schedule {
+            if let Some(m) = &c.module {
+                explain_schedules(m, &c.diagnostics, &c.sources, a.format);
+            }
+        }
         if a.format == Format::Human {
             let name = path.display();
             match (errors, warnings) {
@@ -56,4 +66,69 @@ pub fn run(a: CheckArgs) -> u8 {
         }
     }
     worst
+}
+
+/// `--explain-schedule`: the shortest schedule of each scheduling hazard check reported
+/// (rule V-10: the same engine and replay as `mindartc verify`).
+fn explain_schedules(
+    m: &mindart_lang::ir::Module,
+    diags: &[mindart_lang::diag::Diagnostic],
+    sources: &mindart_lang::source::SourceMap,
+    format: Format,
+) {
+    use mindart_runtime::verify::{verify, Options};
+    let mut codes: Vec<&str> = diags
+        .iter()
+        .map(|d| d.code)
+        .filter(|c| matches!(*c, "E0301" | "E0302" | "E0303" | "E0304"))
+        .collect();
+    codes.sort_unstable();
+    codes.dedup();
+    if codes.is_empty() {
+        return;
+    }
+    let loc = |s: mindart_lang::source::Span| super::verify::locate(sources, s);
+    let report = verify(m, &Options::default(), &loc);
+    for code in codes {
+        let v = report.violations.iter().find(|v| v.code == code);
+        match format {
+            Format::Human => match v {
+                Some(v) => {
+                    eprintln!(
+                        "note[{code}]: a shortest schedule that realizes it, {} ticks ({}):",
+                        v.ticks, v.message
+                    );
+                    for l in &v.timeline {
+                        eprintln!("  {l}");
+                    }
+                    eprintln!(
+                        "  (replay it: `mindartc verify FILE --out DIR`, then `mindartc run FILE --script DIR/{code}-N.toml`)"
+                    );
+                }
+                None => eprintln!(
+                    "note[{code}]: no schedule within {}ms shows it{} (`mindartc verify --horizon` explores further)",
+                    report.horizon_ms,
+                    if report.truncated {
+                        ", and the search reached its state limit"
+                    } else {
+                        ""
+                    }
+                ),
+            },
+            Format::Json => {
+                let j = serde_json::json!({
+                    "schedule": {
+                        "code": code,
+                        "confirmed": v.is_some(),
+                        "horizon_ms": report.horizon_ms,
+                        "truncated": report.truncated,
+                        "ticks": v.map(|v| v.ticks),
+                        "timeline": v.map(|v| v.timeline.clone()),
+                        "script": v.map(|v| v.script.clone()),
+                    }
+                });
+                println!("{j}");
+            }
+        }
+    }
 }

@@ -82,13 +82,7 @@ pub fn run(a: VerifyArgs) -> u8 {
         }
     }
     let sources = &c.sources;
-    let loc = |s: mindart_lang::source::Span| match sources.files().nth(s.file.0 as usize) {
-        Some((_, f)) => {
-            let (l, col) = f.line_col(s.start as usize);
-            format!("{}:{l}:{col}", f.name)
-        }
-        None => String::new(),
-    };
+    let loc = |s: mindart_lang::source::Span| locate(sources, s);
     let opts = Options {
         horizon_ms: a.horizon,
         behavior: a.behavior.clone(),
@@ -117,5 +111,16 @@ pub fn run(a: VerifyArgs) -> u8 {
         EXIT_ERRORS
     } else {
         0
+    }
+}
+
+/// `FILE:LINE:COL` of a span, for verify's timelines (like the checker's labels).
+pub fn locate(sources: &mindart_lang::source::SourceMap, s: mindart_lang::source::Span) -> String {
+    match sources.files().nth(s.file.0 as usize) {
+        Some((_, f)) => {
+            let (l, col) = f.line_col(s.start as usize);
+            format!("{}:{l}:{col}", f.name)
+        }
+        None => String::new(),
     }
 }
