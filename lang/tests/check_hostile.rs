@@ -141,3 +141,18 @@ fn t23_counts_are_checked_as_the_i32_they_wrap_to() {
     );
     assert_eq!(codes(&rep("2147483647 + 1")), ["E0226"]);
 }
+
+/// T-23: the run-time `repeat` counter is an `i32`, so a literal count above `i32::MAX` (a
+/// real one, which is also a type error, E0207; an int literal wraps first) is refused
+/// rather than run a different number of times than written.
+#[test]
+fn t23_count_above_i32_max_is_e0226() {
+    let rep = |n: &str| {
+        prog(
+            "",
+            &format!("            repeat {n} {{\n                wait 1s\n            }}"),
+        )
+    };
+    assert!(codes(&rep("3000000000.0")).contains(&"E0226"));
+    assert_eq!(codes(&rep("2147483647")), Vec::<&str>::new());
+}

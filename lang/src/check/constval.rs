@@ -123,19 +123,16 @@ impl Checker<'_, '_> {
             None
         };
         if let Some(p) = problem {
-            self.emit(
-                Diagnostic::error(
-                    "E0226",
-                    format!("{what} must be a duration from 0 to {}ms", u32::MAX),
-                    e.span,
-                    format!("this {p}"),
-                )
-                .with_help("write a duration of zero or more, e.g. `2s` or `500ms`"),
+            self.e0226(
+                e,
+                format!("{what} must be a duration from 0 to {}ms", u32::MAX),
+                p,
+                "write a duration of zero or more, e.g. `2s` or `500ms`",
             );
         }
     }
 
-    /// E0226 when a literal `repeat` count is negative or not a whole number.
+    /// E0226 when a literal `repeat` count is negative, not finite, or above `i32::MAX`.
     pub fn check_count_value(&mut self, e: &ast::Expr, what: &str) {
         let Some(LitValue {
             value,
@@ -155,22 +152,26 @@ impl Checker<'_, '_> {
             Some("is not a finite number".to_string())
         } else if v < 0.0 {
             Some(format!("is negative ({})", fmt_num(v)))
-        } else if v > u32::MAX as f64 {
-            Some(format!("is above {}", u32::MAX))
+        } else if v > f64::from(i32::MAX) {
+            // The run-time counter is an `i32` (H-time's `repeat_count`, D-arith).
+            Some(format!("is above {}", i32::MAX))
         } else {
             None
         };
         if let Some(p) = problem {
-            self.emit(
-                Diagnostic::error(
-                    "E0226",
-                    format!("{what} must be a count from 0 to {}", u32::MAX),
-                    e.span,
-                    format!("this {p}"),
-                )
-                .with_help("write a count of zero or more, e.g. `repeat 3 { ... }`"),
+            self.e0226(
+                e,
+                format!("{what} must be a count from 0 to {}", i32::MAX),
+                p,
+                "write a count of zero or more, e.g. `repeat 3 { ... }`",
             );
         }
+    }
+
+    fn e0226(&mut self, e: &ast::Expr, message: String, problem: String, help: &str) {
+        self.emit(
+            Diagnostic::error("E0226", message, e.span, format!("this {problem}")).with_help(help),
+        );
     }
 }
 
