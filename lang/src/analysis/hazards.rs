@@ -742,18 +742,7 @@ fn deadlock(module: &Module, state: &StateIr, out: &mut Vec<Diagnostic>) {
                 .and_then(|b| b.sections.get(sec))
                 .map_or(state.span, |s| s.span)
         };
-        let desc = cycle
-            .iter()
-            .map(|(a, b, by, _)| {
-                format!(
-                    "{} → {} in {}",
-                    dev_name(module, *a),
-                    dev_name(module, *b),
-                    bs[*by].name
-                )
-            })
-            .collect::<Vec<_>>()
-            .join(", ");
+        let desc = cycle_desc(module, bs, &cycle);
         let (a0, b0, by0, sec0) = cycle[0];
         let mut d = Diagnostic::error(
             "E0304",
@@ -940,18 +929,7 @@ fn closed_cycle(module: &Module, state: &StateIr, cycle: &[CycleEdge]) -> Diagno
             dev_name(module, a)
         )
     };
-    let desc = cycle
-        .iter()
-        .map(|(a, b, by, _)| {
-            format!(
-                "{} → {} in {}",
-                dev_name(module, *a),
-                dev_name(module, *b),
-                bs[*by].name
-            )
-        })
-        .collect::<Vec<_>>()
-        .join(", ");
+    let desc = cycle_desc(module, bs, &cycle);
     let (_, _, by0, sec0) = cycle[0];
     let mut d = Diagnostic::warning(
         "W0415",
@@ -1222,4 +1200,21 @@ fn relock(module: &Module, state: &StateIr, out: &mut Vec<Diagnostic>) {
             }
         }
     }
+}
+
+/// `camera → turret in Track, turret → camera in Sweep`: a lock-order cycle in words, for
+/// E0304 and W0415 alike.
+fn cycle_desc(module: &Module, bs: &[BehaviorIr], cycle: &[CycleEdge]) -> String {
+    cycle
+        .iter()
+        .map(|(a, b, by, _)| {
+            format!(
+                "{} → {} in {}",
+                dev_name(module, *a),
+                dev_name(module, *b),
+                bs.get(*by).map_or("?", |x| x.name.as_str())
+            )
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
 }

@@ -216,6 +216,12 @@ fn timeline(m: &Module, r: &script::Replay, loc: Locate) -> Vec<String> {
             }
             None => line.push_str("idle"),
         }
+        let devs = |ds: &[usize]| {
+            ds.iter()
+                .map(|d| format!("`{}`", dev_name(m, *d)))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
         let mut ev = Vec::new();
         for e in &t.events {
             let s = match &e.event {
@@ -231,24 +237,10 @@ fn timeline(m: &Module, r: &script::Replay, loc: Locate) -> Vec<String> {
                 }
                 E::Unblock { b, .. } => format!("{} unblocked", name(b.1)),
                 E::Deadlock { b } => format!("DEADLOCK at {}", name(b.1)),
-                E::LockTake { b, resources } => format!(
-                    "{} holds {}",
-                    name(b.1),
-                    resources
-                        .iter()
-                        .map(|d| format!("`{}`", dev_name(m, *d)))
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                ),
-                E::LockRelease { b, resources } => format!(
-                    "{} releases {}",
-                    name(b.1),
-                    resources
-                        .iter()
-                        .map(|d| format!("`{}`", dev_name(m, *d)))
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                ),
+                E::LockTake { b, resources } => format!("{} holds {}", name(b.1), devs(resources)),
+                E::LockRelease { b, resources } => {
+                    format!("{} releases {}", name(b.1), devs(resources))
+                }
                 E::OpStart { b, op } => format!(
                     "{} starts {}",
                     name(b.1),
