@@ -929,7 +929,7 @@ fn closed_cycle(module: &Module, state: &StateIr, cycle: &[CycleEdge]) -> Diagno
             dev_name(module, a)
         )
     };
-    let desc = cycle_desc(module, bs, &cycle);
+    let desc = cycle_desc(module, bs, cycle);
     let (_, _, by0, sec0) = cycle[0];
     let mut d = Diagnostic::warning(
         "W0415",
