@@ -12,6 +12,7 @@
 
 use crate::port::{DeviceState, OpStatus, RobotPort};
 use crate::trace::{BehaviorRef, Event, TraceSink};
+use mindart_lang::ir::timing::{Clock, InstrTiming};
 use mindart_lang::ir::{
     secs_to_ms, BehaviorIr, DeviceId, Instr, Module, Pc, Place, StateId, Trigger, Value,
 };
@@ -99,6 +100,8 @@ struct BehShape {
     cmd_base: u32,
     /// Saved state per `preserves` entry, at `Interp::vals[saved_base ..]` as `Value::Num`.
     saved_base: u32,
+    /// The timing of this behavior's instruction at `pc` is `Shape::timing[code_base + pc]`.
+    code_base: u32,
 }
 
 /// The layout of a robot's storage for one module: what never changes while a program runs,
@@ -124,6 +127,10 @@ struct Shape {
     beh: Vec<BehShape>,
     /// The zero image of every behavior's locals (D-stack: copied in when a behavior starts).
     zero: Vec<Value>,
+    /// The timing model's classification of every instruction (`ir::timing::Clock::instr`),
+    /// behavior after behavior: where a turn ends and whether an op keeps its behavior the
+    /// winner or restarts is read here, never decided again.
+    timing: Vec<InstrTiming>,
 }
 
 /// How a turn ended.
@@ -166,6 +173,9 @@ pub struct Interp<'m> {
     current: Option<usize>,
     pending_goto: Option<StateId>,
     deadlocks: u64,
+    /// Where this tick's turn ended with its behavior still started: `(flat behavior, pc of
+    /// the instruction that ended it)`.
+    stopped_at: Option<(u32, Pc)>,
 }
 
 impl<'m> Interp<'m> {
@@ -199,6 +209,8 @@ impl<'m> Interp<'m> {
         let mut local_offs = Vec::new();
         let mut zero = Vec::new();
         let mut n_saved = 0usize;
+        let clock = Clock::of(module);
+        let mut timing = Vec::new();
         for (s, st) in module.states.iter().enumerate() {
             state_base.push(rt.len() as u32);
             for (b, beh) in st.behaviors.iter().enumerate() {
@@ -232,7 +244,9 @@ impl<'m> Interp<'m> {
                     offs_base: offs_base as u32,
                     cmd_base: 0,
                     saved_base: n_saved as u32,
+                    code_base: timing.len() as u32,
                 });
+                timing.extend(clock.body(beh));
                 n_saved += beh.preserves.len();
                 stats.push(BehaviorStats {
                     state: s,
@@ -278,6 +292,7 @@ impl<'m> Interp<'m> {
             state_base,
             beh: beh_shape,
             zero,
+            timing,
         };
         let mut it = Interp {
             m: module,
@@ -294,6 +309,7 @@ impl<'m> Interp<'m> {
             current: None,
             pending_goto: None,
             deadlocks: 0,
+            stopped_at: None,
         };
         (it.lo, it.hi) = it.range_of(it.state);
         it
@@ -334,6 +350,14 @@ impl<'m> Interp<'m> {
     /// Measurements per `(state, behavior)`, in state order then behavior index order.
     pub fn stats(&self) -> &[BehaviorStats] {
         &self.stats
+    }
+
+    /// The instruction at which this tick's turn ended with its behavior still started, as
+    /// `(behavior, pc)`: `None` when no behavior ran, it finished, or it spent the tick in its
+    /// restore step (D-9). The timing model says which instructions can be here
+    /// (`InstrTiming::ends_turn`); `runtime/tests/timing_model.rs` holds the two to agreement.
+    pub fn turn_stopped_at(&self) -> Option<(BehaviorRef, Pc)> {
+        self.stopped_at.map(|(b, pc)| (self.bref(b as usize), pc))
     }
 
     /// How many times a blocking closed a cycle of behaviors waiting on each other (D-13).
@@ -392,6 +416,7 @@ impl<'m> Interp<'m> {
         trace: &mut impl TraceSink,
     ) {
         self.now = now_ms;
+        self.stopped_at = None;
         // D-2 sample
         let n_sens = self.shape.n_sens;
         for (i, slot) in self.vals[..n_sens].iter_mut().enumerate() {
@@ -559,15 +584,22 @@ impl<'m> Interp<'m> {
         }
     }
 
+    /// The timing model's classification of the instruction at `bi`'s pc (`STEP`-like and
+    /// inert past the end of the code).
+    fn timing_at(&self, bi: usize, pc: Pc) -> InstrTiming {
+        let sh = &*self.shape;
+        let base = sh.beh.get(bi).map_or(usize::MAX, |b| b.code_base as usize);
+        let len = self.behavior(bi).code.len();
+        match (pc < len).then(|| sh.timing.get(base + pc)).flatten() {
+            Some(t) => *t,
+            None => InstrTiming::STEP,
+        }
+    }
+
+    /// D-6: an op in progress that keeps its behavior the winner (`keeps_winner`).
     fn in_atomic_op(&self, bi: usize) -> bool {
         let r = &self.rt[bi];
-        if r.status != Status::Started || !r.op_active {
-            return false;
-        }
-        match self.behavior(bi).code.get(r.pc) {
-            Some(Instr::Call { op, .. }) => self.m.platform.ops.get(*op).is_some_and(|o| o.atomic),
-            _ => false,
-        }
+        r.status == Status::Started && r.op_active && self.timing_at(bi, r.pc).keeps_winner
     }
 
     fn pick_winner(&self, lo: usize, hi: usize) -> Option<usize> {
@@ -689,7 +721,12 @@ impl<'m> Interp<'m> {
             self.rt[w].restore_wake = None;
             self.relatch(w, port, trace);
         }
-        self.turn(w, port, trace)
+        let end = self.turn(w, port, trace);
+        if end == TurnEnd::Yield && self.stopped_at.is_none() {
+            // Every instruction but a back-edge stays at its own pc when it ends the turn.
+            self.stopped_at = Some((w as u32, self.rt[w].pc));
+        }
+        end
     }
 
     /// D-9: latch again the command of a `CommandFor` whose time has not run out.
@@ -784,7 +821,7 @@ impl<'m> Interp<'m> {
                         port.op_start(*op, &self.vals[base..base + n], now, takes);
                         trace_ev(trace, now, || Event::OpStart { b, op: *op });
                         self.rt[bi].op_active = true;
-                        if takes > 0 {
+                        if self.timing_at(bi, pc).ends_turn {
                             return TurnEnd::Yield;
                         }
                     }
@@ -854,7 +891,10 @@ impl<'m> Interp<'m> {
                 }
                 Instr::Yield { target } => {
                     self.rt[bi].pc = *target;
-                    return TurnEnd::Yield;
+                    if self.timing_at(bi, pc).ends_turn {
+                        self.stopped_at = Some((bi as u32, pc));
+                        return TurnEnd::Yield;
+                    }
                 }
                 Instr::Lock { resources } => {
                     self.rt[bi].blocked_on = None;

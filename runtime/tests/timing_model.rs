@@ -1,16 +1,20 @@
 //! The timing model (rule H-time) against the interpreter: every critical section and body
 //! the interpreter runs takes at most the ticks lowering computed for it (`wcet`), exactly
-//! that many on a path with no branch and no `random`; and the four programs of issue 10
-//! whose bounds used to disagree with the run are now bounded exactly (D-20, no allowance).
+//! that many on a path with no branch and no `random`; a turn ends only at an instruction the
+//! model says can end it, and stays there no more ticks than the model's `ticks` (exactly
+//! that many on a straight-line path); and the four programs of issue 10 whose bounds used to
+//! disagree with the run are now bounded exactly (D-20, no allowance).
 
 mod interp_support;
 
 use interp_support::compile;
 use mindart_lang::analysis::analyze;
 use mindart_lang::analysis::gen::Rng;
-use mindart_lang::ir::{Bound, Module};
-use mindart_runtime::scripted::{run_scripted_at_tick, Script};
-use mindart_runtime::trace::Event;
+use mindart_lang::ir::timing::Clock;
+use mindart_lang::ir::{Bound, Instr, Module};
+use mindart_runtime::interp::Interp;
+use mindart_runtime::scripted::{run_scripted_at_tick, Script, ScriptedPort};
+use mindart_runtime::trace::{Event, NoTrace};
 use proptest::prelude::*;
 
 const PLATFORM: &str = r#"
@@ -183,8 +187,71 @@ fn check_model(seed: u64, tick: u32, straight: bool) -> Result<(), TestCaseError
     Ok(())
 }
 
+/// H-time against D-8..D-17 turn by turn: each tick the behavior's turn ends, if it does
+/// not finish, at an instruction whose `ends_turn` the model sets and which takes ticks; one
+/// visit of a timed step, op or wait there lasts at most the model's `ticks` turns, and
+/// exactly that many on a straight-line path (a back-edge's visits run together when the
+/// loop body ends no turn, so only its classification is checked).
+fn check_turn_ends(seed: u64, tick: u32, straight: bool) -> Result<(), TestCaseError> {
+    let src = program(seed, tick, straight);
+    let m =
+        compile("timing.mbl", &src).map_err(|e| TestCaseError::fail(format!("{e:?}\n{src}")))?;
+    let b = &m.states[0].behaviors[0];
+    let model = Clock::of(&m).body(b);
+    let script = Script::parse("seed = 1\n").expect("script");
+    let mut port = ScriptedPort::new(&m, &script).expect("binds");
+    let mut interp = Interp::new(&m);
+    let until = ticks(b.wcet, tick).unwrap_or(200) + 3;
+    // (pc, consecutive turns ended there)
+    let mut run: Option<(usize, u64)> = None;
+    let close = |run: Option<(usize, u64)>, last: bool| -> Result<(), TestCaseError> {
+        let Some((pc, n)) = run else { return Ok(()) };
+        if matches!(b.code[pc], Instr::Yield { .. }) {
+            return Ok(());
+        }
+        let t = model[pc];
+        if let Some(k) = t.ticks {
+            prop_assert!(n <= k, "pc {}: {} turns > model {}:\n{}", pc, n, k, src);
+            if straight && !last {
+                prop_assert_eq!(n, k, "pc {}: straight-line visit not exact:\n{}", pc, src);
+            }
+        }
+        Ok(())
+    };
+    for k in 0..until {
+        let now = u32::try_from(k * u64::from(tick)).unwrap_or(u32::MAX);
+        port.set_time(now);
+        interp.tick(&mut port, now, tick, &mut NoTrace);
+        let at = interp.turn_stopped_at().map(|(_, pc)| pc);
+        if let Some(pc) = at {
+            let t = model[pc];
+            prop_assert!(
+                t.ends_turn && t.ticks != Some(0),
+                "turn ended at pc {} ({:?}), which the model says does not end a turn:\n{}",
+                pc,
+                b.code[pc],
+                src
+            );
+        }
+        run = match (run, at) {
+            (Some((p, n)), Some(pc)) if p == pc => Some((p, n + 1)),
+            (r, at) => {
+                close(r, false)?;
+                at.map(|pc| (pc, 1))
+            }
+        };
+    }
+    close(run, true)
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 96, failure_persistence: None, ..ProptestConfig::default() })]
+
+    /// H-time: the interpreter's turns end exactly where the model's `ends_turn` says.
+    #[test]
+    fn h_time_turns_end_where_the_model_says(seed in any::<u64>(), tick in prop::sample::select(vec![50u32, 70, 100, 120]), straight in any::<bool>()) {
+        check_turn_ends(seed, tick, straight)?;
+    }
 
     /// H-time: no run of a section or body exceeds its wcet in ticks.
     #[test]

@@ -9,6 +9,7 @@
 use super::blocking::{devices_at, held_floor, preemptible, protocol};
 use super::{BlockingTerm, BlockingWhat, StateFacts};
 use crate::diag::Diagnostic;
+use crate::ir::timing::Clock;
 use crate::ir::{BehaviorIr, Bound, DeviceId, Instr, Module, Pc, StateIr};
 use crate::source::Span;
 use crate::syntax::ast::Protocol;
@@ -436,16 +437,14 @@ impl Sched {
     /// still started, so that others may run before it continues: `for`, `wait`, `wait until`,
     /// a loop back-edge, a non-atomic op with `takes > 0` (D-15) and a `Lock` that can block
     /// (D-13). An atomic op ends turns too, but keeps its behavior the winner (D-6).
+    /// Which instructions these are is the timing model's `preemption_point`; only whether a
+    /// `Lock` can block is decided here, from the other behaviors' locks.
     fn suspends(&self, module: &Module, state: &StateIr, bi: usize, ins: &Instr) -> bool {
-        match ins {
-            Instr::Call { op, .. } => module
-                .platform
-                .ops
-                .get(*op)
-                .is_some_and(|o| !o.atomic && o.takes_ms > 0),
-            Instr::Lock { .. } => self.can_block(state, bi, ins),
-            _ => ins.is_yield_point(),
+        let t = Clock::of(module).instr(ins);
+        if let Instr::Lock { .. } = ins {
+            return t.preemption_point && self.can_block(state, bi, ins);
         }
+        t.preemption_point
     }
 
     /// The least effective priority `b` has at `pc`: its base, raised by the ceilings of the

@@ -10,6 +10,7 @@ use super::names::{camel, snake, Namespace};
 use super::writer::Writer;
 use crate::analysis::Analysis;
 use crate::check::{Builtin, StackMethod};
+use crate::ir::timing::InstrTiming;
 use crate::ir::*;
 use crate::source::{SourceMap, Span};
 use crate::syntax::ast::Protocol;
@@ -832,7 +833,7 @@ impl Gen<'_> {
             w.line("/// Waiting in a `Lock` (rule D-13).\npub const BLOCKED: u8 = 2;");
             w.line("/// A timed step at `pc` has begun (rule D-10).\npub const STEP: u8 = 4;");
             w.line("/// An op is in progress (rule D-15).\npub const OP: u8 = 8;");
-            w.line("/// ... and it is atomic (rule D-6).\npub const ATOMIC: u8 = 16;");
+            w.line("/// ... and it keeps its behavior the winner: atomic and timed (rule D-6).\npub const ATOMIC: u8 = 16;");
             w.line("/// In its restore step (rule D-9).\npub const RESTORING: u8 = 32;");
             w.line("/// Started since its state was entered (`every`, rule D-3).\npub const EVER_STARTED: u8 = 64;");
             w.blank();
@@ -1137,12 +1138,15 @@ impl Gen<'_> {
         ));
         w.open(format!("for _ in 0..{fuel} {{"));
         w.open("match self.tasks[B].pc {");
-        for (pc, ins) in beh.code.iter().enumerate() {
+        // Where a turn ends, and whether an op keeps its behavior the winner, is the timing
+        // model's classification, the table the interpreter keeps too.
+        let timing = crate::ir::timing::Clock::of(self.m).body(beh);
+        for (pc, (ins, t)) in beh.code.iter().zip(&timing).enumerate() {
             if let Some(c) = beh.spans.get(pc).and_then(|sp| self.src_comment(*sp)) {
                 w.line(c);
             }
             w.open(format!("{pc} => {{"));
-            self.instr(w, ins, pc, s, b);
+            self.instr(w, ins, *t, pc, s, b);
             w.close("}");
         }
         w.open("_ => {");
@@ -1187,7 +1191,7 @@ impl Gen<'_> {
         (call, vals)
     }
 
-    fn instr(&self, w: &mut Writer, ins: &Instr, pc: usize, s: usize, b: usize) {
+    fn instr(&self, w: &mut Writer, ins: &Instr, t: InstrTiming, pc: usize, s: usize, b: usize) {
         let next = self.set_pc(pc + 1);
         match ins {
             Instr::Assign { place, value } => {
@@ -1260,9 +1264,9 @@ impl Gen<'_> {
                 w.line(format!("hal.{start}({});", call.join(", ")));
                 w.line(format!(
                     "self.op_started(hal, now_ms, S, B, {op}, {});",
-                    o.atomic
+                    t.keeps_winner
                 ));
-                if o.takes_ms > 0 {
+                if t.ends_turn {
                     w.line("return; // first polled in the next turn");
                 }
                 w.close("}");
@@ -1376,7 +1380,9 @@ impl Gen<'_> {
             }
             Instr::Yield { target } => {
                 w.line(self.set_pc(*target));
-                w.line("return; // loop back-edge (rule D-17)");
+                if t.ends_turn {
+                    w.line("return; // loop back-edge (rule D-17)");
+                }
             }
             Instr::Lock { resources } => {
                 w.open(format!(

@@ -485,7 +485,10 @@ impl<'a> Cx<'a> {
                     name_span,
                     "unknown param",
                 );
-                if let Some(s) = closest(name_t, self.params.iter().map(|p| p.name.as_str())) {
+                if let Some(s) = crate::check::suggest::closest(
+                    name_t,
+                    self.params.iter().map(|p| p.name.as_str()),
+                ) {
                     d = d.with_help(format!("did you mean `{s}`?"));
                 } else {
                     let all: Vec<&str> = self.params.iter().map(|p| p.name.as_str()).collect();
@@ -1442,29 +1445,4 @@ fn fit(v: Value, found: &Type, want: &Type) -> Option<Value> {
         (f, Type::Option(inner)) => fit(v, f, inner),
         _ => None,
     }
-}
-
-/// The closest name within edit distance max(1, len/3), for "did you mean".
-fn closest<'n>(name: &str, names: impl Iterator<Item = &'n str>) -> Option<&'n str> {
-    let limit = (name.chars().count() / 3).max(1);
-    names
-        .map(|n| (edit_distance(name, n), n))
-        .filter(|(d, _)| *d <= limit)
-        .min_by_key(|(d, _)| *d)
-        .map(|(_, n)| n)
-}
-
-fn edit_distance(a: &str, b: &str) -> usize {
-    let b: Vec<char> = b.chars().collect();
-    let mut prev: Vec<usize> = (0..=b.len()).collect();
-    for (i, ca) in a.chars().enumerate() {
-        let mut cur = vec![i + 1; b.len() + 1];
-        for (j, cb) in b.iter().enumerate() {
-            cur[j + 1] = (prev[j] + usize::from(ca != *cb))
-                .min(prev[j + 1] + 1)
-                .min(cur[j] + 1);
-        }
-        prev = cur;
-    }
-    prev[b.len()]
 }

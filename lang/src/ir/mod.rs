@@ -327,7 +327,9 @@ pub enum Place {
 }
 
 /// One instruction. Those marked *yield point* may end the behavior's execution for the tick
-/// (rule D-yield); all others run to the next instruction in the same tick.
+/// (rule D-yield); all others run to the next instruction in the same tick. Which ones do,
+/// for how many ticks, and whether they are preemption points is decided in one place, the
+/// timing model ([`timing::Clock::instr`]), which every reader consults.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub enum Instr {
     /// `x = e` / `let x = e`
@@ -414,18 +416,6 @@ pub enum Instr {
 }
 
 impl Instr {
-    /// Whether executing this instruction can end the behavior's turn in this tick.
-    pub fn is_yield_point(&self) -> bool {
-        matches!(
-            self,
-            Instr::CommandFor { .. }
-                | Instr::Call { .. }
-                | Instr::Wait { .. }
-                | Instr::WaitUntil { .. }
-                | Instr::Yield { .. }
-                | Instr::Lock { .. }
-        )
-    }
     /// Successor pcs in the control-flow graph.
     pub fn successors(&self, pc: Pc) -> Vec<Pc> {
         match self {
@@ -433,7 +423,16 @@ impl Instr {
             Instr::Branch { then, els, .. } => vec![*then, *els],
             Instr::BranchSome { some, none, .. } => vec![*some, *none],
             Instr::Goto { .. } | Instr::End => vec![],
-            _ => vec![pc + 1],
+            Instr::Assign { .. }
+            | Instr::Command { .. }
+            | Instr::CommandFor { .. }
+            | Instr::Call { .. }
+            | Instr::Push { .. }
+            | Instr::Pop { .. }
+            | Instr::Wait { .. }
+            | Instr::WaitUntil { .. }
+            | Instr::Lock { .. }
+            | Instr::Unlock { .. } => vec![pc + 1],
         }
     }
 }
@@ -448,14 +447,14 @@ pub enum EdgeKind {
 
 impl BehaviorIr {
     /// The control-flow graph: one node per pc (node index == pc), edges marked by whether
-    /// they cross a yield point.
-    pub fn cfg(&self) -> petgraph::graph::DiGraph<Pc, EdgeKind> {
+    /// they leave an instruction that can end the turn (the timing model's `ends_turn`).
+    pub fn cfg(&self, clock: &timing::Clock) -> petgraph::graph::DiGraph<Pc, EdgeKind> {
         let mut g = petgraph::graph::DiGraph::with_capacity(self.code.len(), self.code.len() + 4);
         for pc in 0..self.code.len() {
             g.add_node(pc);
         }
         for (pc, ins) in self.code.iter().enumerate() {
-            let kind = if ins.is_yield_point() {
+            let kind = if clock.instr(ins).ends_turn {
                 EdgeKind::Yield
             } else {
                 EdgeKind::Flow

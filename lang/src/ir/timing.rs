@@ -55,16 +55,22 @@ pub struct InstrTiming {
     pub preemption_point: bool,
     /// Preempted while at it, it starts over on resume (a non-atomic op, D-7 and D-15).
     pub restarts: bool,
+    /// While it is in progress its behavior stays the winner across tick boundaries (an
+    /// atomic op that takes time, D-6): the interpreter and the firmware's `ATOMIC` flag
+    /// read this.
+    pub keeps_winner: bool,
     /// It finishes the behavior (`End`, `Goto`).
     pub finishes: bool,
 }
 
 impl InstrTiming {
-    const STEP: InstrTiming = InstrTiming {
+    /// An instruction that completes in the turn it starts in and is nothing else.
+    pub const STEP: InstrTiming = InstrTiming {
         ends_turn: false,
         ticks: Some(0),
         preemption_point: false,
         restarts: false,
+        keeps_winner: false,
         finishes: false,
     };
 }
@@ -123,6 +129,7 @@ impl<'a> Clock<'a> {
                 ticks,
                 preemption_point: ends,
                 restarts: false,
+                keeps_winner: false,
                 finishes: false,
             }
         };
@@ -141,6 +148,7 @@ impl<'a> Clock<'a> {
                 ticks: None,
                 preemption_point: true,
                 restarts: false,
+                keeps_winner: false,
                 finishes: false,
             },
             Instr::Call { op, .. } => {
@@ -152,6 +160,7 @@ impl<'a> Clock<'a> {
                     ticks: Some(ticks),
                     preemption_point: ticks > 0 && !atomic,
                     restarts: ticks > 0 && !atomic,
+                    keeps_winner: ticks > 0 && atomic,
                     finishes: false,
                 }
             }
@@ -160,6 +169,7 @@ impl<'a> Clock<'a> {
                 ticks: Some(1),
                 preemption_point: true,
                 restarts: false,
+                keeps_winner: false,
                 finishes: false,
             },
             Instr::Lock { .. } => InstrTiming {
@@ -167,6 +177,7 @@ impl<'a> Clock<'a> {
                 ticks: Some(0),
                 preemption_point: true,
                 restarts: false,
+                keeps_winner: false,
                 finishes: false,
             },
             Instr::Goto { .. } | Instr::End => InstrTiming {
@@ -174,6 +185,7 @@ impl<'a> Clock<'a> {
                 ticks: Some(0),
                 preemption_point: false,
                 restarts: false,
+                keeps_winner: false,
                 finishes: true,
             },
         }
@@ -182,8 +194,13 @@ impl<'a> Clock<'a> {
     /// Whether `ins` is a call of an atomic op that takes time (it keeps its behavior the
     /// winner across tick boundaries, D-6).
     pub fn is_atomic_run(&self, ins: &Instr) -> bool {
-        let t = self.instr(ins);
-        matches!(ins, Instr::Call { .. }) && t.ends_turn && !t.preemption_point
+        self.instr(ins).keeps_winner
+    }
+
+    /// The timing of every instruction of `b`, by pc: the table the interpreter keeps per
+    /// behavior and the emitter generates each `pc` arm from.
+    pub fn body(&self, b: &BehaviorIr) -> Vec<InstrTiming> {
+        b.code.iter().map(|i| self.instr(i)).collect()
     }
 
     /// Tick boundaries a resume of `b` costs before it executes its pc: its restore step
