@@ -208,6 +208,21 @@ fn set_e0601_unknown_param_suggests() {
     );
 }
 
+/// `--set`'s did-you-mean is the checker's (`check::suggest`): a swap of two neighbours is
+/// one edit, and a name that differs only in case is suggested.
+#[test]
+fn set_e0601_suggests_like_the_checker() {
+    for (typo, want) in [("lcoalize_time=18s", "localize_time"), ("COUNT=3", "count")] {
+        let (_, d) = set_errors(&[typo]);
+        assert_eq!(d.iter().map(|d| d.code).collect::<Vec<_>>(), vec!["E0601"]);
+        assert_eq!(
+            d[0].help.as_deref(),
+            Some(format!("did you mean `{want}`?").as_str()),
+            "{typo}"
+        );
+    }
+}
+
 #[test]
 fn set_e0602_wrong_type() {
     let (s, d) = set_errors(&["localize_time=18m", "count=1.5"]);
