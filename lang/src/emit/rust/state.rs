@@ -1,0 +1,288 @@
+//! The program's storage: the `Task` record of every behavior, the `Program` struct with its
+//! params, vars, sensor snapshot and locals (laid out by `emit::layout`, so `STATE_BYTES` is
+//! known before the crate is compiled), `Params::default` and `Program::new`.
+
+use super::*;
+
+impl Gen<'_> {
+    pub(super) fn task_def(&self) -> StructDef {
+        let n_dev = self.m.platform.devices.len();
+        let mut kept = StructDef::new("Kept");
+        kept.field(
+            "words",
+            "",
+            array(array(U32, self.arg_words), self.max_args),
+            "",
+        );
+        kept.field("tags", "", array(U8, self.max_args), "");
+        kept.field("len", "", U8, "");
+        let mut t = StructDef::new("Task");
+        t.field(
+            "wake_ms",
+            "u32",
+            U32,
+            "End of the timed step (`wait`, `for`) at `pc` (rule D-10).",
+        );
+        t.field(
+            "restore_until_ms",
+            "u32",
+            U32,
+            "End of the restore step after a resume (rule D-9).",
+        );
+        t.field(
+            "last_start_ms",
+            "u32",
+            U32,
+            "`now` of the tick it last started in (`every`, rule D-3).",
+        );
+        t.field(
+            "saved",
+            "[f32; N_DEVICES]",
+            array(layout::F32, n_dev),
+            "Saved state of each preserved device (rule D-7).",
+        );
+        t.field(
+            "for_args",
+            "Kept",
+            kept.layout(),
+            "The command of the `for` in progress, re-latched on resume (rule D-12).",
+        );
+        t.field("pc", "u16", U16, "Next instruction (rule D-8).");
+        t.field("status", "u8", U8, "IDLE, READY or STARTED.");
+        t.field(
+            "flags",
+            "u8",
+            U8,
+            "PAUSED, BLOCKED, STEP, OP, ATOMIC, RESTORING, EVER_STARTED.",
+        );
+        t.field(
+            "blocked_on",
+            "u8",
+            U8,
+            "The resource it is blocked on (NONE if not blocked, rule D-13).",
+        );
+        t.field("op", "u8", U8, "The op in progress (rule D-15).");
+        t.field(
+            "for_actuator",
+            "u8",
+            U8,
+            "The actuator of the `for` in progress, NONE otherwise.",
+        );
+        t
+    }
+
+    pub(super) fn structs(&self) -> (StructDef, Vec<StructDef>) {
+        let m = self.m;
+        let mut defs = Vec::new();
+        let mut params = StructDef::new("Params");
+        for (p, name) in m.params.iter().zip(&self.params) {
+            let (ty, l) = stored(&p.ty);
+            let origin = match p.origin {
+                ParamOrigin::Platform => "platform",
+                ParamOrigin::Program => "program",
+            };
+            let at = self
+                .loc(p.span)
+                .map(|l| format!(" ({l})"))
+                .unwrap_or_default();
+            params.field(
+                name,
+                ty,
+                l,
+                format!("{origin} param `{}: {}`{at}", p.name, p.ty),
+            );
+        }
+        let mut vars = StructDef::new("Vars");
+        for (v, name) in m.vars.iter().zip(&self.vars) {
+            let (ty, l) = stored(&v.ty);
+            let at = self
+                .loc(v.span)
+                .map(|l| format!(" ({l})"))
+                .unwrap_or_default();
+            vars.field(name, ty, l, format!("`var {}: {}`{at}", v.name, v.ty));
+        }
+        let mut sensors = StructDef::new("Sensors");
+        for (s, name) in m.platform.sensors.iter().zip(&self.hal.sensors) {
+            let (ty, l) = stored(&s.ty);
+            sensors.field(name, ty, l, format!("`sensor {}: {}`", s.name, s.ty));
+        }
+        let task = self.task_def();
+        let mut program = StructDef::new("Program");
+        program.field(
+            "tasks",
+            "[Task; MAX_BEHAVIORS]",
+            array(task.layout(), self.max_behaviors),
+            "Scheduling state of the current state's behaviors, by index (reset by `goto`).",
+        );
+        program.field(
+            "params",
+            "Params",
+            params.layout(),
+            "The parameters it was made with.",
+        );
+        program.field("vars", "Vars", vars.layout(), "Program memory (`var`).");
+        let mut local_defs = Vec::new();
+        for (s, st) in m.states.iter().enumerate() {
+            for (b, beh) in st.behaviors.iter().enumerate() {
+                let bn = &self.behaviors[s][b];
+                if let Some(field) = &bn.locals_field {
+                    let mut d =
+                        StructDef::new(format!("{}{}Locals", camel(&st.name), camel(&beh.name)));
+                    for (l, name) in beh.locals.iter().zip(&bn.locals) {
+                        let (ty, lay) = stored(&l.ty);
+                        d.field(name, ty, lay, format!("`let {}: {}`", l.name, l.ty));
+                    }
+                    program.field(
+                        field,
+                        d.name.clone(),
+                        d.layout(),
+                        format!("Locals of `{}.{}`.", st.name, beh.name),
+                    );
+                    local_defs.push(d);
+                }
+            }
+        }
+        program.field(
+            "sensors",
+            "Sensors",
+            sensors.layout(),
+            "This tick's sensor snapshot (rule D-2).",
+        );
+        program.field(
+            "holder",
+            "[u8; N_DEVICES]",
+            array(U8, m.platform.devices.len()),
+            "The behavior holding each resource, NONE if free.",
+        );
+        program.field("state", "u8", U8, "The current state.");
+        program.field(
+            "goto",
+            "u8",
+            U8,
+            "The state a `goto` of this tick switches to, NONE if none (rule D-19).",
+        );
+        program.field(
+            "last",
+            "u8",
+            U8,
+            "The behavior that ran most recently (rules D-6, D-7).",
+        );
+        defs.push(task);
+        defs.push(params);
+        defs.push(vars);
+        defs.push(sensors);
+        defs.extend(local_defs);
+        (program, defs)
+    }
+
+    pub(super) fn write_struct(&self, w: &mut Writer, d: &StructDef) {
+        let doc = match d.name.as_str() {
+            "Task" => "Scheduling state of one behavior slot.".to_string(),
+            "Params" => {
+                "Parameters: `Default` gives the values the program was compiled with.".to_string()
+            }
+            "Vars" => "The program's `var`s.".to_string(),
+            "Sensors" => "One tick's sensor snapshot.".to_string(),
+            "Program" => format!(
+                "All state of program `{}`: the whole RAM it needs.",
+                self.m.name
+            ),
+            _ => "A behavior's locals (reset when it starts).".to_string(),
+        };
+        w.line(format!("/// {doc}"));
+        w.line("#[repr(C)]");
+        if d.name != "Program" {
+            w.line("#[derive(Clone, Copy, Debug, PartialEq)]");
+        }
+        w.open(format!("pub struct {} {{", d.name));
+        for f in &d.fields {
+            if !f.doc.is_empty() {
+                w.line(format!("/// {}", f.doc));
+            }
+            let vis = if d.name == "Program" && !matches!(f.name.as_str(), "params" | "vars") {
+                ""
+            } else {
+                "pub "
+            };
+            w.line(format!("{vis}{}: {},", f.name, f.rust_ty));
+        }
+        w.close("}");
+        if d.name == "Task" {
+            w.blank();
+            w.line("pub const IDLE: u8 = 0;\npub const READY: u8 = 1;\npub const STARTED: u8 = 2;");
+            w.line("/// Paused by a preemption since it last ran (rule D-7).\npub const PAUSED: u8 = 1;");
+            w.line("/// Waiting in a `Lock` (rule D-13).\npub const BLOCKED: u8 = 2;");
+            w.line("/// A timed step at `pc` has begun (rule D-10).\npub const STEP: u8 = 4;");
+            w.line("/// An op is in progress (rule D-15).\npub const OP: u8 = 8;");
+            w.line("/// ... and it keeps its behavior the winner: atomic and timed (rule D-6).\npub const ATOMIC: u8 = 16;");
+            w.line("/// In its restore step (rule D-9).\npub const RESTORING: u8 = 32;");
+            w.line("/// Started since its state was entered (`every`, rule D-3).\npub const EVER_STARTED: u8 = 64;");
+            w.blank();
+            w.open("impl Task {");
+            w.open("pub const IDLE: Task = Task {");
+            w.line("wake_ms: 0,\nrestore_until_ms: 0,\nlast_start_ms: 0,\nsaved: [0.0; N_DEVICES],\nfor_args: Kept::EMPTY,");
+            w.line("pc: 0,\nstatus: IDLE,\nflags: 0,\nblocked_on: NONE,\nop: NONE,\nfor_actuator: NONE,");
+            w.close("};");
+            w.close("}");
+        }
+    }
+
+    pub(super) fn params_default(&self, w: &mut Writer) {
+        w.open("impl Default for Params {");
+        w.line("/// The values `mindartc build` was given (defaults or `--set`).");
+        w.open("fn default() -> Params {");
+        w.open("Params {");
+        for (p, name) in self.m.params.iter().zip(&self.params) {
+            w.line(format!("{name}: {},", bare(&stored_lit(&p.value, &p.ty))));
+        }
+        w.close("}");
+        w.close("}");
+        w.close("}");
+    }
+
+    pub(super) fn constructor(&self, w: &mut Writer) {
+        let m = self.m;
+        w.open("impl Program {");
+        w.line("/// The program before its first tick: the initial state, every behavior idle, every var at");
+        w.line("/// its initial value (rule D-1).");
+        w.open("pub fn new(params: Params) -> Program {");
+        w.open("Program {");
+        w.line("tasks: [Task::IDLE; MAX_BEHAVIORS],");
+        w.line("params,");
+        w.open("vars: Vars {");
+        for (v, name) in m.vars.iter().zip(&self.vars) {
+            w.line(format!("{name}: {},", bare(&stored_lit(&v.init, &v.ty))));
+        }
+        w.close("},");
+        for (s, st) in m.states.iter().enumerate() {
+            for (b, beh) in st.behaviors.iter().enumerate() {
+                let bn = &self.behaviors[s][b];
+                if let Some(field) = &bn.locals_field {
+                    let ty = format!("{}{}Locals", camel(&st.name), camel(&beh.name));
+                    w.open(format!("{field}: {ty} {{"));
+                    for (l, name) in beh.locals.iter().zip(&bn.locals) {
+                        w.line(format!("{name}: {},", zero_stored(&l.ty)));
+                    }
+                    w.close("},");
+                }
+            }
+        }
+        w.open("sensors: Sensors {");
+        for (sn, name) in m.platform.sensors.iter().zip(&self.hal.sensors) {
+            w.line(format!("{name}: {},", zero_stored(&sn.ty)));
+        }
+        w.close("},");
+        w.line("holder: [NONE; N_DEVICES],");
+        w.line(format!("state: {},", m.initial));
+        w.line("goto: NONE,");
+        w.line("last: NONE,");
+        w.close("}");
+        w.close("}");
+        w.blank();
+        w.line("/// The current state (see the state constants).");
+        w.open("pub fn state(&self) -> u8 {");
+        w.line("self.state");
+        w.close("}");
+        w.close("}");
+    }
+}
