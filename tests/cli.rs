@@ -273,7 +273,7 @@ fn build_writes_a_crate_and_protects_foreign_directories() {
         &out_s,
     ]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-    assert!(stdout(&o).contains("bytes of static RAM"));
+    assert!(stdout(&o).contains("static RAM: "), "{}", stdout(&o));
     let lib = std::fs::read_to_string(out.join("src/lib.rs")).unwrap_or_default();
     assert!(lib.contains("#![no_std]"));
     assert!(lib.contains("#![forbid(unsafe_code)]"));
@@ -298,6 +298,96 @@ fn build_writes_a_crate_and_protects_foreign_directories() {
     // A program that fails check is not built.
     let o = mindartc(&["build", "examples/hazards/paper_forager.mbl", "-o", &out_s]);
     assert_eq!(o.status.code(), Some(1));
+}
+
+/// `static RAM: N bytes` of a build's output.
+fn static_ram(out: &str) -> Option<u64> {
+    out.lines()
+        .find_map(|l| l.strip_prefix("static RAM: "))
+        .and_then(|r| r.split(' ').next())
+        .and_then(|n| n.parse().ok())
+}
+
+/// A clean program that is not the forager: one behavior, one var.
+const SMALL: &str = r#"import "mindart"
+program Small on MinDART {
+    var n: int = 0
+    initial state S {
+        behavior B priority 1 every 1s { n = n + 1 }
+    }
+}
+"#;
+
+/// F-3: `build` reports the static RAM of the program it builds (the crate's `STATE_BYTES`),
+/// not the forager's, and no other program's figures.
+#[test]
+fn f3_build_reports_the_built_programs_static_ram() {
+    let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
+    let ram = |src: &str, out: &str| {
+        let out = dir.path().join(out);
+        let o = mindartc(&["build", src, "-o", &out.to_string_lossy()]);
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        let text = stdout(&o);
+        assert!(!text.contains("forager's"), "{text}");
+        let lib = std::fs::read_to_string(out.join("src/program.rs")).unwrap_or_default();
+        let n = static_ram(&text).unwrap_or_else(|| panic!("no static RAM line:\n{text}"));
+        assert!(
+            lib.contains(&format!("pub const STATE_BYTES: usize = {n};")),
+            "{text}"
+        );
+        n
+    };
+    let small = temp_file(dir.path(), "small.mbl", SMALL);
+    let forager = ram("examples/forager.mbl", "forager");
+    let other = ram(&small.to_string_lossy(), "small");
+    assert_ne!(forager, other);
+    assert!(other < forager, "{other} >= {forager}");
+}
+
+/// `build --measure`: `.text` and the tick's stack of the program's own crate, linked for
+/// thumbv7em-none-eabihf; a program that is not the forager gets its own figures.
+#[test]
+fn build_measure_reports_text_and_stack_of_the_built_program() {
+    let target = "thumbv7em-none-eabihf";
+    let installed = Command::new("rustup")
+        .args(["target", "list", "--installed"])
+        .output()
+        .map(|o| {
+            String::from_utf8_lossy(&o.stdout)
+                .lines()
+                .any(|l| l == target)
+        })
+        .unwrap_or(false);
+    let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
+    let small = temp_file(dir.path(), "small.mbl", SMALL);
+    let out = dir.path().join("fw");
+    let o = mindartc(&[
+        "build",
+        &small.to_string_lossy(),
+        "-o",
+        &out.to_string_lossy(),
+        "--measure",
+    ]);
+    if !installed {
+        eprintln!("\n*** build --measure test skipped: target not installed ({target}) ***\n");
+        assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+        assert!(
+            stderr(&o).contains(&format!("rustup target add {target}")),
+            "{}",
+            stderr(&o)
+        );
+        return;
+    }
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let text = stdout(&o);
+    let bytes = text
+        .lines()
+        .find_map(|l| l.strip_prefix(&format!("{target} (release, linked): .text ")))
+        .and_then(|r| r.split(' ').next())
+        .and_then(|n| n.parse::<u64>().ok())
+        .unwrap_or_else(|| panic!("no .text line:\n{text}"));
+    assert!(bytes > 500 && bytes < 64 * 1024, "{text}");
+    assert!(text.contains(&format!("{target}: tick stack ")), "{text}");
 }
 
 #[test]

@@ -228,12 +228,7 @@ fn panic(_: &core::panic::PanicInfo) -> ! {
 "#;
 
 fn write(path: &Path, text: &str) {
-    if let Some(d) = path.parent() {
-        std::fs::create_dir_all(d).unwrap_or_else(|e| panic!("mkdir {}: {e}", d.display()));
-    }
-    if std::fs::read_to_string(path).ok().as_deref() != Some(text) {
-        std::fs::write(path, text).unwrap_or_else(|e| panic!("write {}: {e}", path.display()));
-    }
+    mindart_measure::write(path, text).unwrap_or_else(|e| panic!("{e}"));
 }
 
 fn field<'a>(line: &'a str, key: &str) -> Option<&'a str> {
@@ -273,9 +268,8 @@ fn f2_forager_under_qemu_on_cortex_m3_and_m4f_hashes_like_the_host() {
     let (hash, count, states) = host_run();
     assert!(count > 1000, "the scenario did little: {count} calls");
     assert_eq!(states, 0b111, "the scenario visits all three states");
-    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     for (target, machine, cpu) in RUNS {
-        let line = run_qemu(&cargo, &tmp, &root, &script, target, machine, cpu);
+        let line = run_qemu(&tmp, &root, &script, target, machine, cpu);
         assert_eq!(
             field(&line, "hash"),
             Some(format!("{hash:08x}").as_str()),
@@ -301,7 +295,6 @@ fn f2_forager_under_qemu_on_cortex_m3_and_m4f_hashes_like_the_host() {
 
 /// Build the image for `target` and run it on `machine`; the result line it printed.
 fn run_qemu(
-    cargo: &str,
     tmp: &Path,
     root: &Path,
     script: &Path,
@@ -309,26 +302,10 @@ fn run_qemu(
     machine: &str,
     cpu: &str,
 ) -> String {
-    let out = Command::new(cargo)
-        .args([
-            "build",
-            "--offline",
-            "--release",
-            "--quiet",
-            "--target",
-            target,
-        ])
-        .current_dir(root)
-        .env("CARGO_TARGET_DIR", tmp.join("target"))
-        .env("RUSTFLAGS", format!("-C link-arg=-T{}", script.display()))
-        .env_remove("CARGO_ENCODED_RUSTFLAGS")
-        .output()
-        .unwrap_or_else(|e| panic!("cannot run cargo: {e}"));
-    assert!(
-        out.status.success(),
-        "building the qemu image failed:\n{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let rustflags = format!("-C link-arg=-T{}", script.display());
+    let out = mindart_measure::link_with(root, &tmp.join("target"), target, &rustflags)
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert!(out.ok, "building the qemu image failed:\n{}", out.output);
     let elf = tmp.join("target").join(target).join("release/qemu-forager");
     let mut child = Command::new("qemu-system-arm")
         .args(["-machine", machine, "-cpu", cpu, "-nographic"])

@@ -21,31 +21,6 @@ use std::path::{Path, PathBuf};
 /// `lang/src/mathf.rs`, copied verbatim into every crate so both consumers share one math.
 pub const MATHF: &str = include_str!("../mathf.rs");
 
-/// Code size and stack of an emitted program, linked for one target.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Measured {
-    pub target: &'static str,
-    /// `.text` of a release binary: the program, its `Hal` and a minimal entry point.
-    pub text_bytes: u32,
-    /// A static bound on the stack one `tick` uses (its frame and its deepest callee chain).
-    pub tick_stack_bytes: u32,
-}
-
-/// The forager's firmware as `firmware-tests/tests/no_panic_link.rs` measures it (rule F-7);
-/// that test fails when a figure here is more than a quarter off, so they stay current.
-pub const FORAGER_MEASURED: [Measured; 2] = [
-    Measured {
-        target: "thumbv7em-none-eabihf",
-        text_bytes: 21722,
-        tick_stack_bytes: 520,
-    },
-    Measured {
-        target: "thumbv6m-none-eabi",
-        text_bytes: 22676,
-        tick_stack_bytes: 628,
-    },
-];
-
 /// `lang/src/sem.rs`, the meaning of values (operators, comparisons, builtins), copied
 /// verbatim beside `mathf.rs`: the interpreter's evaluator and the firmware call the same
 /// functions.
