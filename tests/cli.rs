@@ -205,6 +205,44 @@ fn run_forager_on_the_default_scenario_returns_targets() {
     assert!(v["sim_time_s"].as_f64().unwrap_or(f64::MAX) <= 600.0 + 0.1);
 }
 
+/// S-4 outside the source: `--until` takes `min` and `h` (and refuses a unit of another
+/// dimension); the timers example's `every 0.25min` starts at 0, 15 s and 30 s.
+#[test]
+fn run_until_in_minutes_and_hours() {
+    let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
+    let trace = dir.path().join("t.jsonl");
+    let o = mindartc(&[
+        "run",
+        "examples/timers.mbl",
+        "--json",
+        "--until",
+        "0.01h",
+        "--trace",
+        &trace.to_string_lossy(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(stdout(&o).trim())
+        .unwrap_or_else(|e| panic!("summary is not JSON: {e}"));
+    assert!(
+        v["sim_time_s"]
+            .as_f64()
+            .is_some_and(|t| (t - 36.0).abs() < 0.2),
+        "{v}"
+    );
+    let text = std::fs::read_to_string(&trace).unwrap_or_default();
+    let turns: Vec<u64> = text
+        .lines()
+        .filter_map(|l| serde_json::from_str::<serde_json::Value>(l).ok())
+        .filter(|e| e["event"] == "Start" && e["b"] == serde_json::json!([0, 1]))
+        .filter_map(|e| e["t_ms"].as_u64())
+        .collect();
+    assert_eq!(turns, vec![0, 15_000, 30_000]);
+    let o = mindartc(&["run", "examples/timers.mbl", "--until", "0.5min"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let o = mindartc(&["run", "examples/timers.mbl", "--until", "3m"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+}
+
 #[test]
 fn run_is_deterministic_and_writes_trace_and_svg() {
     let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));

@@ -1,6 +1,7 @@
 //! MBL's types with physical dimensions. Quantities are stored in SI base units at run time
 //! (metres, seconds, radians) as `f32`; the dimension lives only in the type.
 
+use crate::syntax::ast::Unit;
 use serde::Serialize;
 use std::fmt;
 
@@ -81,4 +82,21 @@ pub const COLORS: &[&str] = &[
 
 pub fn color_index(name: &str) -> Option<u8> {
     COLORS.iter().position(|c| *c == name).map(|i| i as u8)
+}
+
+/// The type of a quantity written with `unit` (S-4, T-3).
+pub fn unit_type(unit: Unit) -> Type {
+    match unit {
+        Unit::M | Unit::Cm | Unit::Mm => Type::Length,
+        Unit::S | Unit::Ms | Unit::Min | Unit::H => Type::Duration,
+        Unit::Deg | Unit::Rad => Type::Angle,
+    }
+}
+
+/// A quantity written outside MBL source (a command-line option, a scenario or script value):
+/// a number, then, glued or after spaces, one of S-4's unit suffixes (`250ms`, `1.5 h`,
+/// `90deg`). Its value in SI units and its type; `None` when it is not one.
+pub fn parse_quantity(text: &str) -> Option<(f64, Type)> {
+    let (v, u) = Unit::parse_quantity(text)?;
+    Some((v * u.to_si(), unit_type(u)))
 }

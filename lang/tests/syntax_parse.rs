@@ -127,6 +127,33 @@ fn s4_numbers_and_quantities() {
     assert_eq!(show(&expr("(1m, 2m, 90deg)")), "<1.0m,2.0m,90.0deg>");
 }
 
+/// S-4: `min` and `h` are duration suffixes (60 s and 3600 s), in the source and in quantities
+/// written elsewhere (`--set`, `--until`, scripts: `types::parse_quantity`).
+#[test]
+fn s4_minutes_and_hours() {
+    assert_eq!(
+        expr("2min").kind,
+        ExprKind::Quantity {
+            value: 2.0,
+            unit: Unit::Min
+        }
+    );
+    assert_eq!(
+        expr("0.5h").kind,
+        ExprKind::Quantity {
+            value: 0.5,
+            unit: Unit::H
+        }
+    );
+    assert_eq!((Unit::Min.to_si(), Unit::H.to_si()), (60.0, 3600.0));
+    use mindart_lang::types::{parse_quantity, Type};
+    assert_eq!(parse_quantity("20min"), Some((1200.0, Type::Duration)));
+    assert_eq!(parse_quantity("1.5 h"), Some((5400.0, Type::Duration)));
+    assert_eq!(parse_quantity("250ms"), Some((0.25, Type::Duration)));
+    assert_eq!(parse_quantity("2 hours"), None);
+    assert_eq!(parse_quantity("h"), None);
+}
+
 #[test]
 fn s4_space_before_unit_is_not_a_quantity() {
     let mut id = 0;

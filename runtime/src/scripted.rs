@@ -30,7 +30,7 @@ use crate::interp::Interp;
 use crate::port::{DeviceState, OpStatus, RobotPort};
 use crate::trace::VecTrace;
 use mindart_lang::ir::{ActuatorId, DeviceId, Module, OpId, SensorId, Value};
-use mindart_lang::types::{color_index, Type};
+use mindart_lang::types::{color_index, parse_quantity, Type};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::Deserialize;
@@ -158,24 +158,15 @@ fn parse_time(t: &Spanned<ScriptTime>) -> Result<u32, ScriptError> {
         ScriptTime::Ms(ms) => *ms as f64,
         ScriptTime::Text(s) => {
             let s = s.trim();
-            let (num, scale) = if let Some(n) = s.strip_suffix("ms") {
-                (n, 1.0)
-            } else if let Some(n) = s.strip_suffix('s') {
-                (n, 1000.0)
-            } else {
-                return err(
-                    format!("`{s}` is not a time: write e.g. \"3s\", \"250ms\" or 3000"),
+            let bad = || {
+                err(
+                    format!("`{s}` is not a time: write e.g. \"3s\", \"250ms\", \"2min\" or 3000"),
                     t.span(),
-                );
+                )
             };
-            match num.trim().parse::<f64>() {
-                Ok(x) if x >= 0.0 && x.is_finite() => x * scale,
-                _ => {
-                    return err(
-                        format!("`{s}` is not a time: write e.g. \"3s\", \"250ms\" or 3000"),
-                        t.span(),
-                    )
-                }
+            match parse_quantity(s) {
+                Some((x, Type::Duration)) if x >= 0.0 && x.is_finite() => x * 1000.0,
+                _ => return bad(),
             }
         }
     };
@@ -195,6 +186,8 @@ fn quantity(v: &toml::Value, ty: &Type) -> Option<f32> {
                 ("mm", 0.001),
                 ("cm", 0.01),
                 ("ms", 0.001),
+                ("min", 60.0),
+                ("h", 3600.0),
                 ("deg", mindart_lang::mathf::PI / 180.0),
                 ("rad", 1.0),
                 ("m", 1.0),

@@ -66,6 +66,38 @@ fn d19_forager_golden_trace() {
     insta::assert_snapshot!(tr.to_jsonl());
 }
 
+/// D-3 and S-4 on `examples/timers.mbl`: `every 0.25min` is due when its state is entered
+/// (t = 0) and then every 15 s; `for 0.001h` holds the robot 3.6 s; after the third lap the
+/// program leaves the state at 30.1 s. The firmware equivalence tests run the same example.
+#[test]
+fn d3_every_fires_at_entry_then_once_per_period_in_minutes() {
+    let src = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../examples/timers.mbl"
+    ))
+    .expect("examples/timers.mbl is readable");
+    let m = compile("examples/timers.mbl", &src).expect("the timers example checks");
+    let script = Script::parse("seed = 1\n").unwrap();
+    let (_, _, tr) = run_scripted(&m, &script, 40_000, 100, 0).unwrap();
+    let starts = |b: (usize, usize)| -> Vec<u32> {
+        tr.events
+            .iter()
+            .filter(|e| e.event == Event::Start { b })
+            .map(|e| e.t_ms)
+            .collect()
+    };
+    assert_eq!(starts((0, 1)), vec![0, 15_000, 30_000], "Turn");
+    assert_eq!(
+        starts((0, 2)).first(),
+        Some(&3_700),
+        "Cruise after the 3.6 s turn"
+    );
+    assert!(tr
+        .events
+        .iter()
+        .any(|e| e.t_ms == 30_100 && e.event == Event::StateChange { from: 0, to: 1 }));
+}
+
 /// D-21: the same module and script give the same trace, twice.
 #[test]
 fn d21_forager_is_deterministic() {

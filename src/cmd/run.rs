@@ -3,6 +3,7 @@
 
 use super::{emit_diagnostics, usage_error, write_atomic, Format, EXIT_ERRORS};
 use mindart_lang::pipeline::compile_path;
+use mindart_lang::types::{parse_quantity, Type};
 use mindart_runtime::sim::{write_svg, Layout, Scenario};
 use mindart_runtime::team::{run_team, TeamConfig};
 use mindart_runtime::trace::{JsonlTrace, NoTrace};
@@ -67,26 +68,22 @@ fn parse_robots(s: &str) -> Result<usize, String> {
     }
 }
 
-/// `600s`, `250ms`, `20min`, or a bare number of seconds, to milliseconds.
+/// `600s`, `250ms`, `20min`, `1h`, or a bare number of seconds, to milliseconds (the duration
+/// units of MBL, S-4).
 pub fn parse_duration_ms(s: &str) -> Result<u32, String> {
     let s = s.trim();
-    let (num, scale) = if let Some(n) = s.strip_suffix("ms") {
-        (n, 1.0)
-    } else if let Some(n) = s.strip_suffix("min") {
-        (n, 60_000.0)
-    } else if let Some(n) = s.strip_suffix('s') {
-        (n, 1000.0)
-    } else {
-        (s, 1000.0)
+    let bad = || format!("`{s}` is not a duration (write e.g. 600s, 250ms, 20min or 1h)");
+    let secs = match s.parse::<f64>() {
+        Ok(v) => v,
+        Err(_) => match parse_quantity(s) {
+            Some((v, Type::Duration)) => v,
+            _ => return Err(bad()),
+        },
     };
-    let v: f64 = num
-        .trim()
-        .parse()
-        .map_err(|_| format!("`{s}` is not a duration (write e.g. 600s, 250ms or 20min)"))?;
-    if !v.is_finite() || v < 0.0 {
+    if !secs.is_finite() || secs < 0.0 {
         return Err(format!("`{s}` must be a non-negative duration"));
     }
-    Ok((v * scale).min(f64::from(u32::MAX)) as u32)
+    Ok((secs * 1000.0).min(f64::from(u32::MAX)) as u32)
 }
 
 pub fn run(a: RunArgs) -> u8 {

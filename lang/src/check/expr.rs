@@ -7,7 +7,7 @@
 use super::checker::{article, kind_word, Checker, Mode};
 use super::{Builtin, StackMethod, Symbol};
 use crate::diag::Diagnostic;
-use crate::syntax::ast::{self, BinOp, ExprKind, UnOp, Unit};
+use crate::syntax::ast::{self, BinOp, ExprKind, UnOp};
 use crate::types::{self, Type};
 
 /// Whether a value of type `found` may be used where `expected` is needed (rule T-3): equal
@@ -70,11 +70,7 @@ impl<'a, 't> Checker<'a, 't> {
         match &e.kind {
             ExprKind::Int(_) => Type::Int,
             ExprKind::Real(_) => Type::Real,
-            ExprKind::Quantity { unit, .. } => match unit {
-                Unit::M | Unit::Cm | Unit::Mm => Type::Length,
-                Unit::S | Unit::Ms => Type::Duration,
-                Unit::Deg | Unit::Rad => Type::Angle,
-            },
+            ExprKind::Quantity { unit, .. } => crate::types::unit_type(*unit),
             ExprKind::Bool(_) => Type::Bool,
             ExprKind::None => Type::NoneLit,
             ExprKind::Color(c) => {

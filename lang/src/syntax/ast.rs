@@ -291,6 +291,10 @@ pub enum Unit {
     Mm,
     S,
     Ms,
+    /// Minutes (60 s).
+    Min,
+    /// Hours (3600 s).
+    H,
     Deg,
     Rad,
 }
@@ -303,6 +307,8 @@ impl Unit {
             Unit::Mm => "mm",
             Unit::S => "s",
             Unit::Ms => "ms",
+            Unit::Min => "min",
+            Unit::H => "h",
             Unit::Deg => "deg",
             Unit::Rad => "rad",
         }
@@ -314,6 +320,8 @@ impl Unit {
             "mm" => Unit::Mm,
             "s" => Unit::S,
             "ms" => Unit::Ms,
+            "min" => Unit::Min,
+            "h" => Unit::H,
             "deg" => Unit::Deg,
             "rad" => Unit::Rad,
             _ => return None,
@@ -325,8 +333,32 @@ impl Unit {
             Unit::M | Unit::S | Unit::Rad => 1.0,
             Unit::Cm => 0.01,
             Unit::Mm | Unit::Ms => 0.001,
+            Unit::Min => 60.0,
+            Unit::H => 3600.0,
             Unit::Deg => std::f64::consts::PI / 180.0,
         }
+    }
+    /// Every unit suffix, as S-4 lists them.
+    pub const ALL: [Unit; 9] = [
+        Unit::M,
+        Unit::Cm,
+        Unit::Mm,
+        Unit::S,
+        Unit::Ms,
+        Unit::Min,
+        Unit::H,
+        Unit::Deg,
+        Unit::Rad,
+    ];
+    /// A quantity written outside MBL source (a command-line option, a script): a number with
+    /// an optional fraction and sign, then, glued or after spaces, one of the S-4 suffixes
+    /// (`250ms`, `1.5 h`). `None` when the number or the suffix is not one.
+    pub fn parse_quantity(text: &str) -> Option<(f64, Unit)> {
+        let t = text.trim();
+        let at = t.find(|c: char| c.is_ascii_alphabetic())?;
+        let (num, suffix) = t.split_at(at);
+        let v: f64 = num.trim().parse().ok()?;
+        Some((v, Unit::from_suffix(suffix)?))
     }
 }
 

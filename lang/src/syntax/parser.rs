@@ -1026,15 +1026,18 @@ fn unit_help(suffix: &str) -> String {
     let guess = match suffix {
         "sec" | "secs" | "second" | "seconds" => Some("s"),
         "msec" | "msecs" => Some("ms"),
+        "mins" | "minute" | "minutes" => Some("min"),
+        "hr" | "hrs" | "hour" | "hours" => Some("h"),
         "degree" | "degrees" | "degs" => Some("deg"),
         "radian" | "radians" | "rads" => Some("rad"),
         "meter" | "meters" | "metre" | "metres" => Some("m"),
         _ => None,
     };
+    let all: Vec<&str> = Unit::ALL.iter().map(|u| u.as_str()).collect();
+    let all = all.join(" ");
     match guess {
-        Some(g) => format!("units are m cm mm s ms deg rad: did you mean `{g}`?"),
-        None => "units are m cm mm s ms deg rad (written right after the number, as in `200ms`)"
-            .to_string(),
+        Some(g) => format!("units are {all}: did you mean `{g}`?"),
+        None => format!("units are {all} (written right after the number, as in `200ms`)"),
     }
 }
 

@@ -140,11 +140,7 @@ pub(super) fn literal(e: &ast::Expr) -> Result<(Value, Type), String> {
         },
         K::Real(x) => (Value::Num(*x as f32), Type::Real),
         K::Quantity { value, unit } => {
-            let ty = match unit {
-                ast::Unit::M | ast::Unit::Cm | ast::Unit::Mm => Type::Length,
-                ast::Unit::S | ast::Unit::Ms => Type::Duration,
-                ast::Unit::Deg | ast::Unit::Rad => Type::Angle,
-            };
+            let ty = crate::types::unit_type(*unit);
             (Value::Num((*value * unit.to_si()) as f32), ty)
         }
         K::Bool(b) => (Value::Bool(*b), Type::Bool),
