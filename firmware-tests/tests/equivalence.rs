@@ -170,3 +170,25 @@ fn f2_mini_firmware_makes_the_interpreters_port_calls() {
         panic!("{d}");
     }
 }
+
+/// D-3 and S-4 in the firmware: `examples/timers.mbl`'s `every 0.25min` behavior starts at
+/// state entry and then every 15 s (0, 15 s, 30 s), its `for 0.001h` lasts 3.6 s, and the
+/// trace equals the interpreter's.
+#[test]
+fn f2_timers_fire_on_time_in_the_firmware() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/timers.mbl");
+    let (module, _) = fixtures::load(&fixtures::Origin::File(path)).expect("timers checks");
+    let script = "seed = 1\n";
+    let mut port = ScriptedPort::from_toml(&module, script).expect("binds");
+    let got = firmware_tests::ex_timers::adapter::run(&mut port, 40_000, DT, 0, &mut |p, now| {
+        p.set_time(now)
+    });
+    let starts: Vec<u32> = got
+        .iter()
+        .filter(|e| e.event == mindart_runtime::trace::Event::Start { b: (0, 1) })
+        .map(|e| e.t_ms)
+        .collect();
+    assert_eq!(starts, vec![0, 15_000, 30_000]);
+    let want = interp_trace(&module, script, &History::new(), 40_000);
+    assert_eq!(first_difference(&want, &got), None);
+}
