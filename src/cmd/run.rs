@@ -23,17 +23,19 @@ pub struct RunArgs {
     /// Scenario file (TOML; keys it leaves out keep the embedded default's values)
     #[arg(long, value_name = "FILE.toml")]
     scenario: Option<PathBuf>,
-    /// Team size (1 to 1,000,000)
-    #[arg(long, default_value_t = 1, value_parser = parse_robots)]
-    robots: usize,
-    /// Target layout
-    #[arg(long, value_enum, default_value = "uniform")]
-    layout: LayoutArg,
+    /// Team size (1 to 1,000,000); shorthand for `--set robots.count=N`, and like every flag
+    /// it wins over the scenario file and `--set` (default: the scenario's `robots.count`)
+    #[arg(long, value_parser = parse_robots)]
+    robots: Option<usize>,
+    /// Target layout; shorthand for `--set targets.layout=L` (default: the scenario's)
+    #[arg(long, value_enum)]
+    layout: Option<LayoutArg>,
     /// Master seed: the same seed gives the same run, byte for byte
     #[arg(long, default_value_t = 1)]
     seed: u64,
     /// Override a program or platform param (`localize_time=18s`) or, with a dotted key, a
-    /// scenario figure (`robots.speed=0.3m/s`); repeatable
+    /// scenario figure (`robots.speed=0.3m/s`; `robots=4` and `layout=clumped` are the
+    /// scenario's `robots.count` and `targets.layout`); repeatable, wins over the scenario file
     #[arg(long = "set", value_name = "KEY=VALUE")]
     set: Vec<String>,
     /// Stop at this simulated time even if targets remain (e.g. `600s`, `20min`)
@@ -89,12 +91,17 @@ pub fn parse_duration_ms(s: &str) -> Result<u32, String> {
     Ok((v * scale).min(f64::from(u32::MAX)) as u32)
 }
 
+/// `--set` pairs split into (scenario overrides, program param overrides): a dotted key, or
+/// one of the scenario aliases `robots` and `layout`, is the scenario's.
+pub fn split_sets(sets: &[String]) -> (Vec<String>, Vec<String>) {
+    sets.iter().cloned().partition(|kv| {
+        let key = kv.split('=').next().unwrap_or("").trim();
+        key.contains('.') || mindart_runtime::sim::scenario::SET_ALIASES.contains(&key)
+    })
+}
+
 pub fn run(a: RunArgs) -> u8 {
-    let (param_sets, scenario_sets): (Vec<String>, Vec<String>) = a
-        .set
-        .iter()
-        .cloned()
-        .partition(|kv| !kv.split('=').next().unwrap_or("").contains('.'));
+    let (scenario_sets, param_sets) = split_sets(&a.set);
     let c = match compile_path(&a.file, &param_sets) {
         Ok(c) => c,
         Err(e) => return usage_error(format!("cannot read {}: {e}", a.file.display())),
@@ -139,7 +146,15 @@ pub fn run(a: RunArgs) -> u8 {
             return usage_error(e);
         }
     }
-    if let Err(e) = scenario.check_team(a.robots) {
+    // Precedence (docs/spec.md, "Inputs"): embedded default < scenario file < `--set` <
+    // explicit flags; a flag the user did not pass leaves the scenario's value alone.
+    let robots = a.robots.unwrap_or(scenario.robots.count.max(1));
+    let layout = match a.layout {
+        Some(LayoutArg::Uniform) => Layout::Uniform,
+        Some(LayoutArg::Clumped) => Layout::Clumped,
+        None => scenario.targets.layout,
+    };
+    if let Err(e) = scenario.check_team(robots) {
         return usage_error(e);
     }
     // A trace that cannot be written is refused before the run, not after it.
@@ -149,11 +164,8 @@ pub fn run(a: RunArgs) -> u8 {
         }
     }
     let cfg = TeamConfig {
-        robots: a.robots,
-        layout: match a.layout {
-            LayoutArg::Uniform => Layout::Uniform,
-            LayoutArg::Clumped => Layout::Clumped,
-        },
+        robots,
+        layout,
         seed: a.seed,
         until_ms: a.until,
         dt_ms: None,

@@ -246,6 +246,10 @@ impl std::error::Error for ScenarioError {}
 type Q = Spanned<String>;
 type Pair = Spanned<Vec<Q>>;
 
+/// `--set` keys without a section that name scenario keys: `robots` is `robots.count`,
+/// `layout` is `targets.layout`.
+pub const SET_ALIASES: [&str; 2] = ["robots", "layout"];
+
 /// The largest team a scenario, `run --robots` or a plan may ask for (docs/spec.md, resource
 /// limits); checked before anything is allocated for the team.
 pub const MAX_ROBOTS: usize = 1_000_000;

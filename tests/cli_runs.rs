@@ -1,0 +1,146 @@
+//! `mindartc run` and `experiment` as a researcher uses them on their own program: inputs
+//! honored by precedence (TEAM-0), a closed stdout, the trace and the summaries. Every test
+//! runs from a temporary directory outside the repository.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn repo(rel: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(rel)
+}
+
+fn mindartc_in(dir: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_mindartc"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .unwrap_or_else(|e| panic!("cannot run mindartc: {e}"))
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn tmp() -> tempfile::TempDir {
+    tempfile::tempdir().unwrap_or_else(|e| panic!("tempdir: {e}"))
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap_or_else(|e| panic!("write {}: {e}", p.display()));
+    p
+}
+
+fn patrol() -> String {
+    repo("examples/patrol.mbl").display().to_string()
+}
+
+/// `run --json` of the patrol program for 5 s with `extra` arguments: (robots, layout).
+fn team_of(dir: &Path, extra: &[&str]) -> (u64, String) {
+    let p = patrol();
+    let mut args = vec!["run", p.as_str(), "--until", "5s", "--json"];
+    args.extend_from_slice(extra);
+    let o = mindartc_in(dir, &args);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout)
+        .unwrap_or_else(|e| panic!("not JSON: {e}: {}", String::from_utf8_lossy(&o.stdout)));
+    (
+        v["robots"].as_u64().unwrap_or(0),
+        v["layout"].as_str().unwrap_or("").to_string(),
+    )
+}
+
+const THREE_CLUMPED: &str = "[robots]\ncount = 3\n[targets]\nlayout = \"clumped\"\n";
+
+#[test]
+fn team0_embedded_default_is_one_robot_uniform() {
+    let d = tmp();
+    assert_eq!(team_of(d.path(), &[]), (1, "uniform".into()));
+}
+
+#[test]
+fn team0_scenario_file_wins_over_the_default() {
+    let d = tmp();
+    write(d.path(), "s.toml", THREE_CLUMPED);
+    assert_eq!(
+        team_of(d.path(), &["--scenario", "s.toml"]),
+        (3, "clumped".into())
+    );
+}
+
+#[test]
+fn team0_set_wins_over_the_file_with_keys_and_aliases() {
+    let d = tmp();
+    write(d.path(), "s.toml", THREE_CLUMPED);
+    assert_eq!(
+        team_of(
+            d.path(),
+            &[
+                "--scenario",
+                "s.toml",
+                "--set",
+                "robots.count=4",
+                "--set",
+                "targets.layout=uniform"
+            ]
+        ),
+        (4, "uniform".into())
+    );
+    assert_eq!(
+        team_of(
+            d.path(),
+            &[
+                "--scenario",
+                "s.toml",
+                "--set",
+                "robots=5",
+                "--set",
+                "layout=uniform"
+            ]
+        ),
+        (5, "uniform".into())
+    );
+    // Without a file, the aliases set the default scenario's keys.
+    assert_eq!(
+        team_of(d.path(), &["--set", "robots=2", "--set", "layout=clumped"]),
+        (2, "clumped".into())
+    );
+}
+
+#[test]
+fn team0_explicit_flags_win_over_set_and_file() {
+    let d = tmp();
+    write(d.path(), "s.toml", THREE_CLUMPED);
+    assert_eq!(
+        team_of(
+            d.path(),
+            &[
+                "--scenario",
+                "s.toml",
+                "--set",
+                "robots=4",
+                "--robots",
+                "2",
+                "--layout",
+                "uniform"
+            ]
+        ),
+        (2, "uniform".into())
+    );
+    // Only the flag that was passed overrides: the layout stays the file's.
+    assert_eq!(
+        team_of(d.path(), &["--scenario", "s.toml", "--robots", "2"]),
+        (2, "clumped".into())
+    );
+}
+
+#[test]
+fn team0_a_bad_alias_value_is_a_located_scenario_error() {
+    let d = tmp();
+    let p = patrol();
+    let o = mindartc_in(d.path(), &["run", &p, "--set", "layout=spiral"]);
+    assert_eq!(o.status.code(), Some(2));
+    let e = stderr(&o);
+    assert!(e.contains("--set") && e.contains("layout"), "{e}");
+    assert!(!e.contains("E0601"), "an alias is not a program param: {e}");
+}
