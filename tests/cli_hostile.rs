@@ -93,7 +93,7 @@ fn closed_pipe_ends_quietly() {
         drop(child.stderr.take());
         let status = child.wait().unwrap_or_else(|e| panic!("{e}"));
         // 101 would be a panic, a signal no code at all.
-        assert!(matches!(status.code(), Some(0..=2)), "{args:?}: {status:?}");
+        assert_eq!(status.code(), Some(0), "{args:?}: {status:?}");
     }
 }
 

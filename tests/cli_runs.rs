@@ -3,7 +3,7 @@
 //! runs from a temporary directory outside the repository.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::{Command, Output, Stdio};
 
 fn repo(rel: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join(rel)
@@ -143,4 +143,52 @@ fn team0_a_bad_alias_value_is_a_located_scenario_error() {
     let e = stderr(&o);
     assert!(e.contains("--set") && e.contains("layout"), "{e}");
     assert!(!e.contains("E0601"), "an alias is not a program param: {e}");
+}
+
+/// Run with stdout and stderr closed before the first write: the exit status.
+fn closed_pipe_status(dir: &Path, args: &[&str]) -> Option<i32> {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_mindartc"))
+        .args(args)
+        .current_dir(dir)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap_or_else(|e| panic!("{e}"));
+    drop(child.stdout.take());
+    drop(child.stderr.take());
+    child.wait().unwrap_or_else(|e| panic!("{e}")).code()
+}
+
+#[test]
+fn cli1_closed_stdout_ends_every_command_quietly_with_success() {
+    let d = tmp();
+    let p = patrol();
+    let forager = repo("examples/forager.mbl").display().to_string();
+    write(
+        d.path(),
+        "plan.toml",
+        "robots = [1]\nlayouts = [\"uniform\"]\nlocalization = [\"none\"]\nruns = 1\ncap_s = 5.0\n",
+    );
+    let runs: [&[&str]; 8] = [
+        &["run", &p, "--until", "5s", "--json"],
+        &["run", &p, "--until", "5s"],
+        &["check", &p, "--report"],
+        &["graph", &p],
+        &["explain", "E0301"],
+        &[
+            "experiment",
+            "plan.toml",
+            "--program",
+            &forager,
+            "--quiet",
+            "--out",
+            "o1",
+        ],
+        &["merge", "o1", "--out", "o2", "--force"],
+        &["--help"],
+    ];
+    for args in runs {
+        // 101 would be a panic, a signal no code at all.
+        assert_eq!(closed_pipe_status(d.path(), args), Some(0), "{args:?}");
+    }
 }

@@ -94,8 +94,9 @@ pub fn plural(n: usize) -> &'static str {
     }
 }
 
-/// Exit code when stdout or stderr was closed under us (`mindartc check … | head -1`).
-pub const EXIT_CLOSED: u8 = EXIT_USAGE;
+/// Exit code when stdout or stderr was closed under us (`mindartc run F --json | head`): the
+/// reader took what it wanted, which is success (CLI-1).
+pub const EXIT_CLOSED: u8 = 0;
 
 /// End the process quietly when output cannot be written because the reader went away.
 pub fn quit_if_closed(r: std::io::Result<()>) {
@@ -107,7 +108,7 @@ pub fn quit_if_closed(r: std::io::Result<()>) {
 }
 
 /// `print!`/`eprint!` panic when the other end of the pipe is closed; this hook turns exactly
-/// that panic into a quiet exit (code 2, nothing printed), and leaves every other panic alone.
+/// that panic into a quiet exit (code 0, nothing printed), and leaves every other panic alone.
 pub fn install_closed_pipe_hook() {
     let default = std::panic::take_hook();
     std::panic::set_hook(Box::new(move |info| {
