@@ -192,3 +192,141 @@ fn cli1_closed_stdout_ends_every_command_quietly_with_success() {
         assert_eq!(closed_pipe_status(d.path(), args), Some(0), "{args:?}");
     }
 }
+
+const LOCALIZER: &str = "import \"mindart\"\n\nprogram Loc on MinDART {\n    var fix: option<pose> = none\n    var n: int = 0\n\n    initial state Scan {\n        behavior Look priority 1 always {\n            fix = localize()\n            n = n + 1\n            drive(0.5, 0.5) for 1s\n        }\n    }\n}\n";
+
+fn jsonl(path: &Path) -> Vec<serde_json::Value> {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{e}"));
+    text.lines()
+        .map(|l| serde_json::from_str(l).unwrap_or_else(|e| panic!("not JSON: {l}: {e}")))
+        .collect()
+}
+
+fn events<'a>(recs: &'a [serde_json::Value], name: &str) -> Vec<&'a serde_json::Value> {
+    recs.iter().filter(|r| r["event"] == name).collect()
+}
+
+#[test]
+fn team5a_trace_has_a_versioned_header_that_names_every_index() {
+    let d = tmp();
+    write(d.path(), "loc.mbl", LOCALIZER);
+    write(
+        d.path(),
+        "s.toml",
+        "[robots]\ncount = 2\n[faults]\ndeaths = [ { robot = 1, at = \"3s\" } ]\n",
+    );
+    let o = mindartc_in(
+        d.path(),
+        &[
+            "run",
+            "loc.mbl",
+            "--scenario",
+            "s.toml",
+            "--until",
+            "20s",
+            "--trace",
+            "t.jsonl",
+            "--trace-every",
+            "5",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let path = d.path().join("t.jsonl");
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        let mode = std::fs::metadata(&path).map(|m| m.permissions().mode() & 0o777);
+        assert_eq!(mode.ok(), Some(0o644));
+    }
+    let recs = jsonl(&path);
+    let h = &recs[0];
+    assert_eq!(h["record"], "header");
+    assert_eq!(h["format"], "mindartc-trace");
+    assert_eq!(h["version"], 1);
+    assert_eq!(h["program"]["name"], "Loc");
+    assert_eq!(h["program"]["path"], "loc.mbl");
+    assert!(h["program"]["hash"]
+        .as_str()
+        .is_some_and(|s| s.starts_with("fnv1a64:")));
+    assert_eq!(h["scenario"]["path"], "s.toml");
+    assert_eq!(h["robots"], 2);
+    assert_eq!(h["trace_every"], 5);
+    assert_eq!(h["states"], serde_json::json!(["Scan"]));
+    assert_eq!(h["behaviors"], serde_json::json!([["Look"]]));
+    assert_eq!(h["vars"], serde_json::json!(["fix", "n"]));
+    for table in ["sensors", "actuators", "ops", "devices"] {
+        assert!(
+            h[table].as_array().is_some_and(|a| !a.is_empty()),
+            "{table}"
+        );
+    }
+    // Every op index an event carries names an op of the header.
+    let ops = h["ops"].as_array().cloned().unwrap_or_default();
+    for e in events(&recs, "OpStart") {
+        let i = e["op"].as_u64().unwrap_or(u64::MAX) as usize;
+        assert!(i < ops.len(), "{e}");
+    }
+    // Poses at ticks 0, 5, 10, ...: 200 ticks of 100 ms.
+    let poses = events(&recs, "Poses");
+    assert_eq!(poses.len(), 40);
+    assert_eq!(poses[1]["t_ms"], 500);
+    assert_eq!(poses[0]["poses"].as_array().map(Vec::len), Some(2));
+    assert_eq!(events(&recs, "TargetAppear").len(), 9);
+    let deaths = events(&recs, "Death");
+    assert_eq!(deaths.len(), 1);
+    assert_eq!(
+        (deaths[0]["robot"].clone(), deaths[0]["t_ms"].clone()),
+        (1.into(), 3000.into())
+    );
+    // The dead robot's program stops: no event of robot 1 after its death.
+    assert!(!recs
+        .iter()
+        .any(|r| r["robot"] == 1 && r["t_ms"].as_u64().is_some_and(|t| t > 3000)));
+    let loc = events(&recs, "Localized");
+    assert!(!loc.is_empty());
+    for l in loc {
+        assert_eq!(l["truth"].as_array().map(Vec::len), Some(3), "{l}");
+        if l["ok"] == true {
+            assert_eq!(l["estimate"].as_array().map(Vec::len), Some(3), "{l}");
+        }
+    }
+}
+
+#[test]
+fn team5a_dropouts_are_fault_events() {
+    let d = tmp();
+    write(d.path(), "loc.mbl", LOCALIZER);
+    write(d.path(), "s.toml", "[faults]\nsensor_dropout = 0.5\n");
+    let o = mindartc_in(
+        d.path(),
+        &[
+            "run",
+            "loc.mbl",
+            "--scenario",
+            "s.toml",
+            "--until",
+            "30s",
+            "--trace",
+            "t.jsonl",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let recs = jsonl(&d.path().join("t.jsonl"));
+    let drops = events(&recs, "Dropout");
+    assert!(!drops.is_empty());
+    // `what` names a sensor or an op of the header.
+    let h = &recs[0];
+    let named = |e: &&serde_json::Value| {
+        ["sensors", "ops"]
+            .iter()
+            .any(|t| h[*t].as_array().is_some_and(|a| a.contains(&e["what"])))
+    };
+    assert!(drops.iter().all(named), "{drops:?}");
+    // Each lost localization is a failed one.
+    let lost = drops.iter().filter(|e| e["what"] == "localize").count();
+    let failed = events(&recs, "Localized")
+        .iter()
+        .filter(|l| l["ok"] == false && l["estimate"].is_null())
+        .count();
+    assert!(lost > 0 && failed >= lost);
+}

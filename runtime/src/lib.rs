@@ -8,6 +8,7 @@ pub mod experiment;
 pub mod interp;
 pub mod port;
 mod prefetch;
+pub mod provenance;
 pub mod scripted;
 pub mod sim;
 pub mod team;

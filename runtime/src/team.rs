@@ -9,7 +9,7 @@
 
 use crate::interp::Interp;
 use crate::sim::{BindError, Binding, Layout, Scenario, World, WorldEvent};
-use crate::trace::{Event, TraceSink};
+use crate::trace::{rounded_pose, Event, TraceSink, TRACE_FORMAT_VERSION};
 use mindart_lang::analysis::Analysis;
 use mindart_lang::ir::{Bound, Module};
 use serde::Serialize;
@@ -116,6 +116,13 @@ pub struct Team<'m> {
     now_ms: u32,
     ticks: u64,
     robot_ticks: u64,
+    /// Poses go to the trace every this many ticks (at least 1).
+    trace_every: u64,
+    next_poses_tick: u64,
+    /// Scenario deaths of this team's robots, by time: (at_ms, robot); `next_death` is the
+    /// first not yet reached.
+    deaths: Vec<(u32, usize)>,
+    next_death: usize,
 }
 
 impl<'m> Team<'m> {
@@ -131,6 +138,16 @@ impl<'m> Team<'m> {
         // Clones of one program share its layout (what never changes), so a large team keeps
         // one copy of it in cache.
         let programs = vec![Interp::new(module); world.robots()];
+        let mut deaths: Vec<(u32, usize)> = scenario
+            .faults
+            .deaths
+            .iter()
+            .filter(|d| d.robot < world.robots())
+            .map(|d| (d.at_ms, d.robot))
+            .collect();
+        deaths.sort_unstable();
+        // A robot listed twice dies at its first time (as the world has it).
+        deaths.dedup_by_key(|d| d.1);
         Ok(Team {
             module,
             cfg: cfg.clone(),
@@ -142,6 +159,74 @@ impl<'m> Team<'m> {
             now_ms: 0,
             ticks: 0,
             robot_ticks: 0,
+            trace_every: 1,
+            next_poses_tick: 0,
+            deaths,
+            next_death: 0,
+        })
+    }
+
+    /// Record the robots' poses in the trace every `k`-th tick (`--trace-every`; 0 is 1).
+    pub fn set_trace_every(&mut self, k: u64) {
+        self.trace_every = k.max(1);
+    }
+
+    /// The trace file's header record (docs/spec.md, "The trace file"): the format and its
+    /// version, the run's inputs, and the tables that name the indices events carry (states,
+    /// behaviors per state, sensors, actuators, ops, devices, vars), so a reader needs
+    /// nothing else to replay the run. The command line adds the program's and scenario's
+    /// path and content hash.
+    pub fn trace_header(&self) -> serde_json::Value {
+        let m = self.module;
+        let p = &m.platform;
+        let names = |v: Vec<&str>| serde_json::json!(v);
+        let sc = self.world.scenario();
+        let xy = |q: (f64, f64)| [q.0, q.1];
+        let landmarks: Vec<serde_json::Value> = self
+            .world
+            .landmark_positions()
+            .iter()
+            .zip(sc.landmarks.colors)
+            .map(|(q, c)| {
+                serde_json::json!({
+                    "position": xy(*q),
+                    "color": mindart_lang::types::COLORS.get(usize::from(c)).copied().unwrap_or("?"),
+                })
+            })
+            .collect();
+        serde_json::json!({
+            "record": "header",
+            "format": "mindartc-trace",
+            "version": TRACE_FORMAT_VERSION,
+            "program": { "name": m.name },
+            "platform": p.name,
+            "robots": self.world.robots(),
+            "layout": self.cfg.layout.name(),
+            "seed": self.cfg.seed,
+            "dt_ms": self.dt_ms,
+            "until_ms": self.cfg.until_ms,
+            "trace_every": self.trace_every,
+            "states": names(m.states.iter().map(|s| s.name.as_str()).collect()),
+            "behaviors": m.states.iter().map(|s| s.behaviors.iter().map(|b| b.name.as_str()).collect::<Vec<_>>()).collect::<Vec<_>>(),
+            "sensors": names(p.sensors.iter().map(|s| s.name.as_str()).collect()),
+            "actuators": names(p.actuators.iter().map(|a| a.name.as_str()).collect()),
+            "ops": names(p.ops.iter().map(|o| o.name.as_str()).collect()),
+            "devices": names(p.devices.iter().map(|d| d.name.as_str()).collect()),
+            "vars": names(m.vars.iter().map(|v| v.name.as_str()).collect()),
+            "scenario": {
+                "name": sc.name,
+                "arena": {
+                    "origin": xy(sc.arena.origin),
+                    "width": sc.arena.width,
+                    "height": sc.arena.height,
+                    "obstacles": sc.arena.obstacles.iter().map(|o| serde_json::json!({"min": xy(o.min), "max": xy(o.max)})).collect::<Vec<_>>(),
+                },
+                "home": { "position": xy(sc.home.position), "radius": sc.home.radius },
+                "landmarks": landmarks,
+                "robot_radius": sc.robots.radius,
+                "targets": self.world.targets().len(),
+                "deaths": self.deaths.iter().map(|&(at, r)| serde_json::json!({"robot": r, "at_ms": at})).collect::<Vec<_>>(),
+            },
         })
     }
 
@@ -154,6 +239,35 @@ impl<'m> Team<'m> {
     /// on its own port, then the world steps, then the step's world events join the trace.
     pub fn tick(&mut self, trace: &mut impl TraceSink) {
         let now = self.now_ms;
+        // Team events, before the programs tick: where the targets start (first tick), who
+        // died since the last tick, and every pose each `trace_every`-th tick. Nothing is
+        // built when the sink is off.
+        while let Some(&(at, robot)) = self.deaths.get(self.next_death) {
+            if at > now {
+                break;
+            }
+            self.next_death += 1;
+            if trace.enabled() {
+                trace.set_robot(robot as u32);
+                trace.record(at, Event::Death);
+            }
+        }
+        if trace.enabled() {
+            if self.ticks == 0 {
+                for (target, (q, _)) in self.world.targets().into_iter().enumerate() {
+                    let [x, y, _] = rounded_pose((q.0, q.1, 0.0));
+                    trace.set_robot(0);
+                    trace.record(now, Event::TargetAppear { target, x, y });
+                }
+            }
+            if self.ticks >= self.next_poses_tick {
+                self.next_poses_tick = self.ticks + self.trace_every;
+                let poses: Vec<[f64; 3]> = (0..self.world.robots())
+                    .map(|r| rounded_pose(self.world.robot_pose(r)))
+                    .collect();
+                trace.poses(now, &poses);
+            }
+        }
         for r in 0..self.programs.len() {
             // Ask for the next robot's records now: with thousands of robots they are no
             // longer in cache, and the hint lets the misses overlap this robot's work.
@@ -255,7 +369,22 @@ fn record_world_event(trace: &mut impl TraceSink, ev: WorldEvent) {
             t_ms,
         } => (robot, t_ms, Event::Returned { target }),
         WorldEvent::Collision { a, b, t_ms } => (a, t_ms, Event::Collision { with: b }),
-        WorldEvent::Localized { robot, ok, t_ms } => (robot, t_ms, Event::Localized { ok }),
+        WorldEvent::Localized {
+            robot,
+            ok,
+            estimate,
+            truth,
+            t_ms,
+        } => (
+            robot,
+            t_ms,
+            Event::Localized {
+                ok,
+                estimate: estimate.map(rounded_pose),
+                truth: rounded_pose(truth),
+            },
+        ),
+        WorldEvent::Dropout { robot, what, t_ms } => (robot, t_ms, Event::Dropout { what }),
     };
     trace.set_robot(robot as u32);
     trace.record(t_ms, event);

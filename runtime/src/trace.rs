@@ -116,10 +116,37 @@ pub enum Event {
     Collision {
         with: usize,
     },
-    /// World event: this robot's `localize` ended, with a fix or without.
+    /// World event: this robot's `localize` ended, with a fix or without: the fix
+    /// (`[x, y, heading]`, world frame, m and rad; `null` without one) and the true pose.
     Localized {
         ok: bool,
+        estimate: Option<[f64; 3]>,
+        truth: [f64; 3],
     },
+    /// Team event (before the first tick): target `target` lies at `(x, y)`, m.
+    TargetAppear {
+        target: usize,
+        x: f64,
+        y: f64,
+    },
+    /// Team event: this robot died (scenario `faults.deaths`); it no longer ticks or moves.
+    Death,
+    /// World event: a fault (scenario `faults.sensor_dropout`) lost this read or op: `what`
+    /// names the sensor or op.
+    Dropout {
+        what: &'static str,
+    },
+}
+
+/// The version of the trace file format (docs/spec.md, "The trace file"); bumped whenever a
+/// record's meaning or shape changes, so a viewer can refuse what it does not know.
+pub const TRACE_FORMAT_VERSION: u32 = 1;
+
+/// A pose rounded for the trace: millimetres and milliradians are finer than the simulator's
+/// noise, and keep a long trace small.
+pub fn rounded_pose(p: (f64, f64, f64)) -> [f64; 3] {
+    let r = |v: f64| (v * 1000.0).round() / 1000.0;
+    [r(p.0), r(p.1), r(p.2)]
 }
 
 /// One line of the trace.
@@ -147,6 +174,9 @@ pub trait TraceSink {
     /// The robot the next events belong to (a team run interleaves robots in one sink).
     /// Single-robot sinks may ignore it.
     fn set_robot(&mut self, _robot: u32) {}
+    /// Every robot's pose at `t_ms` (`[x, y, heading]` by robot index), when the team runner
+    /// samples them (`--trace-every`). Sinks that keep only program events ignore it.
+    fn poses(&mut self, _t_ms: u32, _poses: &[[f64; 3]]) {}
 }
 
 /// Discards everything; the interpreter builds no events for it.
@@ -217,6 +247,16 @@ impl<W: Write> JsonlTrace<W> {
             error: None,
         }
     }
+    /// Write one JSON object as a line of its own (the trace file's header record).
+    pub fn write_record(&mut self, record: &serde_json::Value) {
+        if self.error.is_some() {
+            return;
+        }
+        if let Err(e) = writeln!(self.out, "{record}") {
+            self.error = Some(e);
+        }
+    }
+
     /// Flushes and returns the writer, or the first error met.
     pub fn finish(mut self) -> std::io::Result<W> {
         if let Some(e) = self.error.take() {
@@ -247,5 +287,9 @@ impl<W: Write> TraceSink for JsonlTrace<W> {
     }
     fn set_robot(&mut self, robot: u32) {
         self.robot = robot;
+    }
+    fn poses(&mut self, t_ms: u32, poses: &[[f64; 3]]) {
+        let record = serde_json::json!({ "t_ms": t_ms, "event": "Poses", "poses": poses });
+        self.write_record(&record);
     }
 }

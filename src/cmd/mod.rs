@@ -125,6 +125,17 @@ pub fn install_closed_pipe_hook() {
     }));
 }
 
+/// The content hash of a compiled program's own file (the first source loaded; imports of the
+/// standard library are part of mindartc's version).
+pub fn program_hash(c: &mindart_lang::pipeline::Compiled) -> String {
+    let text = c
+        .sources
+        .files()
+        .next()
+        .map_or("", |(_, f)| f.text.as_str());
+    mindart_runtime::provenance::content_hash(text.as_bytes())
+}
+
 /// `error: ...` for usage and I/O problems, on stderr.
 pub fn usage_error(msg: impl std::fmt::Display) -> u8 {
     let msg = msg.to_string();
@@ -153,6 +164,15 @@ pub fn check_writable(path: &std::path::Path) -> std::io::Result<()> {
     tempfile::NamedTempFile::new_in(&dir).map(drop)
 }
 
+#[cfg(unix)]
+fn set_plain_file_mode(path: &std::path::Path) {
+    use std::os::unix::fs::PermissionsExt;
+    let _ = std::fs::set_permissions(path, std::fs::Permissions::from_mode(0o644));
+}
+
+#[cfg(not(unix))]
+fn set_plain_file_mode(_path: &std::path::Path) {}
+
 /// Write a file atomically: a temporary file in the same directory, then rename, so a reader
 /// never sees a half-written file and a failure leaves the old file intact.
 pub fn write_atomic(path: &std::path::Path, bytes: &[u8]) -> std::io::Result<()> {
@@ -163,8 +183,13 @@ pub fn write_atomic(path: &std::path::Path, bytes: &[u8]) -> std::io::Result<()>
     let mut tmp = tempfile::NamedTempFile::new_in(&dir)?;
     tmp.write_all(bytes)?;
     tmp.as_file().sync_all()?;
-    if let Ok(meta) = std::fs::metadata(path) {
-        let _ = std::fs::set_permissions(tmp.path(), meta.permissions());
+    // A temporary file is created 0600; an output is a plain file others may read (0644, as
+    // `cp` would make it), or keeps the mode of the file it replaces.
+    match std::fs::metadata(path) {
+        Ok(meta) => {
+            let _ = std::fs::set_permissions(tmp.path(), meta.permissions());
+        }
+        Err(_) => set_plain_file_mode(tmp.path()),
     }
     tmp.persist(path).map_err(|e| e.error)?;
     Ok(())

@@ -3,8 +3,9 @@
 
 use super::{emit_diagnostics, usage_error, write_atomic, Format, EXIT_ERRORS};
 use mindart_lang::pipeline::compile_path;
+use mindart_runtime::provenance::content_hash;
 use mindart_runtime::sim::{write_svg, Layout, Scenario};
-use mindart_runtime::team::{run_team, TeamConfig};
+use mindart_runtime::team::{run_team, Team, TeamConfig};
 use mindart_runtime::trace::{JsonlTrace, NoTrace};
 use std::path::PathBuf;
 
@@ -41,9 +42,13 @@ pub struct RunArgs {
     /// Stop at this simulated time even if targets remain (e.g. `600s`, `20min`)
     #[arg(long, default_value = "3600s", value_parser = parse_duration_ms)]
     until: u32,
-    /// Write the event trace as JSON lines
+    /// Write the trace as JSON lines: a header record naming everything the events index,
+    /// robot poses, program and world events (docs/spec.md, "The trace file")
     #[arg(long, value_name = "FILE.jsonl")]
     trace: Option<PathBuf>,
+    /// With `--trace`: record the robots' poses every K-th tick (1 = every tick)
+    #[arg(long, value_name = "K", default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
+    trace_every: u64,
     /// Draw the arena, landmarks, home, targets and each robot's path
     #[arg(long, value_name = "FILE.svg")]
     svg: Option<PathBuf>,
@@ -128,15 +133,19 @@ pub fn run(a: RunArgs) -> u8 {
         );
         return EXIT_ERRORS;
     };
-    let mut scenario = match &a.scenario {
-        None => Scenario::default_scenario(),
+    let scenario_text = match &a.scenario {
+        None => None,
         Some(p) => match mindart_lang::source::read_text(std::path::Path::new(p)) {
-            Ok(text) => match Scenario::from_toml_str(&p.display().to_string(), &text) {
-                Ok(s) => s,
-                Err(e) => return usage_error(e),
-            },
+            Ok(text) => Some(text),
             Err(e) => return usage_error(format!("cannot read {}: {e}", p.display())),
         },
+    };
+    let mut scenario = match (&a.scenario, &scenario_text) {
+        (Some(p), Some(text)) => match Scenario::from_toml_str(&p.display().to_string(), text) {
+            Ok(s) => s,
+            Err(e) => return usage_error(e),
+        },
+        _ => Scenario::default_scenario(),
     };
     for kv in &scenario_sets {
         let Some((k, v)) = kv.split_once('=') else {
@@ -174,8 +183,26 @@ pub fn run(a: RunArgs) -> u8 {
     let result = match &a.trace {
         None => run_team(module, &scenario, &cfg, &mut NoTrace),
         Some(path) => {
+            let header = |mut h: serde_json::Value| {
+                h["program"]["path"] = serde_json::json!(a.file.display().to_string());
+                h["program"]["hash"] = serde_json::json!(super::program_hash(&c));
+                h["scenario"]["path"] =
+                    serde_json::json!(a.scenario.as_ref().map(|p| p.display().to_string()));
+                h["scenario"]["hash"] =
+                    serde_json::json!(scenario_text.as_deref().map(|t| content_hash(t.as_bytes())));
+                h["scenario"]["set"] = serde_json::json!(scenario_sets);
+                h["params_set"] = serde_json::json!(param_sets);
+                h
+            };
             let mut buf = JsonlTrace::new(0, Vec::new());
-            let r = run_team(module, &scenario, &cfg, &mut buf);
+            let r = Team::new(module, &scenario, &cfg).map(|mut team| {
+                team.set_trace_every(a.trace_every);
+                buf.write_record(&header(team.trace_header()));
+                while !team.done() {
+                    team.tick(&mut buf);
+                }
+                team.finish()
+            });
             if r.is_ok() {
                 match buf.finish() {
                     Ok(bytes) => {

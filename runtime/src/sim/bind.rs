@@ -23,6 +23,16 @@ pub enum SimSensor {
     Holding,
 }
 
+impl SimSensor {
+    /// The platform name it binds to.
+    pub fn name(self) -> &'static str {
+        KNOWN_SENSORS
+            .iter()
+            .find(|k| k.1 == self)
+            .map_or("sensor", |k| k.0)
+    }
+}
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum SimActuator {
     Drive,
@@ -231,7 +241,7 @@ impl RobotPort for SimPort<'_> {
             SimSensor::Holding => w.robots[i].holding.is_some(),
         };
         // A dropout loses the reading: the sensor reports false.
-        Value::Bool(v && !w.dropped(i))
+        Value::Bool(v && !w.dropped(i, s.name(), self.now_ms))
     }
 
     fn command(&mut self, actuator: ActuatorId, args: &[Value]) {

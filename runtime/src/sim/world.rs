@@ -69,14 +69,19 @@ pub enum WorldEvent {
         t_ms: u32,
     },
     /// Robot-robot contact: one per contact episode (interference).
-    Collision {
-        a: usize,
-        b: usize,
-        t_ms: u32,
-    },
+    Collision { a: usize, b: usize, t_ms: u32 },
+    /// A `localize` ended: the fix (world frame) if any, and the robot's true pose then.
     Localized {
         robot: usize,
         ok: bool,
+        estimate: Option<(f64, f64, f64)>,
+        truth: (f64, f64, f64),
+        t_ms: u32,
+    },
+    /// A fault lost a sensor read or a camera op (`faults.sensor_dropout`); `what` names it.
+    Dropout {
+        robot: usize,
+        what: &'static str,
         t_ms: u32,
     },
 }
@@ -1035,9 +1040,17 @@ impl World {
     }
 
     /// A sensor dropout draw: true when this read is lost.
-    pub(crate) fn dropped(&mut self, i: usize) -> bool {
+    pub(crate) fn dropped(&mut self, i: usize, what: &'static str, now_ms: u32) -> bool {
         let p = self.sc.faults.sensor_dropout;
-        p > 0.0 && self.rngs[i].dropout.random::<f64>() < p
+        let lost = p > 0.0 && self.rngs[i].dropout.random::<f64>() < p;
+        if lost {
+            self.events.push(WorldEvent::Dropout {
+                robot: i,
+                what,
+                t_ms: now_ms,
+            });
+        }
+        lost
     }
 
     /// Measured bearings (relative to the heading, noisy) to the three landmarks, or none when
@@ -1065,7 +1078,7 @@ impl World {
 
     /// The `localize` op's result: a world-frame pose, or none.
     pub(crate) fn localize(&mut self, i: usize, now_ms: u32) -> Option<Pose> {
-        let dropped = self.dropped(i);
+        let dropped = self.dropped(i, "localize", now_ms);
         let fix = self.scan_landmarks(i, now_ms).and_then(|phi| {
             localize::localize_from_bearings(phi, self.sc.landmarks.l1, self.sc.landmarks.l2)
         });
@@ -1078,9 +1091,12 @@ impl World {
         if fix.is_some() {
             self.metrics.localizations_succeeded += 1;
         }
+        let truth = self.robots[i].pose;
         self.events.push(WorldEvent::Localized {
             robot: i,
             ok: fix.is_some(),
+            estimate: fix.map(|p| (p.x, p.y, p.theta)),
+            truth: (truth.x, truth.y, truth.theta),
             t_ms: now_ms,
         });
         fix
@@ -1088,7 +1104,7 @@ impl World {
 
     /// The `home_direction` op: the homing direction relative to the heading.
     pub(crate) fn home_direction(&mut self, i: usize, now_ms: u32) -> Option<f64> {
-        let dropped = self.dropped(i);
+        let dropped = self.dropped(i, "home_direction", now_ms);
         let phi = self.scan_landmarks(i, now_ms)?;
         if dropped {
             return None;
@@ -1102,7 +1118,7 @@ impl World {
     /// The `find_beacon` op: the nearest lit beacon of another live robot within range, inside
     /// the turret's field of view and not occluded; its bearing relative to the heading.
     pub(crate) fn find_beacon(&mut self, i: usize, now_ms: u32) -> Option<f64> {
-        if self.dropped(i) {
+        if self.dropped(i, "find_beacon", now_ms) {
             return None;
         }
         let r = &self.robots[i];
@@ -1142,7 +1158,7 @@ impl World {
 
     /// The `sight_landmark` op: one frame where the turret points.
     pub(crate) fn sight_landmark(&mut self, i: usize, c: u8, now_ms: u32) -> Option<f64> {
-        if self.dropped(i) {
+        if self.dropped(i, "sight_landmark", now_ms) {
             return None;
         }
         let k = self.landmark_of_color(c)?;
@@ -1155,7 +1171,7 @@ impl World {
 
     /// The `landmark_size` op: apparent height over image height, in [0, 1]; 0 if unseen.
     pub(crate) fn landmark_size(&mut self, i: usize, c: u8, now_ms: u32) -> f64 {
-        if self.dropped(i) {
+        if self.dropped(i, "landmark_size", now_ms) {
             return 0.0;
         }
         let Some(k) = self.landmark_of_color(c) else {

@@ -266,7 +266,10 @@ fn timeline(m: &Module, r: &script::Replay, loc: Locate) -> Vec<String> {
                 | E::Drop { .. }
                 | E::Returned { .. }
                 | E::Collision { .. }
-                | E::Localized { .. } => continue,
+                | E::Localized { .. }
+                | E::TargetAppear { .. }
+                | E::Death
+                | E::Dropout { .. } => continue,
             };
             ev.push(s);
         }
