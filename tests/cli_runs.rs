@@ -330,3 +330,100 @@ fn team5a_dropouts_are_fault_events() {
         .count();
     assert!(lost > 0 && failed >= lost);
 }
+
+fn run_json(dir: &Path, args: &[&str]) -> serde_json::Value {
+    let o = mindartc_in(dir, args);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    serde_json::from_slice(&o.stdout).unwrap_or_else(|e| panic!("not JSON: {e}"))
+}
+
+#[test]
+fn team8_summary_of_a_patrol_robot_has_states_behaviors_and_vars() {
+    let d = tmp();
+    let p = patrol();
+    let o = mindartc_in(d.path(), &["run", &p, "--until", "60s", "--robots", "2"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let text = String::from_utf8_lossy(&o.stdout).into_owned();
+    for want in [
+        "Patrol on MinDART",
+        "time per state",
+        "Rest",
+        "Leg",
+        "robot 1:",
+        "legs=",
+    ] {
+        assert!(text.contains(want), "{want}: {text}");
+    }
+    // Not a forager: no target lines.
+    assert!(
+        !text.contains("returned") && !text.contains("Table 1"),
+        "{text}"
+    );
+    let v = run_json(
+        d.path(),
+        &["run", &p, "--until", "60s", "--robots", "2", "--json"],
+    );
+    assert_eq!(v["program"], "Patrol");
+    assert_eq!(v["forager"], false);
+    let states = v["states"].as_array().cloned().unwrap_or_default();
+    assert_eq!(states.len(), 2);
+    // Every tick of every robot is spent in some state.
+    let total: f64 = states.iter().filter_map(|s| s["total_s"].as_f64()).sum();
+    assert!((total - 120.0).abs() < 1e-6, "{total}");
+    let legs = v["vars"]
+        .as_array()
+        .and_then(|vs| vs.iter().find(|x| x["var"] == "legs").cloned())
+        .unwrap_or_default();
+    assert!(
+        legs["numeric"]["mean"].as_f64().is_some_and(|m| m > 0.0),
+        "{legs}"
+    );
+    let robots = v["per_robot"].as_array().cloned().unwrap_or_default();
+    assert_eq!(robots.len(), 2);
+    // `legs` (var 0) counts the finished runs of `Leg` (behavior 1): its starts, or one fewer.
+    for r in &robots {
+        let starts_leg = r["starts"][1].as_u64().unwrap_or(0);
+        let legs = r["vars"][0].as_u64().unwrap_or(u64::MAX);
+        assert!(legs <= starts_leg && starts_leg <= legs + 1, "{r}");
+    }
+    let leg_row = v["blocking"]
+        .as_array()
+        .and_then(|b| b.iter().find(|x| x["behavior"] == "Leg").cloned())
+        .unwrap_or_default();
+    assert_eq!(leg_row["starts_per_robot"]["n"], 2);
+}
+
+#[test]
+fn team8_a_big_team_is_summarized_not_listed() {
+    let d = tmp();
+    let p = patrol();
+    let o = mindartc_in(d.path(), &["run", &p, "--until", "10s", "--robots", "100"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let text = String::from_utf8_lossy(&o.stdout).into_owned();
+    assert!(!text.contains("robot 99:"), "{text}");
+    assert!(
+        text.contains("p90") && text.contains("final vars"),
+        "{text}"
+    );
+    assert!(text.lines().count() < 30, "{text}");
+    assert!(text.lines().all(|l| l.len() < 200), "{text}");
+    let v = run_json(
+        d.path(),
+        &["run", &p, "--until", "10s", "--robots", "100", "--json"],
+    );
+    assert_eq!(v["per_robot"].as_array().map(Vec::len), Some(100));
+    assert_eq!(v["distance"]["n"], 100);
+}
+
+#[test]
+fn team8_the_forager_still_reports_its_targets() {
+    let d = tmp();
+    let f = repo("examples/forager.mbl").display().to_string();
+    let o = mindartc_in(d.path(), &["run", &f, "--until", "30s"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let text = String::from_utf8_lossy(&o.stdout).into_owned();
+    assert!(
+        text.contains("last target home (Table 1)") && text.contains("returned 0/9"),
+        "{text}"
+    );
+}

@@ -11,6 +11,7 @@ mod prefetch;
 pub mod provenance;
 pub mod scripted;
 pub mod sim;
+pub mod summary;
 pub mod team;
 pub mod trace;
 pub mod verify;

@@ -9,6 +9,7 @@
 
 use crate::interp::Interp;
 use crate::sim::{BindError, Binding, Layout, Scenario, World, WorldEvent};
+use crate::summary::{summarize, Dist, RobotSummary, RunFacts, StateTime, VarFinal};
 use crate::trace::{rounded_pose, Event, TraceSink, TRACE_FORMAT_VERSION};
 use mindart_lang::analysis::Analysis;
 use mindart_lang::ir::{Bound, Module};
@@ -65,14 +66,21 @@ pub struct BlockingRow {
     /// Starts later than the behavior's `deadline`, summed over robots.
     pub deadline_misses: u64,
     pub starts: u64,
+    /// Starts per robot.
+    pub starts_per_robot: Option<Dist>,
     /// The analysis' B(H) in ms (`None`: not attached, or unbounded: see `bound_unbounded`).
     pub bound_ms: Option<u64>,
     pub bound_unbounded: bool,
 }
 
-/// What `mindartc run` reports: the paper's Table 1 and 2 metrics and more.
+/// What `mindartc run` reports, for any program (TEAM-8): time per state, behavior starts,
+/// blocking and deadline misses, final var values, per robot and over the team; and the
+/// paper's Table 1 and 2 metrics, which [`TeamReport::forager`] says apply.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct TeamReport {
+    /// The program's and platform's names.
+    pub program: String,
+    pub platform: String,
     pub robots: usize,
     pub layout: String,
     pub seed: u64,
@@ -102,7 +110,32 @@ pub struct TeamReport {
     pub robot_ticks: u64,
     pub sim_time_s: f64,
     pub all_returned: bool,
+    /// Whether the target metrics apply: the program commands the `gripper`, or some robot
+    /// grabbed a target. The text report shows them only then; JSON always has them.
+    pub forager: bool,
+    /// Robots that died (scenario `faults.deaths`) before the run ended.
+    pub deaths: usize,
+    /// Deadline misses over every behavior and robot.
+    pub deadline_misses: u64,
+    /// Per state: time current, summed and per robot, and robots that ended in it.
+    pub states: Vec<StateTime>,
+    /// Per var: its final values over the team.
+    pub vars: Vec<VarFinal>,
+    /// Distance driven per robot, summarized.
+    pub distance: Option<Dist>,
+    /// Return times of the returned targets, summarized.
+    pub return_time: Option<Dist>,
+    /// Each robot at the end (the text report lists them for teams of at most
+    /// [`PER_ROBOT_LINES`] robots).
+    pub per_robot: Vec<RobotSummary>,
 }
+
+/// Teams up to this size get one line per robot in the text report; larger teams only the
+/// aggregates (the JSON keeps every robot).
+pub const PER_ROBOT_LINES: usize = 8;
+
+/// Runs with up to this many targets list every return time in the text report.
+pub const TARGET_LIST_LINES: usize = 20;
 
 /// A team run in progress, one tick at a time (what [`run_team`] loops over; benches and
 /// tools that watch the world between ticks drive it directly).
@@ -123,6 +156,9 @@ pub struct Team<'m> {
     /// first not yet reached.
     deaths: Vec<(u32, usize)>,
     next_death: usize,
+    /// `state_ms[r * states + s]`: robot r's time in state s, ms (one add per robot-tick).
+    state_ms: Vec<u32>,
+    nstates: usize,
 }
 
 impl<'m> Team<'m> {
@@ -145,9 +181,11 @@ impl<'m> Team<'m> {
             .filter(|d| d.robot < world.robots())
             .map(|d| (d.at_ms, d.robot))
             .collect();
-        deaths.sort_unstable();
         // A robot listed twice dies at its first time (as the world has it).
+        deaths.sort_unstable_by_key(|&(at, r)| (r, at));
         deaths.dedup_by_key(|d| d.1);
+        deaths.sort_unstable();
+        let state_ms = vec![0; programs.len() * module.states.len().max(1)];
         Ok(Team {
             module,
             cfg: cfg.clone(),
@@ -161,6 +199,8 @@ impl<'m> Team<'m> {
             robot_ticks: 0,
             trace_every: 1,
             next_poses_tick: 0,
+            state_ms,
+            nstates: module.states.len().max(1),
             deaths,
             next_death: 0,
         })
@@ -285,9 +325,14 @@ impl<'m> Team<'m> {
                 break;
             };
             trace.set_robot(r as u32);
+            // The tick is spent in the state it starts in (a `goto` switches at its end).
+            let state = program.state();
             let mut port = self.world.port(&self.binding, r, now);
             program.tick(&mut port, now, self.dt_ms, trace);
             self.robot_ticks += 1;
+            if let Some(t) = self.state_ms.get_mut(r * self.nstates + state) {
+                *t = t.saturating_add(self.dt_ms);
+            }
         }
         self.world.step(now, self.dt_ms);
         let events = self.world.drain_events();
@@ -315,15 +360,7 @@ impl<'m> Team<'m> {
 
     /// The report so far (final once [`Team::done`]).
     pub fn report(&self) -> TeamReport {
-        build_report(
-            self.module,
-            &self.cfg,
-            &self.world,
-            &self.programs,
-            self.ticks,
-            self.robot_ticks,
-            self.now_ms,
-        )
+        build_report(self, self.ticks, self.robot_ticks, self.now_ms)
     }
 
     pub fn finish(self) -> TeamRun {
@@ -394,15 +431,28 @@ fn secs(ms: u32) -> f64 {
     f64::from(ms) / 1000.0
 }
 
-fn build_report(
-    module: &Module,
-    cfg: &TeamConfig,
-    world: &World,
-    programs: &[Interp<'_>],
-    ticks: u64,
-    robot_ticks: u64,
-    now: u32,
-) -> TeamReport {
+/// Whether the program commands an actuator named `gripper` (the target metrics apply).
+fn commands_gripper(module: &Module) -> bool {
+    use mindart_lang::ir::Instr;
+    let is_gripper = |a: usize| {
+        module
+            .platform
+            .actuators
+            .get(a)
+            .is_some_and(|x| x.name == "gripper")
+    };
+    module.states.iter().flat_map(|s| &s.behaviors).any(|b| {
+        b.code.iter().any(|i| match i {
+            Instr::Command { actuator, .. } | Instr::CommandFor { actuator, .. } => {
+                is_gripper(*actuator)
+            }
+            _ => false,
+        })
+    })
+}
+
+fn build_report(team: &Team<'_>, ticks: u64, robot_ticks: u64, now: u32) -> TeamReport {
+    let (module, cfg, world, programs) = (team.module, &team.cfg, &team.world, &team.programs);
     let m = world.metrics();
     let mut blocking: Vec<BlockingRow> = Vec::new();
     for s in &module.states {
@@ -415,6 +465,7 @@ fn build_report(
                 longest_episode_ms: 0,
                 deadline_misses: 0,
                 starts: 0,
+                starts_per_robot: None,
                 bound_ms: None,
                 bound_unbounded: false,
             });
@@ -429,14 +480,54 @@ fn build_report(
             row.starts += st.starts;
         }
     }
+    let starts: Vec<Vec<u64>> = programs
+        .iter()
+        .map(|p| p.stats().iter().map(|st| st.starts).collect())
+        .collect();
+    for (i, row) in blocking.iter_mut().enumerate() {
+        row.starts_per_robot = Dist::of(starts.iter().map(|s| s.get(i).map_or(0.0, |&n| n as f64)));
+    }
+    let mut died_ms: Vec<Option<u32>> = vec![None; programs.len()];
+    for &(at, r) in &team.deaths {
+        if at < now {
+            if let Some(d) = died_ms.get_mut(r) {
+                *d = Some(at);
+            }
+        }
+    }
+    let facts = RunFacts {
+        module,
+        state_ms: &team.state_ms,
+        final_state: programs.iter().map(|p| p.state()).collect(),
+        vars: programs
+            .iter()
+            .map(|p| {
+                (0..module.vars.len())
+                    .map(|v| p.var(v).unwrap_or(mindart_lang::ir::Value::None))
+                    .collect()
+            })
+            .collect(),
+        starts,
+        misses: programs
+            .iter()
+            .map(|p| p.stats().iter().map(|st| st.deadline_misses).sum())
+            .collect(),
+        died_ms: died_ms.clone(),
+        distance_m: &m.distance_m,
+    };
+    let (states, vars, per_robot) = summarize(&facts);
+    let return_times_s: Vec<Option<f64>> = m.return_times_ms.iter().map(|t| t.map(secs)).collect();
     TeamReport {
+        program: module.name.clone(),
+        platform: module.platform.name.clone(),
         robots: world.robots(),
         layout: match cfg.layout {
             Layout::Uniform => "uniform".into(),
             Layout::Clumped => "clumped".into(),
         },
         seed: cfg.seed,
-        return_times_s: m.return_times_ms.iter().map(|t| t.map(secs)).collect(),
+        return_time: Dist::of(return_times_s.iter().flatten().copied()),
+        return_times_s,
         last_return_s: m.last_return_ms().map(secs),
         returned: m.returned(),
         targets: m.return_times_ms.len(),
@@ -446,14 +537,21 @@ fn build_report(
         drops: m.drops,
         collisions: m.collisions,
         wall_contacts: m.wall_contacts,
+        distance: Dist::of(m.distance_m.iter().copied()),
         distance_m: m.distance_m.clone(),
         localizations_tried: m.localizations_attempted,
         localizations_ok: m.localizations_succeeded,
+        deadline_misses: blocking.iter().map(|r| r.deadline_misses).sum(),
         blocking,
         ticks,
         robot_ticks,
         sim_time_s: secs(now),
         all_returned: world.all_returned(),
+        forager: m.grabs > 0 || commands_gripper(module),
+        deaths: died_ms.iter().flatten().count(),
+        states,
+        vars,
+        per_robot,
     }
 }
 
@@ -481,29 +579,142 @@ impl TeamReport {
         }
     }
 
-    /// The human report `mindartc run` prints.
+    /// The human report `mindartc run` prints: what any program did (states, behaviors,
+    /// vars, per robot for small teams), then the target metrics when they apply.
     pub fn render_text(&self) -> String {
         let mut s = String::new();
+        let plural = |n: usize| if n == 1 { "" } else { "s" };
         let _ = writeln!(
             s,
-            "team of {} robot{}, {} targets, seed {}",
+            "{} on {}: team of {} robot{}, {} targets, seed {}",
+            self.program,
+            self.platform,
             self.robots,
-            if self.robots == 1 { "" } else { "s" },
+            plural(self.robots),
             self.layout,
             self.seed
         );
         let _ = writeln!(
             s,
-            "returned {}/{} targets in {:.1} s simulated ({} ticks{})",
-            self.returned,
-            self.targets,
+            "ran {:.1} s simulated ({} ticks{}){}",
             self.sim_time_s,
             self.ticks,
             if self.all_returned {
-                ""
+                ", every target home"
             } else {
                 ", stopped at the cap"
+            },
+            if self.deaths > 0 {
+                format!("; {} robot{} died", self.deaths, plural(self.deaths))
+            } else {
+                String::new()
             }
+        );
+        let per_robot = self.robots <= PER_ROBOT_LINES;
+        let _ = writeln!(s, "time per state (s; total over robots, then per robot):");
+        for st in &self.states {
+            let dist = match (&st.per_robot_s, per_robot) {
+                (Some(d), false) => format!("  {}", d.render(1)),
+                _ => String::new(),
+            };
+            let _ = writeln!(
+                s,
+                "  {:<14} {:>10.1}  ended here: {}{}",
+                st.state, st.total_s, st.final_robots, dist
+            );
+        }
+        let _ = writeln!(
+            s,
+            "behaviors (all robots; blocking by lower-priority work, ms):"
+        );
+        let _ = writeln!(
+            s,
+            "  {:<14} {:<18} {:>4} {:>8} {:>10} {:>10} {:>10} {:>7}",
+            "state", "behavior", "prio", "starts", "blocked", "longest", "bound", "misses"
+        );
+        for r in &self.blocking {
+            let bound = match (r.bound_ms, r.bound_unbounded) {
+                (Some(ms), _) => ms.to_string(),
+                (None, true) => "unbounded".to_string(),
+                (None, false) => "-".to_string(),
+            };
+            let _ = writeln!(
+                s,
+                "  {:<14} {:<18} {:>4} {:>8} {:>10} {:>10} {:>10} {:>7}",
+                r.state,
+                r.behavior,
+                r.priority,
+                r.starts,
+                r.total_blocked_ms,
+                r.longest_episode_ms,
+                bound,
+                r.deadline_misses
+            );
+        }
+        if !self.vars.is_empty() && !per_robot {
+            let _ = writeln!(s, "final vars (over robots):");
+            for v in &self.vars {
+                let text = match &v.numeric {
+                    Some(d) => d.render(2),
+                    None => v
+                        .values
+                        .iter()
+                        .map(|(val, n)| format!("{val} x{n}"))
+                        .collect::<Vec<_>>()
+                        .join(", "),
+                };
+                let _ = writeln!(s, "  {:<14} {text}", v.var);
+            }
+        }
+        if per_robot {
+            let _ = writeln!(s, "per robot:");
+            for r in &self.per_robot {
+                let vars: Vec<String> = self
+                    .vars
+                    .iter()
+                    .zip(&r.vars)
+                    .map(|(v, val)| format!("{}={val}", v.var))
+                    .collect();
+                let died = r
+                    .died_s
+                    .map_or_else(String::new, |t| format!(", died at {t:.1} s"));
+                let times: Vec<String> = self
+                    .states
+                    .iter()
+                    .zip(&r.state_s)
+                    .map(|(st, t)| format!("{} {t:.1} s", st.state))
+                    .collect();
+                let _ = writeln!(
+                    s,
+                    "  robot {}: in {}{died}, {:.1} m, {}; {}",
+                    r.robot,
+                    r.final_state,
+                    r.distance_m,
+                    times.join(", "),
+                    if vars.is_empty() {
+                        "no vars".to_string()
+                    } else {
+                        vars.join(" ")
+                    }
+                );
+            }
+        } else if let Some(d) = &self.distance {
+            let _ = writeln!(s, "distance per robot (m): {}", d.render(1));
+        }
+        if self.forager {
+            self.render_targets(&mut s);
+        }
+        s
+    }
+
+    /// The paper's target metrics: returns, Table 1 and 2, contacts, localizations.
+    fn render_targets(&self, s: &mut String) {
+        let _ = writeln!(
+            s,
+            "returned {}/{} targets{}",
+            self.returned,
+            self.targets,
+            if self.all_returned { "" } else { " by the cap" }
         );
         let _ = writeln!(
             s,
@@ -521,49 +732,26 @@ impl TeamReport {
                 "s"
             }
         );
-        let times: Vec<String> = self
-            .return_times_s
-            .iter()
-            .map(|t| t.map_or_else(|| "-".to_string(), |v| format!("{v:.1}")))
-            .collect();
-        let _ = writeln!(s, "return times (s, per target): {}", times.join(" "));
+        if self.return_times_s.len() <= TARGET_LIST_LINES {
+            let times: Vec<String> = self
+                .return_times_s
+                .iter()
+                .map(|t| t.map_or_else(|| "-".to_string(), |v| format!("{v:.1}")))
+                .collect();
+            let _ = writeln!(s, "return times (s, per target): {}", times.join(" "));
+        } else if let Some(d) = &self.return_time {
+            let _ = writeln!(s, "return times (s): {}", d.render(1));
+        }
         let _ = writeln!(
             s,
             "grabs {}, drops {}, robot collisions {}, wall contacts {}",
             self.grabs, self.drops, self.collisions, self.wall_contacts
         );
-        let dist: Vec<String> = self.distance_m.iter().map(|d| format!("{d:.1}")).collect();
-        let _ = writeln!(s, "distance per robot (m): {}", dist.join(" "));
         let _ = writeln!(
             s,
             "localizations: {} tried, {} ok",
             self.localizations_tried, self.localizations_ok
         );
-        let _ = writeln!(s, "blocking by lower-priority work (all robots):");
-        let _ = writeln!(
-            s,
-            "  {:<14} {:<18} {:>4} {:>10} {:>10} {:>10} {:>7}",
-            "state", "behavior", "prio", "total ms", "longest", "bound", "misses"
-        );
-        for r in &self.blocking {
-            let bound = match (r.bound_ms, r.bound_unbounded) {
-                (Some(ms), _) => ms.to_string(),
-                (None, true) => "unbounded".to_string(),
-                (None, false) => "-".to_string(),
-            };
-            let _ = writeln!(
-                s,
-                "  {:<14} {:<18} {:>4} {:>10} {:>10} {:>10} {:>7}",
-                r.state,
-                r.behavior,
-                r.priority,
-                r.total_blocked_ms,
-                r.longest_episode_ms,
-                bound,
-                r.deadline_misses
-            );
-        }
-        s
     }
 
     /// The same report as JSON (`mindartc run --json`).
