@@ -196,7 +196,7 @@ pub fn summarize(f: &RunFacts<'_>) -> (Vec<StateTime>, Vec<VarFinal>, Vec<RobotS
                     }
                 }
                 // Stable: equally frequent values keep the order robots first ended with them.
-                counts.sort_by(|a, b| b.1.cmp(&a.1));
+                counts.sort_by_key(|c| std::cmp::Reverse(c.1));
                 counts.truncate(10);
                 VarFinal {
                     var: v.name.clone(),
