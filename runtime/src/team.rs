@@ -432,7 +432,7 @@ fn secs(ms: u32) -> f64 {
 }
 
 /// Whether the program commands an actuator named `gripper` (the target metrics apply).
-fn commands_gripper(module: &Module) -> bool {
+pub fn commands_gripper(module: &Module) -> bool {
     use mindart_lang::ir::Instr;
     let is_gripper = |a: usize| {
         module

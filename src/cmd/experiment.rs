@@ -1,9 +1,9 @@
 //! `mindartc experiment [PLAN.toml]` and `mindartc merge`: the paper's grid on the simulated
 //! team, Tables 1 and 2 beside the paper's, CSV and SVG plots; shards for cluster job arrays.
+//! Plans for any program (factors, conditions) are `study`'s; `--emit-slurm` is `cluster`'s.
 
 use super::{emit_diagnostics, usage_error, Format, EXIT_ERRORS};
-use indicatif::{ProgressBar, ProgressStyle};
-use mindart_lang::pipeline::compile_path;
+use mindart_lang::pipeline::compile_str;
 use mindart_runtime::experiment::runner::SimRunner;
 use mindart_runtime::experiment::{
     merge_dirs, render_tables, run_to_dir, write_output_with, Plan, Shard,
@@ -13,37 +13,55 @@ use std::path::PathBuf;
 
 #[derive(clap::Args)]
 pub struct ExperimentArgs {
-    /// Plan file (TOML); keys it leaves out take the paper grid's values. Without one, the
-    /// embedded default plan: 1, 2, 4 robots x uniform, clumped x none, 18s, 5s, instant
-    plan: Option<PathBuf>,
-    /// The program to run (the forager by default)
-    #[arg(long, default_value = "examples/forager.mbl")]
-    program: PathBuf,
+    /// Plan file (TOML). A plan with `factors` or `conditions` (or `program`) runs any program
+    /// (docs/spec.md, EXP-20); otherwise it is the paper's grid, keys it leaves out taking the
+    /// paper's values. Without one, the embedded paper plan: 1, 2, 4 robots x uniform, clumped
+    /// x none, 18s, 5s, instant
+    pub plan: Option<PathBuf>,
+    /// The program to run, relative to the working directory (default: the plan's
+    /// `program`, relative to the plan, else the embedded forager)
+    #[arg(long)]
+    pub program: Option<PathBuf>,
     /// Runs per condition (default: the plan's, 20 in the default plan)
     #[arg(long)]
-    runs: Option<u32>,
+    pub runs: Option<u32>,
     /// Worker threads (results are identical whatever the number)
     #[arg(long, default_value_t = default_jobs())]
-    jobs: usize,
+    pub jobs: usize,
     /// Master seed (default: the plan's)
     #[arg(long)]
-    seed: Option<u64>,
-    /// Output directory: runs.csv, table1.txt, table2.txt, tables.json, plots/*.svg
+    pub seed: Option<u64>,
+    /// Output directory: runs.csv, plan.toml, tables and plots/*.svg
     #[arg(long, default_value = "experiment-out")]
-    out: PathBuf,
-    /// Run only slice K of N of the grid (e.g. `--shard 3/8` in a Slurm job array); combine
+    pub out: PathBuf,
+    /// Run only slice K of N of the jobs (e.g. `--shard 3/8` in a Slurm job array); combine
     /// the shard directories with `mindartc merge`
     #[arg(long, value_name = "K/N")]
-    shard: Option<Shard>,
+    pub shard: Option<Shard>,
     /// Simulated-time cap per run in seconds (default: the plan's); censored runs are counted
     #[arg(long)]
-    cap: Option<f64>,
+    pub cap: Option<f64>,
+    /// Override a program param or scenario key in every run (as `run --set`; wins over the
+    /// plan's `set`); repeatable
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+    /// Keep the runs OUT already holds for this plan, program and scenario, and run only the
+    /// missing ones (a plan with factors or conditions)
+    #[arg(long)]
+    pub resume: bool,
+    /// Write a Slurm job array (one task per shard, then a merge job with `afterok`) and a
+    /// GNU parallel command file into DIR, and run nothing (docs/replication.md)
+    #[arg(long, value_name = "DIR")]
+    pub emit_slurm: Option<PathBuf>,
+    /// With --emit-slurm: the number of shards
+    #[arg(long, value_name = "N", default_value_t = 8, requires = "emit_slurm", value_parser = clap::value_parser!(u32).range(1..=100_000))]
+    pub shards: u32,
     /// No progress bar
     #[arg(long)]
-    quiet: bool,
+    pub quiet: bool,
     /// Write into OUT even if it holds files mindartc did not write (they may be replaced)
     #[arg(long)]
-    force: bool,
+    pub force: bool,
 }
 
 fn default_jobs() -> usize {
@@ -66,12 +84,29 @@ pub struct MergeArgs {
 }
 
 pub fn run(a: ExperimentArgs) -> u8 {
-    let plan = match &a.plan {
-        None => Plan::embedded_default(),
+    if let Some(dir) = &a.emit_slurm {
+        return super::cluster::emit(&a, dir);
+    }
+    let text = match &a.plan {
+        None => None,
         Some(p) => match mindart_lang::source::read_text(std::path::Path::new(p)) {
-            Ok(t) => Plan::from_toml(&t, &p.display().to_string()),
+            Ok(t) => Some(t),
             Err(e) => return usage_error(format!("cannot read {}: {e}", p.display())),
         },
+    };
+    if let (Some(p), Some(t)) = (&a.plan, &text) {
+        if mindart_runtime::experiment::study::is_study(t) {
+            return super::study::run(&a, p, t);
+        }
+    }
+    if a.resume {
+        return usage_error(
+            "--resume works with plans that name `factors` or `conditions` (docs/spec.md, EXP-28)",
+        );
+    }
+    let plan = match (&a.plan, &text) {
+        (Some(p), Some(t)) => Plan::from_toml(t, &p.display().to_string()),
+        _ => Plan::embedded_default(),
     };
     let mut plan = match plan {
         Ok(p) => p,
@@ -103,25 +138,47 @@ pub fn run(a: ExperimentArgs) -> u8 {
     if let Err(e) = scenario.check_team(largest) {
         return usage_error(e);
     }
+    let program =
+        match super::study::load_program(None, std::path::Path::new(""), a.program.as_deref()) {
+            Ok(p) => p,
+            Err(e) => return usage_error(e),
+        };
+    let (scenario_sets, param_sets) = super::run::split_sets(&a.set);
+    let mut scenario = scenario;
+    for kv in &scenario_sets {
+        let Some((k, v)) = kv.split_once('=') else {
+            return usage_error(format!("--set {kv}: write KEY=VALUE"));
+        };
+        if let Err(e) = scenario.set(k.trim(), v.trim()) {
+            return usage_error(e);
+        }
+    }
     // One lowered module per localization strategy: the strategy is a param override.
     let mut modules = Vec::new();
     for &loc in &plan.localization {
-        let sets: Vec<String> = loc
-            .param_overrides()
-            .into_iter()
-            .map(|(k, v)| format!("{k}={v}"))
-            .collect();
-        let c = match compile_path(&a.program, &sets) {
-            Ok(c) => c,
-            Err(e) => return usage_error(format!("cannot read {}: {e}", a.program.display())),
-        };
+        let mut sets: Vec<String> = param_sets.clone();
+        sets.extend(
+            loc.param_overrides()
+                .into_iter()
+                .map(|(k, v)| format!("{k}={v}")),
+        );
+        let c = compile_str(&program.name, &program.text, &sets);
         let Some((module, _)) = c.clean() else {
             emit_diagnostics(&c.diagnostics, &c.sources, Format::Human);
-            eprintln!(
-                "error: {} does not check clean with {}",
-                a.program.display(),
-                sets.join(" ")
-            );
+            if c.diagnostics.iter().any(|d| d.code == "E0601") {
+                eprintln!(
+                    "error: {}: the paper's plan selects the localization strategy `{loc}` through \
+                     the params `no_localize` and `localize_time`, which this program does not \
+                     declare; for another program write a plan with `factors` or `conditions` \
+                     (docs/spec.md, EXP-20; example: examples/patrol-plan.toml)",
+                    program.name
+                );
+            } else {
+                eprintln!(
+                    "error: {} does not check clean for localization `{loc}`",
+                    program.name
+                );
+            }
             return EXIT_ERRORS;
         };
         modules.push((loc, module.clone()));
@@ -130,16 +187,7 @@ pub fn run(a: ExperimentArgs) -> u8 {
     if let Err(e) = runner.validate(&plan.localization) {
         return usage_error(e);
     }
-    let bar = if a.quiet {
-        ProgressBar::hidden()
-    } else {
-        let b = ProgressBar::new(0);
-        b.set_style(
-            ProgressStyle::with_template("{bar:40} {pos}/{len} runs  {elapsed} elapsed, ETA {eta}")
-                .unwrap_or_else(|_| ProgressStyle::default_bar()),
-        );
-        b
-    };
+    let bar = super::study::progress_bar(a.quiet);
     let progress = |done: usize, total: usize| {
         bar.set_length(total as u64);
         bar.set_position(done as u64);
@@ -170,6 +218,9 @@ pub fn run(a: ExperimentArgs) -> u8 {
 }
 
 pub fn merge(a: MergeArgs) -> u8 {
+    if a.dirs.iter().any(|d| super::study::is_study_dir(d)) {
+        return super::study::merge_dirs(&a.dirs, &a.out, a.force);
+    }
     let results = match merge_dirs(&a.dirs) {
         Ok(r) => r,
         Err(e) => return usage_error(e),

@@ -2,12 +2,14 @@
 
 pub mod build;
 pub mod check;
+mod cluster;
 pub mod experiment;
 pub mod explain;
 pub mod fmt;
 pub mod graph;
 pub mod run;
 mod run_script;
+mod study;
 pub mod verify;
 
 use mindart_lang::diag::{self, Diagnostic};

@@ -14,6 +14,7 @@ pub mod plot;
 pub mod runner;
 pub mod shard;
 pub mod stats;
+pub mod study;
 pub mod tables;
 
 use std::fmt;
@@ -252,7 +253,7 @@ pub struct Job {
 
 /// The splitmix64 finalizer: a bijective mixer with good avalanche, so nearby inputs give
 /// unrelated seeds.
-fn mix64(mut z: u64) -> u64 {
+pub(crate) fn mix64(mut z: u64) -> u64 {
     z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
     z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
     z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);

@@ -179,7 +179,7 @@ pub fn claim_dir(dir: &Path, names: &[String], force: bool) -> Result<Vec<String
 
 /// After writing `written` into `dir`: remove the files of an earlier output that this one
 /// did not write again (a merged directory keeps no stale `shard.txt`), and record the marker.
-fn finish_dir(dir: &Path, previous: &[String], written: &[PathBuf]) -> Result<(), OutputError> {
+pub fn finish_dir(dir: &Path, previous: &[String], written: &[PathBuf]) -> Result<(), OutputError> {
     let names: Vec<String> = written
         .iter()
         .filter_map(|p| p.strip_prefix(dir).ok())

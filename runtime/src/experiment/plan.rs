@@ -186,7 +186,7 @@ struct RawPlan {
 
 /// TOML integers are signed 64-bit, so a seed above `i64::MAX` is written as a decimal
 /// string; either form is accepted.
-fn seed_value(v: &toml::Value) -> Result<u64, String> {
+pub(crate) fn seed_value(v: &toml::Value) -> Result<u64, String> {
     let whole = || format!("a seed is a whole number from 0 to {}", u64::MAX);
     match v {
         toml::Value::Integer(i) => {
@@ -205,7 +205,7 @@ fn seed_value(v: &toml::Value) -> Result<u64, String> {
     }
 }
 
-fn line_col(text: &str, offset: usize) -> (usize, usize) {
+pub(crate) fn line_col(text: &str, offset: usize) -> (usize, usize) {
     let offset = offset.min(text.len());
     let before = text.get(..offset).unwrap_or(text);
     let line = before.matches('\n').count() + 1;
@@ -214,13 +214,18 @@ fn line_col(text: &str, offset: usize) -> (usize, usize) {
     (line, column)
 }
 
-struct Ctx<'a> {
-    text: &'a str,
-    origin: &'a str,
+/// A plan text and its name, for located errors (shared with the plans for any program).
+pub(crate) struct Ctx<'a> {
+    pub(crate) text: &'a str,
+    pub(crate) origin: &'a str,
 }
 
 impl Ctx<'_> {
-    fn error(&self, message: impl Into<String>, span: Option<Range<usize>>) -> PlanError {
+    pub(crate) fn error(
+        &self,
+        message: impl Into<String>,
+        span: Option<Range<usize>>,
+    ) -> PlanError {
         let (line, column) = span
             .as_ref()
             .map_or((1, 1), |s| line_col(self.text, s.start));
