@@ -412,3 +412,50 @@ fn exp20_the_paper_plan_runs_the_embedded_forager_from_anywhere() {
     let e = String::from_utf8_lossy(&o.stderr);
     assert!(e.contains("factors") && e.contains("EXP-20"), "{e}");
 }
+
+#[test]
+fn exp13_paper_plan_echo_records_the_program_and_merge_refuses_another() {
+    let d = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
+    let p = d.path();
+    std::fs::write(
+        p.join("paper.toml"),
+        "robots = [1]\nlayouts = [\"uniform\"]\nlocalization = [\"none\"]\nruns = 2\ncap_s = 20.0\n",
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    let other =
+        read(&repo("examples/forager.mbl")).replace("// Figure 4.", "// Figure 4 (edited).");
+    std::fs::write(p.join("mine.mbl"), other).unwrap_or_else(|e| panic!("{e}"));
+    ok(&mindartc_in(
+        p,
+        &[
+            "experiment",
+            "paper.toml",
+            "--quiet",
+            "--shard",
+            "1/2",
+            "--out",
+            "s1",
+        ],
+    ));
+    ok(&mindartc_in(
+        p,
+        &[
+            "experiment",
+            "paper.toml",
+            "--quiet",
+            "--shard",
+            "2/2",
+            "--program",
+            "mine.mbl",
+            "--out",
+            "s2",
+        ],
+    ));
+    let echo = read(&p.join("s2/plan.toml"));
+    assert!(
+        echo.contains("program = \"mine.mbl\"") && echo.contains("program_hash = \"fnv1a64:"),
+        "{echo}"
+    );
+    let e = refused(&mindartc_in(p, &["merge", "s1", "s2", "--out", "m"]));
+    assert!(e.contains("program"), "{e}");
+}

@@ -539,9 +539,11 @@ proptest! {
         localization in prop::sample::subsequence(Localization::ALL.to_vec(), 1..=4),
         runs in 1u32..1000, seed in any::<u64>(), cap_s in 0.001f64..1e9, targets in 1u32..100,
         scenario in prop::option::of("[ -~]{0,20}"),
+        program in prop::option::of("[ -~]{0,20}"),
+        program_hash in prop::option::of("fnv1a64:[0-9a-f]{16}"),
     ) {
         let plan = Plan { robots: robots.into_iter().collect(), layouts, localization, runs, seed,
-                          cap_s, targets, scenario };
+                          cap_s, targets, scenario, program, program_hash, scenario_hash: None };
         prop_assert_eq!(Plan::from_toml(&plan.to_toml(), "echo").unwrap(), plan);
     }
 }

@@ -8,6 +8,7 @@ use mindart_runtime::experiment::runner::SimRunner;
 use mindart_runtime::experiment::{
     merge_dirs, render_tables, run_to_dir, write_output_with, Plan, Shard,
 };
+use mindart_runtime::provenance::content_hash;
 use mindart_runtime::sim::Scenario;
 use std::path::PathBuf;
 
@@ -124,11 +125,14 @@ pub fn run(a: ExperimentArgs) -> u8 {
     if let Err(e) = plan.validate() {
         return usage_error(e);
     }
-    let scenario = match &plan.scenario {
+    let scenario = match plan.scenario.clone() {
         None => Scenario::default_scenario(),
-        Some(p) => match mindart_lang::source::read_text(std::path::Path::new(p)) {
-            Ok(text) => match Scenario::from_toml_str(p, &text) {
-                Ok(s) => s,
+        Some(p) => match mindart_lang::source::read_text(std::path::Path::new(&p)) {
+            Ok(text) => match Scenario::from_toml_str(&p, &text) {
+                Ok(s) => {
+                    plan.scenario_hash = Some(content_hash(text.as_bytes()));
+                    s
+                }
                 Err(e) => return usage_error(e),
             },
             Err(e) => return usage_error(format!("cannot read scenario {p}: {e}")),
@@ -143,6 +147,8 @@ pub fn run(a: ExperimentArgs) -> u8 {
             Ok(p) => p,
             Err(e) => return usage_error(e),
         };
+    plan.program = a.program.as_ref().map(|p| p.display().to_string());
+    plan.program_hash = Some(content_hash(program.text.as_bytes()));
     let (scenario_sets, param_sets) = super::run::split_sets(&a.set);
     let mut scenario = scenario;
     for kv in &scenario_sets {

@@ -481,7 +481,8 @@ impl fmt::Display for MergeError {
             MergeError::NoParts => write!(f, "nothing to merge"),
             MergeError::PlanMismatch { index } => write!(
                 f,
-                "part {} was run with a different plan than part 1",
+                "part {} was run with a different plan, program or scenario than part 1 (compare \
+                 their plan.toml: program_hash and scenario_hash name the program and scenario)",
                 index + 1
             ),
             MergeError::SplitMismatch {

@@ -30,6 +30,15 @@ pub struct Plan {
     pub targets: u32,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub scenario: Option<String>,
+    /// The program that ran (`None`: the embedded forager) and the content hashes of it and
+    /// of the scenario file, recorded by the command line so `merge` refuses shards of
+    /// another program or scenario (EXP-13).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub program: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub program_hash: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub scenario_hash: Option<String>,
 }
 
 impl Default for Plan {
@@ -57,6 +66,9 @@ impl Plan {
             cap_s: 3600.0,
             targets: 9,
             scenario: None,
+            program: None,
+            program_hash: None,
+            scenario_hash: None,
         }
     }
 
@@ -101,8 +113,15 @@ impl Plan {
         }
         s.push_str(&format!("cap_s = {:?}\n", self.cap_s));
         s.push_str(&format!("targets = {}\n", self.targets));
-        if let Some(sc) = &self.scenario {
-            s.push_str(&format!("scenario = {}\n", toml_string(sc)));
+        for (key, value) in [
+            ("scenario", &self.scenario),
+            ("program", &self.program),
+            ("program_hash", &self.program_hash),
+            ("scenario_hash", &self.scenario_hash),
+        ] {
+            if let Some(v) = value {
+                s.push_str(&format!("{key} = {}\n", toml_string(v)));
+            }
         }
         s
     }
@@ -182,6 +201,9 @@ struct RawPlan {
     cap_s: Option<Spanned<f64>>,
     targets: Option<Spanned<u32>>,
     scenario: Option<Spanned<String>>,
+    program: Option<String>,
+    program_hash: Option<String>,
+    scenario_hash: Option<String>,
 }
 
 /// TOML integers are signed 64-bit, so a seed above `i64::MAX` is written as a decimal
@@ -363,6 +385,9 @@ fn parse(text: &str, origin: &str, base: Option<&Plan>) -> Result<Plan, PlanErro
             Some(s) => Some(s.into_inner()),
             None => base.and_then(|b| b.scenario.clone()),
         },
+        program: raw.program,
+        program_hash: raw.program_hash,
+        scenario_hash: raw.scenario_hash,
     };
     Ok(plan)
 }
