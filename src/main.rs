@@ -21,8 +21,8 @@ use std::process::ExitCode;
     long_about = "Compiler and runtime for MinDART robot behavior programs (MBL).\n\n\
         `check` type-checks a program with physical units and proves it free of priority \
         inversion, blocking past deadlines, re-entrancy hazards, device races and deadlock; \
-        `run` executes it on a simulated MinDART team; `experiment` reproduces the paper's \
-        Tables 1 and 2; `build --emit rust` writes a no_std firmware crate.\n\n\
+        `run` executes it on a simulated MinDART team; `experiment` runs a plan of conditions \
+        for any program, or reproduces the paper's Tables 1 and 2; `build --emit rust` writes a no_std firmware crate.\n\n\
         Exit codes: 0 success (warnings allowed), 1 the program has errors, 2 usage or I/O error."
 )]
 struct Cli {
@@ -42,9 +42,11 @@ enum Command {
     Graph(cmd::graph::GraphArgs),
     /// Run a program on a simulated MinDART team and print what the team did
     Run(cmd::run::RunArgs),
-    /// Run the paper's experimental grid and print Tables 1 and 2 beside the paper's
+    /// Run an experiment plan (factors or named conditions, any program), or the paper's grid
+    /// with Tables 1 and 2 beside the paper's
     Experiment(cmd::experiment::ExperimentArgs),
-    /// Merge the output directories of `experiment --shard K/N` runs into one
+    /// Merge the output directories of `experiment --shard K/N` runs into one (refusing shards
+    /// of another plan, program or scenario)
     Merge(cmd::experiment::MergeArgs),
     /// Emit a no_std Rust firmware crate for a program
     Build(cmd::build::BuildArgs),
