@@ -125,10 +125,14 @@ pub struct TeamReport {
     pub distance: Option<Dist>,
     /// Return times of the returned targets, summarized.
     pub return_time: Option<Dist>,
-    /// Each robot at the end (the text report lists them for teams of at most
-    /// [`PER_ROBOT_LINES`] robots).
+    /// Each robot at the end, for teams of at most [`PER_ROBOT_RECORDS`] robots (the text
+    /// report lists them for teams of at most [`PER_ROBOT_LINES`]); larger teams have only
+    /// the aggregates, so a report stays small at a million robots.
     pub per_robot: Vec<RobotSummary>,
 }
+
+/// Teams up to this size get a per-robot record in the report (and its JSON).
+pub const PER_ROBOT_RECORDS: usize = 10_000;
 
 /// Teams up to this size get one line per robot in the text report; larger teams only the
 /// aggregates (the JSON keeps every robot).
@@ -515,7 +519,10 @@ fn build_report(team: &Team<'_>, ticks: u64, robot_ticks: u64, now: u32) -> Team
         died_ms: died_ms.clone(),
         distance_m: &m.distance_m,
     };
-    let (states, vars, per_robot) = summarize(&facts);
+    let (states, vars, mut per_robot) = summarize(&facts);
+    if per_robot.len() > PER_ROBOT_RECORDS {
+        per_robot = Vec::new();
+    }
     let return_times_s: Vec<Option<f64>> = m.return_times_ms.iter().map(|t| t.map(secs)).collect();
     TeamReport {
         program: module.name.clone(),

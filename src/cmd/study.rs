@@ -192,12 +192,14 @@ pub fn run(a: &ExperimentArgs, plan_path: &Path, text: &str) -> u8 {
         .filter(|j| !done_rows.iter().any(|(d, _)| d.index == j.index))
         .copied()
         .collect();
+    // Resuming replaces only a directory mindartc wrote (its marker), never a user's files.
+    let ours = a.out.join(mindart_runtime::experiment::MARKER).exists();
     let previous = match start_output(
         &plan,
         &metrics,
         a.shard.is_some(),
         &a.out,
-        a.force || a.resume,
+        a.force || (a.resume && ours),
     ) {
         Ok(p) => p,
         Err(e) => return usage_error(e),

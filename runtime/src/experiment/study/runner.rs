@@ -116,11 +116,6 @@ pub fn metric_names(module: &Module, vars: &[String]) -> Vec<String> {
     names
 }
 
-fn mean(xs: impl Iterator<Item = f64>) -> Option<f64> {
-    let (n, sum) = xs.fold((0usize, 0.0), |(n, s), x| (n + 1, s + x));
-    (n > 0).then(|| sum / n as f64)
-}
-
 impl StudyRunner {
     /// Check that every cell binds, that the cells agree in shape, and that `vars` are the
     /// program's. `cells` are in the plan's condition order.
@@ -226,13 +221,22 @@ impl StudyRunner {
         );
         row.extend(r.blocking.iter().map(|b| f(b.starts)));
         row.extend(r.blocking.iter().map(|b| f(b.total_blocked_ms)));
+        // From the team's summary of each var, not per robot: large teams list no robots.
         for &v in &self.vars {
-            let values = r.per_robot.iter().filter_map(|p| match p.vars.get(v) {
-                Some(serde_json::Value::Bool(b)) => Some(if *b { 1.0 } else { 0.0 }),
-                Some(x) => x.as_f64(),
-                None => None,
-            });
-            row.push(mean(values));
+            row.push(r.vars.get(v).and_then(|fin| match &fin.numeric {
+                Some(d) => Some(d.mean),
+                None => {
+                    let total: usize = fin.values.iter().map(|(_, n)| n).sum();
+                    let yes: usize = fin
+                        .values
+                        .iter()
+                        .filter(|(x, _)| *x == serde_json::Value::Bool(true))
+                        .map(|(_, n)| n)
+                        .sum();
+                    let bools = fin.values.iter().all(|(x, _)| x.is_boolean());
+                    (bools && total > 0).then(|| yes as f64 / total as f64)
+                }
+            }));
         }
         row
     }
