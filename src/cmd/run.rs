@@ -47,7 +47,7 @@ pub struct RunArgs {
     #[arg(long, value_name = "FILE.jsonl")]
     trace: Option<PathBuf>,
     /// With `--trace`: record the robots' poses every K-th tick (1 = every tick)
-    #[arg(long, value_name = "K", default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
+    #[arg(long, value_name = "K", default_value_t = 1, requires = "trace", value_parser = clap::value_parser!(u64).range(1..))]
     trace_every: u64,
     /// Draw the arena, landmarks, home, targets and each robot's path
     #[arg(long, value_name = "FILE.svg")]
