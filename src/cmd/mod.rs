@@ -2,12 +2,14 @@
 
 pub mod build;
 pub mod check;
+mod cluster;
 pub mod experiment;
 pub mod explain;
 pub mod fmt;
 pub mod graph;
 pub mod run;
 mod run_script;
+mod study;
 pub mod verify;
 
 use mindart_lang::diag::{self, Diagnostic};
@@ -94,8 +96,9 @@ pub fn plural(n: usize) -> &'static str {
     }
 }
 
-/// Exit code when stdout or stderr was closed under us (`mindartc check … | head -1`).
-pub const EXIT_CLOSED: u8 = EXIT_USAGE;
+/// Exit code when stdout or stderr was closed under us (`mindartc run F --json | head`): the
+/// reader took what it wanted, which is success (CLI-1).
+pub const EXIT_CLOSED: u8 = 0;
 
 /// End the process quietly when output cannot be written because the reader went away.
 pub fn quit_if_closed(r: std::io::Result<()>) {
@@ -107,7 +110,7 @@ pub fn quit_if_closed(r: std::io::Result<()>) {
 }
 
 /// `print!`/`eprint!` panic when the other end of the pipe is closed; this hook turns exactly
-/// that panic into a quiet exit (code 2, nothing printed), and leaves every other panic alone.
+/// that panic into a quiet exit (code 0, nothing printed), and leaves every other panic alone.
 pub fn install_closed_pipe_hook() {
     let default = std::panic::take_hook();
     std::panic::set_hook(Box::new(move |info| {
@@ -122,6 +125,17 @@ pub fn install_closed_pipe_hook() {
         }
         default(info);
     }));
+}
+
+/// The content hash of a compiled program's own file (the first source loaded; imports of the
+/// standard library are part of mindartc's version).
+pub fn program_hash(c: &mindart_lang::pipeline::Compiled) -> String {
+    let text = c
+        .sources
+        .files()
+        .next()
+        .map_or("", |(_, f)| f.text.as_str());
+    mindart_runtime::provenance::content_hash(text.as_bytes())
 }
 
 /// `error: ...` for usage and I/O problems, on stderr.
@@ -152,6 +166,15 @@ pub fn check_writable(path: &std::path::Path) -> std::io::Result<()> {
     tempfile::NamedTempFile::new_in(&dir).map(drop)
 }
 
+#[cfg(unix)]
+fn set_plain_file_mode(path: &std::path::Path) {
+    use std::os::unix::fs::PermissionsExt;
+    let _ = std::fs::set_permissions(path, std::fs::Permissions::from_mode(0o644));
+}
+
+#[cfg(not(unix))]
+fn set_plain_file_mode(_path: &std::path::Path) {}
+
 /// Write a file atomically: a temporary file in the same directory, then rename, so a reader
 /// never sees a half-written file and a failure leaves the old file intact.
 pub fn write_atomic(path: &std::path::Path, bytes: &[u8]) -> std::io::Result<()> {
@@ -162,8 +185,13 @@ pub fn write_atomic(path: &std::path::Path, bytes: &[u8]) -> std::io::Result<()>
     let mut tmp = tempfile::NamedTempFile::new_in(&dir)?;
     tmp.write_all(bytes)?;
     tmp.as_file().sync_all()?;
-    if let Ok(meta) = std::fs::metadata(path) {
-        let _ = std::fs::set_permissions(tmp.path(), meta.permissions());
+    // A temporary file is created 0600; an output is a plain file others may read (0644, as
+    // `cp` would make it), or keeps the mode of the file it replaces.
+    match std::fs::metadata(path) {
+        Ok(meta) => {
+            let _ = std::fs::set_permissions(tmp.path(), meta.permissions());
+        }
+        Err(_) => set_plain_file_mode(tmp.path()),
     }
     tmp.persist(path).map_err(|e| e.error)?;
     Ok(())

@@ -4,8 +4,9 @@
 use super::{emit_diagnostics, usage_error, write_atomic, Format, EXIT_ERRORS};
 use mindart_lang::pipeline::compile_path;
 use mindart_lang::types::{parse_quantity, Type};
+use mindart_runtime::provenance::content_hash;
 use mindart_runtime::sim::{write_svg, Layout, Scenario};
-use mindart_runtime::team::{run_team, TeamConfig};
+use mindart_runtime::team::{run_team, Team, TeamConfig};
 use mindart_runtime::trace::{JsonlTrace, NoTrace};
 use std::path::PathBuf;
 
@@ -24,25 +25,31 @@ pub struct RunArgs {
     /// Scenario file (TOML; keys it leaves out keep the embedded default's values)
     #[arg(long, value_name = "FILE.toml")]
     scenario: Option<PathBuf>,
-    /// Team size (1 to 1,000,000)
-    #[arg(long, default_value_t = 1, value_parser = parse_robots)]
-    robots: usize,
-    /// Target layout
-    #[arg(long, value_enum, default_value = "uniform")]
-    layout: LayoutArg,
+    /// Team size (1 to 1,000,000); shorthand for `--set robots.count=N`, and like every flag
+    /// it wins over the scenario file and `--set` (default: the scenario's `robots.count`)
+    #[arg(long, value_parser = parse_robots)]
+    robots: Option<usize>,
+    /// Target layout; shorthand for `--set targets.layout=L` (default: the scenario's)
+    #[arg(long, value_enum)]
+    layout: Option<LayoutArg>,
     /// Master seed: the same seed gives the same run, byte for byte
     #[arg(long, default_value_t = 1)]
     seed: u64,
     /// Override a program or platform param (`localize_time=18s`) or, with a dotted key, a
-    /// scenario figure (`robots.speed=0.3m/s`); repeatable
+    /// scenario figure (`robots.speed=0.3m/s`; `robots=4` and `layout=clumped` are the
+    /// scenario's `robots.count` and `targets.layout`); repeatable, wins over the scenario file
     #[arg(long = "set", value_name = "KEY=VALUE")]
     set: Vec<String>,
     /// Stop at this simulated time even if targets remain (e.g. `600s`, `20min`)
     #[arg(long, default_value = "3600s", value_parser = parse_duration_ms)]
     until: u32,
-    /// Write the event trace as JSON lines
+    /// Write the trace as JSON lines: a header record naming everything the events index,
+    /// robot poses, program and world events (docs/spec.md, "The trace file")
     #[arg(long, value_name = "FILE.jsonl")]
     trace: Option<PathBuf>,
+    /// With `--trace`: record the robots' poses every K-th tick (1 = every tick)
+    #[arg(long, value_name = "K", default_value_t = 1, requires = "trace", value_parser = clap::value_parser!(u64).range(1..))]
+    trace_every: u64,
     /// Draw the arena, landmarks, home, targets and each robot's path
     #[arg(long, value_name = "FILE.svg")]
     svg: Option<PathBuf>,
@@ -86,12 +93,17 @@ pub fn parse_duration_ms(s: &str) -> Result<u32, String> {
     Ok((secs * 1000.0).min(f64::from(u32::MAX)) as u32)
 }
 
+/// `--set` pairs split into (scenario overrides, program param overrides): a dotted key, or
+/// one of the scenario aliases `robots` and `layout`, is the scenario's.
+pub fn split_sets(sets: &[String]) -> (Vec<String>, Vec<String>) {
+    sets.iter().cloned().partition(|kv| {
+        let key = kv.split('=').next().unwrap_or("").trim();
+        key.contains('.') || mindart_runtime::sim::scenario::SET_ALIASES.contains(&key)
+    })
+}
+
 pub fn run(a: RunArgs) -> u8 {
-    let (param_sets, scenario_sets): (Vec<String>, Vec<String>) = a
-        .set
-        .iter()
-        .cloned()
-        .partition(|kv| !kv.split('=').next().unwrap_or("").contains('.'));
+    let (scenario_sets, param_sets) = split_sets(&a.set);
     let c = match compile_path(&a.file, &param_sets) {
         Ok(c) => c,
         Err(e) => return usage_error(format!("cannot read {}: {e}", a.file.display())),
@@ -118,15 +130,19 @@ pub fn run(a: RunArgs) -> u8 {
         );
         return EXIT_ERRORS;
     };
-    let mut scenario = match &a.scenario {
-        None => Scenario::default_scenario(),
+    let scenario_text = match &a.scenario {
+        None => None,
         Some(p) => match mindart_lang::source::read_text(std::path::Path::new(p)) {
-            Ok(text) => match Scenario::from_toml_str(&p.display().to_string(), &text) {
-                Ok(s) => s,
-                Err(e) => return usage_error(e),
-            },
+            Ok(text) => Some(text),
             Err(e) => return usage_error(format!("cannot read {}: {e}", p.display())),
         },
+    };
+    let mut scenario = match (&a.scenario, &scenario_text) {
+        (Some(p), Some(text)) => match Scenario::from_toml_str(&p.display().to_string(), text) {
+            Ok(s) => s,
+            Err(e) => return usage_error(e),
+        },
+        _ => Scenario::default_scenario(),
     };
     for kv in &scenario_sets {
         let Some((k, v)) = kv.split_once('=') else {
@@ -136,7 +152,15 @@ pub fn run(a: RunArgs) -> u8 {
             return usage_error(e);
         }
     }
-    if let Err(e) = scenario.check_team(a.robots) {
+    // Precedence (docs/spec.md, "Inputs"): embedded default < scenario file < `--set` <
+    // explicit flags; a flag the user did not pass leaves the scenario's value alone.
+    let robots = a.robots.unwrap_or(scenario.robots.count.max(1));
+    let layout = match a.layout {
+        Some(LayoutArg::Uniform) => Layout::Uniform,
+        Some(LayoutArg::Clumped) => Layout::Clumped,
+        None => scenario.targets.layout,
+    };
+    if let Err(e) = scenario.check_team(robots) {
         return usage_error(e);
     }
     // A trace that cannot be written is refused before the run, not after it.
@@ -146,11 +170,8 @@ pub fn run(a: RunArgs) -> u8 {
         }
     }
     let cfg = TeamConfig {
-        robots: a.robots,
-        layout: match a.layout {
-            LayoutArg::Uniform => Layout::Uniform,
-            LayoutArg::Clumped => Layout::Clumped,
-        },
+        robots,
+        layout,
         seed: a.seed,
         until_ms: a.until,
         dt_ms: None,
@@ -159,8 +180,26 @@ pub fn run(a: RunArgs) -> u8 {
     let result = match &a.trace {
         None => run_team(module, &scenario, &cfg, &mut NoTrace),
         Some(path) => {
+            let header = |mut h: serde_json::Value| {
+                h["program"]["path"] = serde_json::json!(a.file.display().to_string());
+                h["program"]["hash"] = serde_json::json!(super::program_hash(&c));
+                h["scenario"]["path"] =
+                    serde_json::json!(a.scenario.as_ref().map(|p| p.display().to_string()));
+                h["scenario"]["hash"] =
+                    serde_json::json!(scenario_text.as_deref().map(|t| content_hash(t.as_bytes())));
+                h["scenario"]["set"] = serde_json::json!(scenario_sets);
+                h["params_set"] = serde_json::json!(param_sets);
+                h
+            };
             let mut buf = JsonlTrace::new(0, Vec::new());
-            let r = run_team(module, &scenario, &cfg, &mut buf);
+            let r = Team::new(module, &scenario, &cfg).map(|mut team| {
+                team.set_trace_every(a.trace_every);
+                buf.write_record(&header(team.trace_header()));
+                while !team.done() {
+                    team.tick(&mut buf);
+                }
+                team.finish()
+            });
             if r.is_ok() {
                 match buf.finish() {
                     Ok(bytes) => {
