@@ -15,6 +15,24 @@ pub enum Severity {
     Error,
 }
 
+/// How sure a suggestion is, in rustc's terms: `MachineApplicable` edits are what the
+/// programmer meant and `check --fix` applies them; `MaybeIncorrect` ones (a did-you-mean
+/// name, a guessed unit) are offered to a person only.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
+pub enum Applicability {
+    MachineApplicable,
+    MaybeIncorrect,
+}
+
+/// One exact edit that carries out a diagnostic's `help:`: replace `span` by `replacement`
+/// (an empty span inserts).
+#[derive(Clone, Debug, PartialEq, Eq, Serialize)]
+pub struct Suggestion {
+    pub span: Span,
+    pub replacement: String,
+    pub applicability: Applicability,
+}
+
 /// A labelled place in the source.
 #[derive(Clone, Debug, PartialEq, Eq, Serialize)]
 pub struct Label {
@@ -34,6 +52,8 @@ pub struct Diagnostic {
     pub secondary: Vec<Label>,
     /// What to write instead.
     pub help: Option<String>,
+    /// The exact edits that carry out `help`, when it has some.
+    pub suggestions: Vec<Suggestion>,
     /// Extra facts (a computed bound, a cycle), printed as `note:` lines.
     pub notes: Vec<String>,
     /// How many more errors of the same stage and file were found after this one but not
@@ -58,6 +78,7 @@ impl Diagnostic {
             },
             secondary: Vec::new(),
             help: None,
+            suggestions: Vec::new(),
             notes: Vec::new(),
             omitted: 0,
         }
@@ -84,6 +105,20 @@ impl Diagnostic {
         self.help = Some(help.into());
         self
     }
+    /// Attach an exact edit (see [`Suggestion`]).
+    pub fn with_suggestion(
+        mut self,
+        span: Span,
+        replacement: impl Into<String>,
+        applicability: Applicability,
+    ) -> Self {
+        self.suggestions.push(Suggestion {
+            span,
+            replacement: replacement.into(),
+            applicability,
+        });
+        self
+    }
     pub fn with_note(mut self, note: impl Into<String>) -> Self {
         self.notes.push(note.into());
         self
@@ -104,14 +139,46 @@ pub fn sort(diags: &mut [Diagnostic]) {
     });
 }
 
+/// Where a span is, as every JSON position is written.
 #[derive(Serialize)]
-struct JsonLabel<'a> {
-    message: &'a str,
+struct JsonPos<'a> {
     file: &'a str,
     line: usize,
     column: usize,
+    end_line: usize,
+    end_column: usize,
     start: u32,
     end: u32,
+}
+
+fn json_pos(span: Span, sources: &SourceMap) -> JsonPos<'_> {
+    let f = sources.get(span.file);
+    let (line, column) = f.line_col(span.start as usize);
+    let (end_line, end_column) = f.line_col(span.end as usize);
+    JsonPos {
+        file: &f.name,
+        line,
+        column,
+        end_line,
+        end_column,
+        start: span.start,
+        end: span.end,
+    }
+}
+
+#[derive(Serialize)]
+struct JsonLabel<'a> {
+    message: &'a str,
+    #[serde(flatten)]
+    pos: JsonPos<'a>,
+}
+
+#[derive(Serialize)]
+struct JsonSuggestion<'a> {
+    #[serde(flatten)]
+    pos: JsonPos<'a>,
+    replacement: &'a str,
+    applicability: Applicability,
 }
 
 #[derive(Serialize)]
@@ -119,45 +186,41 @@ struct JsonDiagnostic<'a> {
     code: &'a str,
     severity: Severity,
     message: &'a str,
-    file: &'a str,
-    line: usize,
-    column: usize,
-    start: u32,
-    end: u32,
+    #[serde(flatten)]
+    pos: JsonPos<'a>,
     labels: Vec<JsonLabel<'a>>,
     help: Option<&'a str>,
+    suggestions: Vec<JsonSuggestion<'a>>,
     notes: &'a [String],
 }
 
-/// One JSON object (no trailing newline). Line and column are 1-based; `start`/`end` are bytes.
+/// One JSON object (no trailing newline). Lines and columns are 1-based (columns count
+/// characters; `end_line`/`end_column` is the position just past the span); `start`/`end`
+/// are bytes.
 pub fn to_json<'a>(diag: &'a Diagnostic, sources: &'a SourceMap) -> String {
-    let label = |l: &'a Label| -> JsonLabel<'a> {
-        let f = sources.get(l.span.file);
-        let (line, column) = f.line_col(l.span.start as usize);
-        JsonLabel {
-            message: &l.message,
-            file: &f.name,
-            line,
-            column,
-            start: l.span.start,
-            end: l.span.end,
-        }
+    let label = |l: &'a Label| JsonLabel {
+        message: &l.message,
+        pos: json_pos(l.span, sources),
     };
-    let p = label(&diag.primary);
     let j = JsonDiagnostic {
         code: diag.code,
         severity: diag.severity,
         message: &diag.message,
-        file: p.file,
-        line: p.line,
-        column: p.column,
-        start: p.start,
-        end: p.end,
+        pos: json_pos(diag.primary.span, sources),
         labels: std::iter::once(&diag.primary)
             .chain(diag.secondary.iter())
             .map(label)
             .collect(),
         help: diag.help.as_deref(),
+        suggestions: diag
+            .suggestions
+            .iter()
+            .map(|s| JsonSuggestion {
+                pos: json_pos(s.span, sources),
+                replacement: &s.replacement,
+                applicability: s.applicability,
+            })
+            .collect(),
         notes: &diag.notes,
     };
     serde_json::to_string(&j).unwrap_or_default()

@@ -29,7 +29,12 @@ pub fn read_text(path: &Path) -> io::Result<String> {
             ),
         ));
     }
-    let bytes = std::fs::read(path)?;
+    utf8_text(std::fs::read(path)?)
+}
+
+/// Bytes as program text, or an error naming the byte offset, line and column of the first
+/// byte that is not UTF-8 (for files and standard input alike).
+pub fn utf8_text(bytes: Vec<u8>) -> io::Result<String> {
     String::from_utf8(bytes).map_err(|e| {
         let at = e.utf8_error().valid_up_to();
         let good = &e.as_bytes()[..at];

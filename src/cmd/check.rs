@@ -1,14 +1,25 @@
 //! `mindartc check FILES`: every diagnostic of every stage; `--report` for the blocking table.
 
-use super::{emit_diagnostics, plural, usage_error, Format, EXIT_ERRORS};
-use mindart_lang::pipeline::compile_path;
+use super::{
+    emit_diagnostics, plural, read_stdin, rewrite_in_place, usage_error, Format, EXIT_ERRORS,
+    STDIN_ARG,
+};
+use mindart_lang::pipeline::compile_str;
 use std::path::PathBuf;
 
 #[derive(clap::Args)]
 pub struct CheckArgs {
-    /// .mbl files to check (each is checked on its own, with its imports)
+    /// .mbl files to check (each is checked on its own, with its imports); `-` reads
+    /// standard input
     #[arg(required = true)]
     files: Vec<PathBuf>,
+    /// The name standard input (`-`) is shown as and resolves its imports from
+    #[arg(long, value_name = "PATH", default_value = "<stdin>")]
+    stdin_filename: String,
+    /// Apply every machine-applicable suggestion, then check again (the file is rewritten
+    /// atomically, like `fmt`; standard input's fixed text goes to stdout)
+    #[arg(long)]
+    fix: bool,
     /// How to print diagnostics
     #[arg(long, value_enum, default_value = "human")]
     format: Format,
@@ -32,13 +43,49 @@ pub struct CheckArgs {
 pub fn run(a: CheckArgs) -> u8 {
     let mut worst = 0u8;
     for path in &a.files {
-        let c = match compile_path(path, &a.set) {
-            Ok(c) => c,
+        let stdin = path.as_os_str() == STDIN_ARG;
+        if stdin && a.fix && a.format == Format::Json {
+            // Both would go to stdout: the fixed text and the JSON lines.
+            worst = worst.max(usage_error(
+                "`check --fix -` prints the fixed text on stdout; it cannot be combined with `--format json`",
+            ));
+            continue;
+        }
+        let (name, text) = if stdin {
+            (a.stdin_filename.clone(), read_stdin())
+        } else {
+            (
+                path.display().to_string(),
+                mindart_lang::source::read_text(path),
+            )
+        };
+        let mut text = match text {
+            Ok(t) => t,
             Err(e) => {
-                worst = worst.max(usage_error(format!("cannot read {}: {e}", path.display())));
+                worst = worst.max(usage_error(format!("cannot read {name}: {e}")));
                 continue;
             }
         };
+        if a.fix {
+            let fixed = mindart_lang::fix::fix_source(&name, &text, &a.set);
+            if stdin {
+                print!("{}", fixed.text);
+            } else if fixed.text != text {
+                if let Err(e) = rewrite_in_place(path, fixed.text.as_bytes()) {
+                    worst = worst.max(usage_error(format!("cannot write {name}: {e}")));
+                    continue;
+                }
+            }
+            if a.format == Format::Human && fixed.applied > 0 {
+                eprintln!(
+                    "{name}: applied {} fix{}",
+                    fixed.applied,
+                    if fixed.applied == 1 { "" } else { "es" }
+                );
+            }
+            text = fixed.text;
+        }
+        let c = compile_str(&name, &text, &a.set);
         let (errors, warnings) = emit_diagnostics(&c.diagnostics, &c.sources, a.format);
         if a.report {
             if let (Some(m), Some(an)) = (&c.module, &c.analysis) {
@@ -54,7 +101,6 @@ pub fn run(a: CheckArgs) -> u8 {
             }
         }
         if a.format == Format::Human {
-            let name = path.display();
             match (errors, warnings) {
                 (0, 0) => eprintln!("{name}: ok"),
                 (0, w) => eprintln!("{name}: ok, {w} warning{}", plural(w)),

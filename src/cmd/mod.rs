@@ -14,6 +14,30 @@ use mindart_lang::diag::{self, Diagnostic};
 use mindart_lang::source::SourceMap;
 use std::io::{IsTerminal, Write};
 
+/// The file argument that means standard input (`check -`, `fmt -`).
+pub const STDIN_ARG: &str = "-";
+
+/// Read standard input as program text, with the limits and UTF-8 check of a file
+/// (`source::read_text`): an editor's unsaved buffer.
+pub fn read_stdin() -> std::io::Result<String> {
+    use std::io::Read;
+    let mut bytes = Vec::new();
+    std::io::stdin()
+        .lock()
+        .take(mindart_lang::source::MAX_SOURCE_BYTES + 1)
+        .read_to_end(&mut bytes)?;
+    if bytes.len() as u64 > mindart_lang::source::MAX_SOURCE_BYTES {
+        return Err(std::io::Error::new(
+            std::io::ErrorKind::InvalidInput,
+            format!(
+                "more than {} bytes is above the limit",
+                mindart_lang::source::MAX_SOURCE_BYTES
+            ),
+        ));
+    }
+    mindart_lang::source::utf8_text(bytes)
+}
+
 /// Exit code: the input program has errors.
 pub const EXIT_ERRORS: u8 = 1;
 /// Exit code: bad usage or an I/O error.
@@ -23,7 +47,8 @@ pub const EXIT_USAGE: u8 = 2;
 pub enum Format {
     /// rustc-style text with source snippets
     Human,
-    /// one JSON object per line (code, severity, message, file, line, column, start, end, labels, help, notes)
+    /// one JSON object per line (code, severity, message, file, line, column, end_line,
+    /// end_column, start, end, labels, help, suggestions, notes)
     Json,
 }
 
@@ -166,5 +191,53 @@ pub fn write_atomic(path: &std::path::Path, bytes: &[u8]) -> std::io::Result<()>
         let _ = std::fs::set_permissions(tmp.path(), meta.permissions());
     }
     tmp.persist(path).map_err(|e| e.error)?;
+    Ok(())
+}
+
+/// Replace a file's contents the way an editor would, keeping what makes it the user's file:
+/// through a symlink (the link stays, its target changes), with its mode and owner; a file
+/// with several hard links or without write permission is refused rather than split or
+/// forced. The new contents are written atomically (a temporary file beside the target,
+/// then a rename), so a failure leaves the old file whole.
+pub fn rewrite_in_place(path: &std::path::Path, bytes: &[u8]) -> std::io::Result<()> {
+    use std::io::{Error, Write};
+    let target = std::fs::canonicalize(path)?;
+    let meta = std::fs::metadata(&target)?;
+    if meta.permissions().readonly() {
+        return Err(Error::other("it is read-only; fmt does not force it"));
+    }
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        if meta.nlink() > 1 {
+            return Err(Error::other(format!(
+                "it has {} hard links; replacing it would split them",
+                meta.nlink()
+            )));
+        }
+    }
+    let dir = target
+        .parent()
+        .map(std::path::Path::to_path_buf)
+        .unwrap_or_else(|| std::path::PathBuf::from("."));
+    let mut tmp = tempfile::NamedTempFile::new_in(&dir)?;
+    tmp.write_all(bytes)?;
+    tmp.as_file().sync_all()?;
+    std::fs::set_permissions(tmp.path(), meta.permissions())?;
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        let now = std::fs::metadata(tmp.path())?;
+        if now.uid() != meta.uid() || now.gid() != meta.gid() {
+            std::os::unix::fs::chown(tmp.path(), Some(meta.uid()), Some(meta.gid())).map_err(
+                |e| {
+                    Error::other(format!(
+                        "cannot keep its owner and group ({e}); not changed"
+                    ))
+                },
+            )?;
+        }
+    }
+    tmp.persist(&target).map_err(|e| e.error)?;
     Ok(())
 }

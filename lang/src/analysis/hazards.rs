@@ -8,7 +8,7 @@
 
 use super::blocking::{devices_at, held_floor, preemptible, protocol};
 use super::{BlockingTerm, BlockingWhat, StateFacts};
-use crate::diag::Diagnostic;
+use crate::diag::{Applicability, Diagnostic};
 use crate::ir::{BehaviorIr, Bound, DeviceId, Instr, Module, Pc, StateIr};
 use crate::source::Span;
 use crate::syntax::ast::Protocol;
@@ -112,8 +112,7 @@ fn inversion(module: &Module, state: &StateIr, facts: &StateFacts, out: &mut Vec
                 .find(|s| s.resources.contains(&r))
                 .map_or(hb.name_span, |s| s.span);
             let (ln, mn, hn) = (&bs[l].name, &bs[m].name, &hb.name);
-            out.push(
-                Diagnostic::error(
+            let d = Diagnostic::error(
                     "E0301",
                     format!("unbounded priority inversion: {hn} can wait on `{rn}` for as long as {mn} runs"),
                     hspan,
@@ -122,8 +121,14 @@ fn inversion(module: &Module, state: &StateIr, facts: &StateFacts, out: &mut Vec
                 .with_label(lsec.span, format!("held here by lower-priority {ln} (priority {}), which can be preempted inside", bs[l].priority))
                 .with_label(bs[m].name_span, format!("{mn} (priority {}) preempts {ln} while {hn} waits", bs[m].priority))
                 .with_note(format!("`{rn}` has protocol `none`: {ln} keeps its base priority while it holds `{rn}`"))
-                .with_help(format!("declare `resource {rn}: ceiling` (or `inherit`)")),
-            );
+                .with_help(format!("declare `resource {rn}: ceiling` (or `inherit`)"));
+            out.push(redeclare(
+                module,
+                r,
+                "ceiling",
+                Applicability::MachineApplicable,
+                d,
+            ));
         }
     }
     for &h in &by_prio {
@@ -166,8 +171,7 @@ fn inversion(module: &Module, state: &StateIr, facts: &StateFacts, out: &mut Vec
                 Protocol::Inherit => "inherit",
                 Protocol::Ceiling => "ceiling",
             };
-            out.push(
-                Diagnostic::error(
+            let d = Diagnostic::error(
                     "E0301",
                     format!("unbounded priority inversion: {hn} can wait on `{rn}` for as long as {mn} runs"),
                     hb.name_span,
@@ -176,9 +180,46 @@ fn inversion(module: &Module, state: &StateIr, facts: &StateFacts, out: &mut Vec
                 .with_label(lsec.span, format!("held here by lower-priority {ln} (priority {}), which can be preempted inside", lb.priority))
                 .with_label(mb.name_span, format!("{mn} (priority {}) preempts {ln} while {hn} waits", mb.priority))
                 .with_note(format!("`{rn}` has protocol `{p}`: {ln} runs at priority {floor} while it holds `{rn}`, below {mn}"))
-                .with_help(format!("declare `resource {rn}: inherit` (or a `ceiling` at least {hn}'s)")),
-            );
+                .with_help(format!("declare `resource {rn}: inherit` (or a `ceiling` at least {hn}'s)"));
+            // Already `inherit`: the fix is a ceiling whose height is the programmer's call.
+            out.push(if p == "inherit" {
+                d
+            } else {
+                redeclare(module, r, "inherit", Applicability::MaybeIncorrect, d)
+            });
         }
+    }
+}
+
+/// `d` with the edit that rewrites `r`'s `resource` declaration to `protocol`, when it has one.
+fn redeclare(
+    module: &Module,
+    r: DeviceId,
+    protocol: &str,
+    sure: Applicability,
+    d: Diagnostic,
+) -> Diagnostic {
+    let decl = format!("resource {}: {protocol}", dev_name(module, r));
+    match module
+        .resources
+        .iter()
+        .find(|x| x.device == r)
+        .and_then(|x| x.span)
+    {
+        Some(span) => d.with_suggestion(span, decl, sure),
+        // Undeclared (protocol `none` by default): declare it before the first state, at the
+        // canonical indent (program members come in any order).
+        None => match module.states.iter().map(|s| s.span).min_by_key(|s| s.start) {
+            Some(first) => {
+                let at = first.start as usize;
+                d.with_suggestion(
+                    Span::new(first.file, at, at),
+                    format!("{decl}\n\n    "),
+                    sure,
+                )
+            }
+            None => d,
+        },
     }
 }
 
@@ -590,10 +631,20 @@ fn reentrancy(module: &Module, state: &StateIr, out: &mut Vec<Diagnostic>) {
                     )
                 });
             }
-            out.push(diag.with_help(format!(
+            let mut diag = diag.with_help(format!(
                 "add `preserves {dn}` to {}, or hold `lock {dn}` across the yield",
                 lb.name
-            )));
+            ));
+            // A second `preserves` clause would be an error (S-12): only a first one is added.
+            if lb.preserves.is_empty() {
+                let at = lb.priority_span.end as usize;
+                diag = diag.with_suggestion(
+                    Span::new(lb.priority_span.file, at, at),
+                    format!(" preserves {dn}"),
+                    Applicability::MachineApplicable,
+                );
+            }
+            out.push(diag);
         }
     }
 }

@@ -3,7 +3,7 @@
 //! states in `stmt.rs`. Knows the AST and the output tables; not files, imports or the IR.
 
 use super::{CheckedBehavior, Local, Symbol};
-use crate::diag::Diagnostic;
+use crate::diag::{Applicability, Diagnostic};
 use crate::source::Span;
 use crate::syntax::ast::{self, ExprId, TypeExpr, TypeExprKind};
 use crate::types::Type;
@@ -192,7 +192,11 @@ impl<'a, 't> Checker<'a, 't> {
                         "not a type of MBL",
                     );
                     d = match super::suggest::closest(&id.name, known) {
-                        Some(s) => d.with_help(format!("did you mean `{s}`?")),
+                        Some(s) => d.with_help(format!("did you mean `{s}`?")).with_suggestion(
+                            id.span,
+                            s,
+                            Applicability::MaybeIncorrect,
+                        ),
                         None => d.with_help(
                             "the types are bool int real length duration angle pos pose color \
                              option<T> stack<T, N>",
@@ -457,7 +461,11 @@ impl<'a, 't> Checker<'a, 't> {
             "not found in this scope",
         );
         d = match sugg {
-            Some(s) => d.with_help(format!("did you mean `{s}`?")),
+            Some(s) => d.with_help(format!("did you mean `{s}`?")).with_suggestion(
+                id.span,
+                s,
+                Applicability::MaybeIncorrect,
+            ),
             None => d.with_help(format!(
                 "declare it first, or check the spelling of `{}`",
                 id.name

@@ -6,7 +6,7 @@
 
 use super::checker::{article, kind_word, Checker, Mode};
 use super::{Builtin, StackMethod, Symbol};
-use crate::diag::Diagnostic;
+use crate::diag::{Applicability, Diagnostic};
 use crate::syntax::ast::{self, BinOp, ExprKind, UnOp, Unit};
 use crate::types::{self, Type};
 
@@ -88,7 +88,13 @@ impl<'a, 't> Checker<'a, 't> {
                         "not a color of the palette",
                     );
                     d = match super::suggest::closest(c, types::COLORS.iter().copied()) {
-                        Some(s) => d.with_help(format!("did you mean `#{s}`?")),
+                        Some(s) => d
+                            .with_help(format!("did you mean `#{s}`?"))
+                            .with_suggestion(
+                                e.span,
+                                format!("#{s}"),
+                                Applicability::MaybeIncorrect,
+                            ),
                         None => {
                             d.with_help(format!("the colors are #{}", types::COLORS.join(" #")))
                         }
@@ -174,7 +180,10 @@ impl<'a, 't> Checker<'a, 't> {
                 _ => None,
             };
             d = match (lit, unit_for(expected), unit_for(found)) {
-                (Some(l), Some(u), _) => d.with_help(format!("add a unit: `{l}{u}`")),
+                // Which unit the programmer meant is a guess: offered, never applied.
+                (Some(l), Some(u), _) => d
+                    .with_help(format!("add a unit: `{l}{u}`"))
+                    .with_suggestion(e.span, format!("{l}{u}"), Applicability::MaybeIncorrect),
                 (None, Some(u), None) => d.with_help(format!(
                     "a number has no unit; scale a unit instead, e.g. `x * 1{u}`"
                 )),

@@ -5,7 +5,7 @@
 
 use super::checker::{duplicate, Checker, ConstRule, Mode, TypeSite};
 use super::{CheckedBehavior, Local, Symbol};
-use crate::diag::Diagnostic;
+use crate::diag::{Applicability, Diagnostic};
 use crate::source::Span;
 use crate::syntax::ast::{self, ExprKind, StmtKind};
 use crate::types::Type;
@@ -146,10 +146,23 @@ impl<'a, 't> Checker<'a, 't> {
                     "no state is marked `initial`",
                 );
                 d = match states.first() {
-                    Some(s) => d.with_help(format!(
-                        "mark the state the robot starts in: `initial state {}`",
-                        s.name.name
-                    )),
+                    Some(s) => {
+                        // With one state there is no other start it could have meant.
+                        let sure = if states.len() == 1 {
+                            Applicability::MachineApplicable
+                        } else {
+                            Applicability::MaybeIncorrect
+                        };
+                        d.with_help(format!(
+                            "mark the state the robot starts in: `initial state {}`",
+                            s.name.name
+                        ))
+                        .with_suggestion(
+                            Span::new(s.span.file, s.span.start as usize, s.span.start as usize),
+                            "initial ",
+                            sure,
+                        )
+                    }
                     None => d.with_help("add a state: `initial state Start { behavior ... }`"),
                 };
                 self.emit(d);

@@ -6,7 +6,7 @@
 //! parses each piece with its own entry rule, reports each failing piece once, and keeps
 //! every piece that parsed. It knows nothing of names, types or the IR.
 
-use crate::diag::Diagnostic;
+use crate::diag::{Applicability, Diagnostic};
 use crate::source::{FileId, Span};
 use crate::syntax::ast::{self, *};
 use crate::syntax::lexer::{self, Lexed, Tok, TokKind};
@@ -1292,9 +1292,14 @@ fn error_diag(
     } else {
         format!("expected {}", join_or(&expected))
     };
-    let help = if ["<", "<=", ">", ">=", "==", "!="].contains(&src.get(span.range()).unwrap_or(""))
-        && expected.is_empty()
-    {
+    let here = src.get(span.range()).unwrap_or("");
+    if here == "=" && expected.iter().any(|s| s == "`==`") {
+        // `when x = 3`, `if x = 3`: an assignment where only an expression can continue.
+        return Diagnostic::error("E0101", message, span, label)
+            .with_help("to compare, write `==`")
+            .with_suggestion(span, "==", Applicability::MachineApplicable);
+    }
+    let help = if ["<", "<=", ">", ">=", "==", "!="].contains(&here) && expected.is_empty() {
         "comparisons do not chain: write `a < b and b < c`".to_string()
     } else if before == "priority" {
         "write a whole number, as in `priority 3`".to_string()
