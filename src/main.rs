@@ -52,6 +52,8 @@ enum Command {
     /// replayable counterexamples
     #[command(long_about = cmd::verify::LONG_ABOUT)]
     Verify(cmd::verify::VerifyArgs),
+    /// Run the language server on stdin/stdout (for editors; see docs/editors.md)
+    Lsp(cmd::lsp::LspArgs),
 }
 
 fn main() -> ExitCode {
@@ -67,6 +69,7 @@ fn main() -> ExitCode {
     let code = match cli.command {
         Command::Check(a) => cmd::check::run(a),
         Command::Fmt(a) => cmd::fmt::run(a),
+        Command::Lsp(a) => cmd::lsp::run(a),
         Command::Explain(a) => cmd::explain::run(a),
         Command::Graph(a) => cmd::graph::run(a),
         Command::Run(a) => cmd::run::run(a),

@@ -6,6 +6,7 @@ pub mod experiment;
 pub mod explain;
 pub mod fmt;
 pub mod graph;
+pub mod lsp;
 pub mod run;
 mod run_script;
 pub mod verify;

@@ -379,6 +379,10 @@ fn deadlines(module: &Module, state: &StateIr, facts: &StateFacts, out: &mut Vec
             }
         }
         d = d.with_help(fixes.join(", or "));
+        // Lengthening the deadline is one of the fixes, and maybe not the one wanted.
+        if let (Bound::Ms(_), Some(ds)) = (f.blocking, b.deadline_span) {
+            d = d.with_suggestion(ds, f.blocking.to_string(), Applicability::MaybeIncorrect);
+        }
         out.push(d);
     }
 }

@@ -244,3 +244,16 @@ pub fn dot(module: &Module, what: GraphKind) -> String {
     }
     format!("{}", Dot::with_config(&g, &[Config::EdgeNoLabel][..0]))
 }
+
+/// The blocking equation of one behavior, `B(H) = 5s (localize in L, atomic) = 5s`, as the
+/// report and E0302's note write it (for the language server's hover).
+pub fn blocking_equation(
+    module: &Module,
+    state: usize,
+    name: &str,
+    total: Bound,
+    chain: &[super::BlockingTerm],
+) -> Option<String> {
+    let st = module.states.get(state)?;
+    Some(equation(module, st, name, total, chain))
+}
