@@ -11,6 +11,9 @@ use std::path::Path;
 
 pub struct Compiled {
     pub sources: SourceMap,
+    /// The parsed files, index == `FileId.0` (the root first): what the outline of an editor
+    /// shows even when checking failed.
+    pub files: Vec<crate::syntax::ast::File>,
     pub checked: Option<CheckedProgram>,
     /// Present when the file holds a program that checked and lowered (hazards may still be
     /// reported: see `has_errors`).
@@ -46,9 +49,9 @@ pub fn compile_str(name: &str, src: &str, overrides: &[String]) -> Compiled {
 fn finish(c: Compilation, overrides: &[String]) -> Compiled {
     let Compilation {
         mut sources,
+        files,
         checked,
         mut diagnostics,
-        ..
     } = c;
     let mut module = None;
     let mut analysis = None;
@@ -66,6 +69,7 @@ fn finish(c: Compilation, overrides: &[String]) -> Compiled {
     diag::sort(&mut diagnostics);
     Compiled {
         sources,
+        files,
         checked,
         module,
         analysis,

@@ -1,5 +1,6 @@
 //! What the language server's worker does after a keystroke in a 10,000-line program: check,
-//! lower, analyse and index it again (`analysis::analyze`). The budget is 100 ms.
+//! lower, analyse and index it again (`analysis::analyze`), and the parts of that. The
+//! issue's budget is 100 ms.
 //! `cargo bench -p mindart-lsp --bench recheck`; results in docs/benchmarks.md.
 
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -68,6 +69,19 @@ fn bench(c: &mut Criterion) {
     g.sample_size(20);
     g.bench_function("recheck_10k_lines", |b| {
         b.iter(|| mindart_lsp::analysis::analyze(uri.clone(), 2, text.clone()))
+    });
+    // Where the time goes: the parse alone, the checker (parse included), the whole pipeline.
+    g.bench_function("parse_10k_lines", |b| {
+        b.iter(|| {
+            let mut next = 0;
+            mindart_lang::syntax::parse_file(&text, mindart_lang::source::FileId(0), &mut next)
+        })
+    });
+    g.bench_function("check_10k_lines", |b| {
+        b.iter(|| mindart_lang::check::check_str("big.mbl", &text))
+    });
+    g.bench_function("compile_10k_lines", |b| {
+        b.iter(|| mindart_lang::pipeline::compile_str("big.mbl", &text, &[]))
     });
     g.finish();
 }

@@ -47,8 +47,6 @@ pub struct Snapshot {
     pub version: i32,
     pub text: String,
     pub compiled: Compiled,
-    /// The root file parsed on its own: outline and folding work even when checking fails.
-    pub ast: ast::File,
     /// Every name occurrence the checker resolved (declarations and uses), by position.
     index: Vec<Occurrence>,
     lines: HashMap<FileId, LineIndex>,
@@ -95,8 +93,6 @@ pub fn path_uri(path: &str) -> Option<Uri> {
 pub fn analyze(uri: Uri, version: i32, text: String) -> Snapshot {
     let name = uri_path(&uri).unwrap_or_else(|| "untitled.mbl".to_string());
     let compiled = compile_str(&name, &text, &[]);
-    let mut next = 0u32;
-    let (ast, _) = mindart_lang::syntax::parse_file(&text, FileId(0), &mut next);
     let index = build_index(&compiled);
     let lines = compiled
         .sources
@@ -108,7 +104,6 @@ pub fn analyze(uri: Uri, version: i32, text: String) -> Snapshot {
         version,
         text,
         compiled,
-        ast,
         index,
         lines,
     }
@@ -618,7 +613,10 @@ impl Snapshot {
             children: (!children.is_empty()).then_some(children),
         };
         let mut out = Vec::new();
-        for item in &self.ast.items {
+        let Some(root) = self.compiled.files.first() else {
+            return out;
+        };
+        for item in &root.items {
             match item {
                 ast::Item::Import(_) => {}
                 ast::Item::Platform(p) => {
