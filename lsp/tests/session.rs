@@ -320,10 +320,10 @@ fn code_actions_of_every_hazard_example() {
     let mut names: Vec<String> = std::fs::read_dir(format!("{ROOT}/examples/hazards"))
         .unwrap_or_else(|e| panic!("read_dir: {e}"))
         .filter_map(|e| e.ok().map(|e| e.file_name().to_string_lossy().into_owned()))
-        .filter(|n| n.ends_with("_fail.mbl"))
+        .filter(|n| n.ends_with(".mbl"))
         .collect();
     names.sort();
-    assert_eq!(names.len(), 6);
+    assert!(names.len() >= 13, "{names:?}");
     for n in names {
         let rel = format!("examples/hazards/{n}");
         let uri = uri_of(&rel);
