@@ -70,6 +70,17 @@ fn bench(c: &mut Criterion) {
     g.bench_function("recheck_10k_lines", |b| {
         b.iter(|| mindart_lsp::analysis::analyze(uri.clone(), 2, text.clone()))
     });
+    // The same, timed by this thread's CPU clock: what it costs on a core of its own, which
+    // the shared benchmark machine (load 5-12 on 2 cores) does not give the wall clock.
+    g.bench_function("recheck_10k_lines_thread_cpu", |b| {
+        b.iter_custom(|iters| {
+            let t = cpu_time::ThreadTime::now();
+            for _ in 0..iters {
+                criterion::black_box(mindart_lsp::analysis::analyze(uri.clone(), 2, text.clone()));
+            }
+            t.elapsed()
+        })
+    });
     // Where the time goes: the parse alone, the checker (parse included), the whole pipeline.
     g.bench_function("parse_10k_lines", |b| {
         b.iter(|| {
