@@ -108,9 +108,15 @@ fn worker(jobs: Receiver<Job>, done: Sender<Arc<Snapshot>>) {
             }
         }
         for j in pending {
-            let snap = analysis::analyze(j.uri, j.version, j.text);
-            if done.send(Arc::new(snap)).is_err() {
-                return;
+            // The compiler does not panic on any input (docs/spec.md, CLI-1); should it ever,
+            // this document goes unanalysed for this version instead of the server dying.
+            let analysed = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                analysis::analyze(j.uri, j.version, j.text)
+            }));
+            if let Ok(snap) = analysed {
+                if done.send(Arc::new(snap)).is_err() {
+                    return;
+                }
             }
         }
     }
