@@ -13,23 +13,30 @@ pub const MAX_FIX_ROUNDS: usize = 8;
 
 /// Replace each `(start..end, text)` of `edits` in `src`. Edits are applied in order of
 /// position; one that overlaps an earlier one, falls outside the text or splits a character
-/// is skipped (as rustfix does), so the result never interleaves two edits. Returns the new
-/// text and how many edits were applied.
+/// is skipped (as rustfix does), so the result never interleaves two edits. So is a second
+/// edit at the point where an insertion was made or that is one: two diagnostics of one
+/// cause suggest the same declaration, and two `preserves` clauses inserted at one place
+/// would be a repeated clause; the next round of [`fix_source`] sees what is still needed.
+/// Returns the new text and how many edits were applied.
 pub fn apply_edits(src: &str, edits: &[(std::ops::Range<usize>, &str)]) -> (String, usize) {
     let mut sorted: Vec<&(std::ops::Range<usize>, &str)> = edits.iter().collect();
     sorted.sort_by_key(|(r, _)| (r.start, r.end));
     let mut out = String::with_capacity(src.len());
     let mut at = 0usize;
     let mut applied = 0usize;
+    let mut prev: Option<&std::ops::Range<usize>> = None;
     for (r, text) in sorted {
         let ok = r.start >= at
             && r.start <= r.end
             && r.end <= src.len()
             && src.is_char_boundary(r.start)
             && src.is_char_boundary(r.end);
-        if !ok {
+        let touches_insertion =
+            prev.is_some_and(|p| r.start == p.end && (p.is_empty() || r.is_empty()));
+        if !ok || touches_insertion {
             continue;
         }
+        prev = Some(r);
         out.push_str(&src[at..r.start]);
         out.push_str(text);
         at = r.end;
@@ -92,5 +99,11 @@ mod tests {
         assert_eq!((s.as_str(), n), ("é", 0));
         let (s, n) = apply_edits("ab", &[(1..1, "-")]);
         assert_eq!((s.as_str(), n), ("a-b", 1));
+        // Two insertions at one point: the first only (the next round decides the second).
+        let (s, n) = apply_edits("ab", &[(1..1, "-"), (1..1, "-"), (1..1, "+")]);
+        assert_eq!((s.as_str(), n), ("a-b", 1));
+        // Adjacent replacements both apply.
+        let (s, n) = apply_edits("abc", &[(0..1, "x"), (1..2, "y")]);
+        assert_eq!((s.as_str(), n), ("xyc", 2));
     }
 }

@@ -245,7 +245,7 @@ impl Server {
         }
     }
 
-    /// The latest snapshot of a document and, for position requests, the byte offset.
+    /// The latest finished analysis of a document (possibly of an older version).
     fn snapshot(&self, uri: &Uri) -> Option<&Arc<Snapshot>> {
         self.snapshots.get(uri)
     }
