@@ -35,7 +35,9 @@ echo "corpus: ${#CORPUS[@]} files"
 [ "${#CORPUS[@]}" -ge 10 ] || bad "corpus: only ${#CORPUS[@]} files found"
 
 # ---- 0. keywords ----
-if python3 - <<'EOF'; then ok "keywords of mbl.pest are in both grammars"; else bad "keywords"; fi
+if ! command -v python3 >/dev/null; then
+    skip "keyword check: python3 is not installed"
+elif python3 - <<'EOF'; then ok "keywords of mbl.pest are in both grammars"; else bad "keywords"; fi
 import json, re, sys
 pest = open("lang/src/syntax/mbl.pest").read()
 kws = sorted(set(re.findall(r'^kw_\w+\s*=\s*@\{\s*"(\w+)"', pest, re.M)))
