@@ -1026,11 +1026,15 @@ impl<'m> Interp<'m> {
     /// Appends a normalized key of everything a future tick can depend on to `out`: the
     /// current state, per behavior of it its status, pc, timers (relative to `now`), op and
     /// lock state, the `every` due time (capped at the period when it is a constant), every
-    /// var, local, latched argument and saved device state, and the lock table. What is only
-    /// measured is left out: the statistics, and each activation's ready time and blocking
-    /// (read them with [`Interp::activation`]). Two interpreters with equal keys do the same
-    /// on equal port answers. Times `horizon_ms` or more after `now` are all written alike
-    /// (nothing at or past the horizon is looked at).
+    /// var and saved device state, the locals of each started behavior, the latched
+    /// arguments of each `CommandFor` whose time has not run out, and the lock table. What is
+    /// only measured is left out: the statistics, and each activation's ready time and
+    /// blocking (read them with [`Interp::activation`]); so is what no future tick reads:
+    /// the locals of a behavior not started (D-stack: a start copies in their zero image)
+    /// and latched arguments no resume re-latches (D-9 reads them only at a `CommandFor`
+    /// with its wake time set). Two interpreters with equal keys do the same on equal port
+    /// answers. Times `horizon_ms` or more after `now` are all written alike (nothing at or
+    /// past the horizon is looked at).
     pub fn state_key(&self, horizon_ms: u32, out: &mut Vec<u8>) {
         let now = self.now;
         let rel = |t: Option<u32>| {
@@ -1052,7 +1056,6 @@ impl<'m> Interp<'m> {
             out.extend_from_slice(&(r.pc as u32).to_le_bytes());
             out.extend_from_slice(&rel(r.wake).to_le_bytes());
             out.extend_from_slice(&rel(r.restore_wake).to_le_bytes());
-            out.extend_from_slice(&r.cmd_len.to_le_bytes());
             if let Trigger::Every { period, .. } = &self.behavior(bi).trigger {
                 // A constant period (after folding, D-arith) caps the time since the last start:
                 // beyond it the behavior is due, however long ago it started.
@@ -1064,7 +1067,27 @@ impl<'m> Interp<'m> {
                 out.extend_from_slice(&since.to_le_bytes());
             }
         }
-        for v in &self.vals[self.shape.n_sens..self.shape.scratch_off] {
+        let sh = &*self.shape;
+        let mut live: Vec<&[Value]> = vec![&self.vals[sh.vars_off..sh.locals_off]];
+        for (bi, r) in self.rt.iter().enumerate() {
+            if r.status != Status::Started {
+                continue;
+            }
+            let b = &sh.beh[bi];
+            let from = sh.locals_off + b.local_base as usize;
+            live.push(self.vals.get(from..from + b.local_len as usize).unwrap_or(&[]));
+            let relatches = r.wake.is_some()
+                && matches!(self.behavior(bi).code.get(r.pc), Some(Instr::CommandFor { .. }));
+            if relatches {
+                out.extend_from_slice(&(bi as u32).to_le_bytes());
+                out.extend_from_slice(&r.cmd_len.to_le_bytes());
+                let cb = b.cmd_base as usize;
+                live.push(self.vals.get(cb..cb + r.cmd_len as usize).unwrap_or(&[]));
+            }
+        }
+        let saved_off = sh.beh.first().map_or(sh.scratch_off, |b| b.saved_base as usize);
+        live.push(self.vals.get(saved_off..sh.scratch_off).unwrap_or(&[]));
+        for v in live.into_iter().flatten() {
             let (tag, a, b, c) = match *v {
                 Value::Unit => (0u8, 0, 0, 0),
                 Value::Bool(x) => (1, x as u32, 0, 0),
