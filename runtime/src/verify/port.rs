@@ -58,9 +58,9 @@ type Active = (OpId, u32, u32);
 pub struct NondetPort {
     /// Representatives per sensor; a sensor not in the current read set gets its first one.
     sensor_values: Rc<Vec<Vec<Value>>>,
-    /// Per state: whether each sensor is read by that state's code; per state and behavior:
-    /// by that behavior's trigger.
-    code_reads: Rc<Vec<Vec<bool>>>,
+    /// Per state, behavior and pc: whether each sensor can be read by a turn starting at
+    /// that pc (`walk::turn_reads`); per state and behavior: by that behavior's trigger.
+    turn_reads: Rc<Vec<Vec<Vec<Vec<bool>>>>>,
     trigger_reads: Rc<Vec<Vec<Vec<bool>>>>,
     /// Per state and behavior: its trigger's condition when it is a pure boolean
     /// combination of sensors.
@@ -71,8 +71,10 @@ pub struct NondetPort {
     grouped: Vec<usize>,
     classes: Vec<u32>,
     class: Option<u32>,
-    /// This tick's read set (V-3): code reads, and triggers of behaviors not started.
+    /// This tick's read set (V-3): code reads (`code_now`: of a turn from each behavior's
+    /// pc, from its start when not started), and triggers of behaviors not started.
     read: Vec<bool>,
+    code_now: Vec<bool>,
     results: Rc<Vec<Vec<Value>>>,
     state: usize,
     active: Option<Active>,
@@ -89,15 +91,14 @@ impl NondetPort {
     pub fn new(m: &Module) -> NondetPort {
         let p = &m.platform;
         let n = p.sensors.len();
-        let code_reads = m
+        let turn_reads = m
             .states
             .iter()
             .map(|st| {
-                let mut set = vec![false; n];
-                for b in &st.behaviors {
-                    crate::verify::walk::sensors_of_code(b, &mut set);
-                }
-                set
+                st.behaviors
+                    .iter()
+                    .map(|b| crate::verify::walk::turn_reads(b, n))
+                    .collect()
             })
             .collect();
         let trigger_reads = m
@@ -126,7 +127,7 @@ impl NondetPort {
             .collect();
         NondetPort {
             sensor_values: Rc::new(p.sensors.iter().map(|s| representatives(&s.ty)).collect()),
-            code_reads: Rc::new(code_reads),
+            turn_reads: Rc::new(turn_reads),
             trigger_reads: Rc::new(trigger_reads),
             pure: Rc::new(pure),
             is_bool: Rc::new(p.sensors.iter().map(|s| s.ty == Type::Bool).collect()),
@@ -134,6 +135,7 @@ impl NondetPort {
             classes: Vec::new(),
             class: None,
             read: vec![false; n],
+            code_now: vec![false; n],
             results: Rc::new(
                 p.ops
                     .iter()
@@ -153,11 +155,24 @@ impl NondetPort {
     pub fn begin_tick(&mut self, interp: &crate::interp::Interp, choices: &[u8]) {
         let state = interp.state();
         self.state = state;
-        self.read.clear();
-        match self.code_reads.get(state) {
-            Some(c) => self.read.extend_from_slice(c),
-            None => self.read.resize(self.sensor_values.len(), false),
+        let n = self.sensor_values.len();
+        self.code_now.clear();
+        self.code_now.resize(n, false);
+        if let Some(tr) = self.turn_reads.get(state) {
+            for (b, per_pc) in tr.iter().enumerate() {
+                let pc = interp
+                    .activation(b)
+                    .filter(|a| a.started)
+                    .map_or(0, |a| a.pc);
+                if let Some(set) = per_pc.get(pc).or(per_pc.last()) {
+                    for (x, &r) in self.code_now.iter_mut().zip(set) {
+                        *x |= r;
+                    }
+                }
+            }
         }
+        self.read.clear();
+        self.read.extend_from_slice(&self.code_now);
         if let Some(ts) = self.trigger_reads.get(state) {
             for (b, t) in ts.iter().enumerate() {
                 if interp.activation(b).is_some_and(|a| a.started) {
@@ -194,10 +209,7 @@ impl NondetPort {
             .collect();
         // Sensors that must be branched on one by one: read by code, by an impure trigger,
         // or not bool; and, to a fixpoint, every sensor of a pure trigger reading one.
-        let mut single: Vec<bool> = match self.code_reads.get(state) {
-            Some(c) => c.clone(),
-            None => vec![false; n],
-        };
+        let mut single: Vec<bool> = self.code_now.clone();
         for (s, x) in single.iter_mut().enumerate() {
             *x |= !self.is_bool.get(s).copied().unwrap_or(false);
         }

@@ -45,36 +45,84 @@ pub fn sensors_of_trigger(b: &BehaviorIr, set: &mut [bool]) {
     }
 }
 
-/// Marks in `set` every sensor `b`'s code reads.
-pub fn sensors_of_code(b: &BehaviorIr, set: &mut [bool]) {
-    for ins in &b.code {
-        match ins {
-            Instr::Assign { value: e, .. }
-            | Instr::Push { value: e, .. }
-            | Instr::Wait { duration: e }
-            | Instr::WaitUntil { cond: e }
-            | Instr::Branch { cond: e, .. }
-            | Instr::BranchSome { value: e, .. } => sensors_of_expr(e, set),
-            Instr::Command { args, .. } | Instr::Call { args, .. } => {
-                for a in args {
-                    sensors_of_expr(a, set);
-                }
+/// Marks in `set` every sensor instruction `ins` reads.
+fn sensors_of_instr(ins: &Instr, set: &mut [bool]) {
+    match ins {
+        Instr::Assign { value: e, .. }
+        | Instr::Push { value: e, .. }
+        | Instr::Wait { duration: e }
+        | Instr::WaitUntil { cond: e }
+        | Instr::Branch { cond: e, .. }
+        | Instr::BranchSome { value: e, .. } => sensors_of_expr(e, set),
+        Instr::Command { args, .. } | Instr::Call { args, .. } => {
+            for a in args {
+                sensors_of_expr(a, set);
             }
-            Instr::CommandFor { args, duration, .. } => {
-                for a in args {
-                    sensors_of_expr(a, set);
-                }
-                sensors_of_expr(duration, set);
-            }
-            Instr::Pop { .. }
-            | Instr::Jump { .. }
-            | Instr::Yield { .. }
-            | Instr::Lock { .. }
-            | Instr::Unlock { .. }
-            | Instr::Goto { .. }
-            | Instr::End => {}
         }
+        Instr::CommandFor { args, duration, .. } => {
+            for a in args {
+                sensors_of_expr(a, set);
+            }
+            sensors_of_expr(duration, set);
+        }
+        Instr::Pop { .. }
+        | Instr::Jump { .. }
+        | Instr::Yield { .. }
+        | Instr::Lock { .. }
+        | Instr::Unlock { .. }
+        | Instr::Goto { .. }
+        | Instr::End => {}
     }
+}
+
+/// The instructions a turn can go to after `code[pc]` within the same tick: none after a
+/// `Yield` (D-loop: the turn ends, it resumes at the target next tick), a `Goto` or `End`;
+/// every other instruction may continue (a timed step or op may be done, a lock free).
+fn turn_successors(ins: &Instr, pc: usize, out: &mut Vec<usize>) {
+    match ins {
+        Instr::Jump { target } => out.push(*target),
+        Instr::Branch { then, els, .. } => out.extend([*then, *els]),
+        Instr::BranchSome { some, none, .. } => out.extend([*some, *none]),
+        Instr::Yield { .. } | Instr::Goto { .. } | Instr::End => {}
+        _ => out.push(pc + 1),
+    }
+}
+
+/// Per pc of `b` (and one past its end), the sensors a turn starting there can read before
+/// it ends (V-3: what a behavior at that pc can read in this tick). A turn ends at the
+/// latest at a `Yield`, so loops are cut there.
+pub fn turn_reads(b: &BehaviorIr, n_sensors: usize) -> Vec<Vec<bool>> {
+    let n = b.code.len();
+    let mut own: Vec<Vec<bool>> = Vec::with_capacity(n);
+    for ins in &b.code {
+        let mut set = vec![false; n_sensors];
+        sensors_of_instr(ins, &mut set);
+        own.push(set);
+    }
+    let mut out = Vec::with_capacity(n + 1);
+    let mut seen = vec![false; n];
+    let mut stack = Vec::new();
+    let mut succ = Vec::new();
+    for start in 0..=n {
+        let mut set = vec![false; n_sensors];
+        seen.iter_mut().for_each(|x| *x = false);
+        stack.clear();
+        stack.push(start);
+        while let Some(pc) = stack.pop() {
+            let (Some(ins), Some(false)) = (b.code.get(pc), seen.get(pc).copied()) else {
+                continue;
+            };
+            seen[pc] = true;
+            for (x, &r) in set.iter_mut().zip(&own[pc]) {
+                *x |= r;
+            }
+            succ.clear();
+            turn_successors(ins, pc, &mut succ);
+            stack.extend_from_slice(&succ);
+        }
+        out.push(set);
+    }
+    out
 }
 
 /// Whether `e` is a boolean combination (`not`, `and`, `or`) of sensors and bool constants.
