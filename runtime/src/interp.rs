@@ -1035,7 +1035,17 @@ impl<'m> Interp<'m> {
     /// with its wake time set). Two interpreters with equal keys do the same on equal port
     /// answers. Times `horizon_ms` or more after `now` are all written alike (nothing at or
     /// past the horizon is looked at).
-    pub fn state_key(&self, horizon_ms: u32, out: &mut Vec<u8>) {
+    ///
+    /// `live_var[v]` and `live_local(b, pc, l)` (behavior `b` of the current state at `pc`)
+    /// say which vars and locals of started behaviors a future tick may still read before
+    /// writing them (`verify::live`); the others are left out too.
+    pub fn state_key(
+        &self,
+        horizon_ms: u32,
+        live_var: &[bool],
+        live_local: &dyn Fn(usize, Pc, usize) -> bool,
+        out: &mut Vec<u8>,
+    ) {
         let now = self.now;
         let rel = |t: Option<u32>| {
             t.map_or(u32::MAX, |t| {
@@ -1068,16 +1078,49 @@ impl<'m> Interp<'m> {
             }
         }
         let sh = &*self.shape;
-        let mut live: Vec<&[Value]> = vec![&self.vals[sh.vars_off..sh.locals_off]];
+        let mut live: Vec<&[Value]> = Vec::new();
+        for (v, &slot) in sh.var_slot.iter().enumerate() {
+            if live_var.get(v).copied().unwrap_or(true) {
+                let from = sh.vars_off + slot as usize;
+                let to = sh
+                    .var_slot
+                    .get(v + 1)
+                    .map_or(sh.locals_off, |&n| sh.vars_off + n as usize);
+                live.push(self.vals.get(from..to).unwrap_or(&[]));
+            }
+        }
         for (bi, r) in self.rt.iter().enumerate() {
             if r.status != Status::Started {
                 continue;
             }
             let b = &sh.beh[bi];
             let from = sh.locals_off + b.local_base as usize;
-            live.push(self.vals.get(from..from + b.local_len as usize).unwrap_or(&[]));
+            let offs = sh
+                .local_offs
+                .get(b.offs_base as usize..)
+                .unwrap_or(&[])
+                .iter()
+                .take(self.behavior(bi).locals.len());
+            let n_loc = self.behavior(bi).locals.len();
+            for (l, &o) in offs.enumerate() {
+                if !live_local(bi.saturating_sub(self.lo), r.pc, l) {
+                    continue;
+                }
+                let end = if l + 1 < n_loc {
+                    sh.local_offs
+                        .get(b.offs_base as usize + l + 1)
+                        .map_or(b.local_len, |&n| n)
+                } else {
+                    b.local_len
+                };
+                let (x, y) = (from + o as usize, from + end as usize);
+                live.push(self.vals.get(x..y).unwrap_or(&[]));
+            }
             let relatches = r.wake.is_some()
-                && matches!(self.behavior(bi).code.get(r.pc), Some(Instr::CommandFor { .. }));
+                && matches!(
+                    self.behavior(bi).code.get(r.pc),
+                    Some(Instr::CommandFor { .. })
+                );
             if relatches {
                 out.extend_from_slice(&(bi as u32).to_le_bytes());
                 out.extend_from_slice(&r.cmd_len.to_le_bytes());
@@ -1085,7 +1128,10 @@ impl<'m> Interp<'m> {
                 live.push(self.vals.get(cb..cb + r.cmd_len as usize).unwrap_or(&[]));
             }
         }
-        let saved_off = sh.beh.first().map_or(sh.scratch_off, |b| b.saved_base as usize);
+        let saved_off = sh
+            .beh
+            .first()
+            .map_or(sh.scratch_off, |b| b.saved_base as usize);
         live.push(self.vals.get(saved_off..sh.scratch_off).unwrap_or(&[]));
         for v in live.into_iter().flatten() {
             let (tag, a, b, c) = match *v {

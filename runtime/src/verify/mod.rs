@@ -7,6 +7,7 @@
 //! Owns the verification result as plain data and its text and JSON renderings. Must not
 //! know the AST or the checker: it reads the IR, and source locations through a closure.
 
+mod live;
 pub mod monitor;
 pub mod port;
 pub mod script;

@@ -8,6 +8,7 @@
 //!
 //! Owns the search and its limits; reports what it found as node ids into its path tree.
 
+use super::live::Liveness;
 use super::monitor::{Kind, Monitor, MonitorSink};
 use super::port::NondetPort;
 use crate::interp::Interp;
@@ -150,6 +151,14 @@ fn dominates(a: &[u64], b: &[u64]) -> bool {
     a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x >= y)
 }
 
+/// The interpreter's part of the key, with only its live vars and locals (V-2a).
+fn interp_key(lv: &Liveness, interp: &Interp, left: u32, vars: &mut Vec<bool>, key: &mut Vec<u8>) {
+    let state = interp.state();
+    let pc = |b: usize| interp.activation(b).filter(|a| a.started).map(|a| a.pc);
+    lv.live_vars(state, &pc, vars);
+    interp.state_key(left, vars, &|b, pc, l| lv.live_local(state, b, pc, l), key);
+}
+
 pub fn explore(m: &Module, lim: &Limits) -> Explored {
     let dt = lim.dt_ms.max(1);
     let max_depth = lim.horizon_ms / dt;
@@ -179,7 +188,9 @@ pub fn explore(m: &Module, lim: &Limits) -> Explored {
     };
     let mut key = Vec::new();
     let span = max_depth * dt;
-    root.interp.state_key(span, &mut key);
+    let lv = Liveness::new(m);
+    let mut live_vars = Vec::new();
+    interp_key(&lv, &root.interp, span, &mut live_vars, &mut key);
     root.port.state_key(0, span, &mut key);
     root.mon.state_key(&mut key);
     measures(&root.interp, m, 0, &mut meas);
@@ -232,7 +243,7 @@ pub fn explore(m: &Module, lim: &Limits) -> Explored {
                 let domains = port.domains.clone();
                 key.clear();
                 let left = span.saturating_sub(now + dt);
-                interp.state_key(left, &mut key);
+                interp_key(&lv, &interp, left, &mut live_vars, &mut key);
                 port.state_key(now + dt, left, &mut key);
                 mon.state_key(&mut key);
                 measures(&interp, m, now + dt, &mut meas);
@@ -316,6 +327,11 @@ pub fn explore(m: &Module, lim: &Limits) -> Explored {
         ex.depth = depth + 1;
         ex.cores = visited.len();
         if std::env::var_os("VERIFY_DEBUG").is_some() {
+            let mut per = std::collections::BTreeMap::new();
+            for k in visited.keys() {
+                *per.entry(k.first().copied().unwrap_or(0)).or_insert(0usize) += 1;
+            }
+            eprintln!("depth {depth}: per state {per:?}");
             if let Some((k, v)) = visited.iter().max_by_key(|(_, v)| v.len()) {
                 eprintln!(
                     "depth {depth}: {} cores, biggest {} {:?} {:?}",
