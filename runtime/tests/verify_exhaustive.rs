@@ -1,40 +1,60 @@
 //! Bounded-exhaustive soundness of `check` against `verify` (rule V-11 of docs/spec.md) over
 //! every program of the shape grammar in `verify_support`. `v11_every_program_is_sound` asserts
-//! soundness; the ignored summary prints the imprecision and the tightness of B(H):
+//! soundness; the ignored summary prints the imprecision and the tightness of B(H) over the
+//! bigger sweep (every second-state pair, both four-behavior middles), at the horizon
+//! `V11_HORIZON_MS` (default 2000):
 //! `cargo test --release -p mindart-runtime --test verify_exhaustive -- --ignored --nocapture`.
 
 mod verify_support;
 
-use verify_support::{compare, three_behaviors, two_behaviors, Summary};
+use verify_support::{
+    compare, four_behaviors, three_behaviors, two_behaviors, two_states, Shape, Summary,
+};
 
 const HORIZON_MS: u32 = 2000;
+
+fn sweep(shapes: Vec<Shape>, horizon_ms: u32) -> Summary {
+    let mut sum = Summary::default();
+    for shape in shapes {
+        let src = shape.source();
+        let r = compare(&src, horizon_ms);
+        sum.add(src, r);
+    }
+    sum
+}
 
 #[test]
 #[ignore = "slow; prints the findings for the analysis fixes"]
 fn exhaustive_summary() {
-    let mut sum = Summary::default();
-    for shape in two_behaviors().into_iter().chain(three_behaviors()) {
-        let src = shape.source();
-        let r = compare(&src, HORIZON_MS);
-        sum.add(src, r);
-    }
-    println!("{}", sum.render());
+    let horizon = std::env::var("V11_HORIZON_MS")
+        .ok()
+        .and_then(|h| h.parse().ok())
+        .unwrap_or(HORIZON_MS);
+    let shapes: Vec<Shape> = two_behaviors()
+        .into_iter()
+        .chain(three_behaviors())
+        .chain(two_states(true))
+        .chain(four_behaviors(true))
+        .collect();
+    println!("horizon {horizon}ms\n{}", sweep(shapes, horizon).render());
 }
 
-/// Every program of both grammars (2,200 with two behaviors, 1,100 with three; each protocol):
-/// B(H) and B_start(H) are at least verify's exact worst case with no allowance (bounds are
-/// whole ticks, H-time, D-20), every hazard verify shows is one check reports, and no
-/// counterexample is spurious. What check reports and verify does not confirm within the
-/// horizon is imprecision, counted by the ignored summary above (docs/benchmarks.md).
+/// Every program of the grammars (2,400 with two behaviors, 900 with three, 600 in two
+/// states with `goto`, 300 with four; each protocol): B(H) and B_start(H) are at least
+/// verify's exact worst case with no allowance (bounds are whole ticks, H-time, D-20), every
+/// hazard verify shows is one check reports, and no counterexample is spurious. What check
+/// reports and verify does not confirm within the horizon is imprecision, counted by the
+/// ignored summary above (docs/benchmarks.md).
 #[test]
 fn v11_every_program_is_sound() {
-    let mut sum = Summary::default();
-    for shape in two_behaviors().into_iter().chain(three_behaviors()) {
-        let src = shape.source();
-        let r = compare(&src, HORIZON_MS);
-        sum.add(src, r);
-    }
-    assert_eq!(sum.programs, 3300);
+    let shapes: Vec<Shape> = two_behaviors()
+        .into_iter()
+        .chain(three_behaviors())
+        .chain(two_states(false))
+        .chain(four_behaviors(false))
+        .collect();
+    let sum = sweep(shapes, HORIZON_MS);
+    assert_eq!(sum.programs, 4200);
     assert_eq!(sum.not_checked, 0, "{}", sum.render());
     let unsound: Vec<_> = sum
         .examples

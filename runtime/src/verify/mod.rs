@@ -92,6 +92,9 @@ pub struct BehaviorResult {
     pub started: bool,
     /// Whether the replay of the worst blocking's schedule showed the same value.
     pub blocking_confirmed: bool,
+    /// Its longest path (H-time's `wcet`, ms; `None`: unbounded), to compare with the
+    /// horizon (V-4).
+    pub longest_path_ms: Option<u64>,
 }
 
 /// One violation with its shortest schedule.
@@ -324,11 +327,12 @@ pub fn verify(m: &Module, opts: &Options, loc: Locate) -> Report {
                 })
             }
         };
-        let deadline = m
-            .states
-            .get(state)
-            .and_then(|s| s.behaviors.get(b))
-            .and_then(|x| x.deadline_ms);
+        let ir = m.states.get(state).and_then(|s| s.behaviors.get(b));
+        let deadline = ir.and_then(|x| x.deadline_ms);
+        let longest_path_ms = match ir.map(|x| x.wcet) {
+            Some(Bound::Ms(ms)) => Some(ms),
+            _ => None,
+        };
         behaviors.push(BehaviorResult {
             state: state_name(state),
             behavior: beh_name(m, state, b),
@@ -338,6 +342,7 @@ pub fn verify(m: &Module, opts: &Options, loc: Locate) -> Report {
             deadline_ms: deadline,
             started: me.started,
             blocking_confirmed: confirmed,
+            longest_path_ms,
         });
     }
     let mut violations = Vec::new();
@@ -444,6 +449,30 @@ impl Report {
                 b.ready_to_start_ms.map_or("-".into(), |r| format!("{r}ms")),
                 b.deadline_ms.map_or("-".into(), |d| format!("{d}ms")),
                 if b.started { "" } else { "  (never started)" }
+            );
+        }
+        let beyond: Vec<String> = self
+            .behaviors
+            .iter()
+            .filter(|b| {
+                b.longest_path_ms
+                    .is_none_or(|ms| ms > self.horizon_ms as u64)
+            })
+            .map(|b| match b.longest_path_ms {
+                Some(ms) => format!("{} ({ms}ms)", b.behavior),
+                None => format!("{} (unbounded)", b.behavior),
+            })
+            .collect();
+        if beyond.is_empty() {
+            let _ = writeln!(
+                s,
+                "\nthe horizon covers every behavior's longest path (H-time)"
+            );
+        } else {
+            let _ = writeln!(
+                s,
+                "\nlongest paths beyond the horizon: {}",
+                beyond.join(", ")
             );
         }
         if self.violations.is_empty() {

@@ -97,7 +97,7 @@ impl NondetPort {
             .map(|st| {
                 st.behaviors
                     .iter()
-                    .map(|b| crate::verify::walk::turn_reads(b, n))
+                    .map(|b| crate::verify::walk::turn_reads(m, b, n))
                     .collect()
             })
             .collect();

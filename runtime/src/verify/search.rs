@@ -16,6 +16,31 @@ use crate::trace::NoTrace;
 use mindart_lang::ir::Module;
 use std::collections::{BTreeMap, HashMap};
 
+/// A fast non-cryptographic hasher for the visited set (keys are the search's own bytes, not
+/// adversarial input): FxHash's multiply-rotate over 8-byte words.
+#[derive(Default, Clone, Copy)]
+struct KeyHasher(u64);
+
+impl std::hash::Hasher for KeyHasher {
+    fn write(&mut self, bytes: &[u8]) {
+        const K: u64 = 0x51_7c_c1_b7_27_22_0a_95;
+        let mut chunks = bytes.chunks_exact(8);
+        for c in &mut chunks {
+            let mut w = [0u8; 8];
+            w.copy_from_slice(c);
+            self.0 = (self.0.rotate_left(5) ^ u64::from_le_bytes(w)).wrapping_mul(K);
+        }
+        for &b in chunks.remainder() {
+            self.0 = (self.0.rotate_left(5) ^ u64::from(b)).wrapping_mul(K);
+        }
+    }
+    fn finish(&self) -> u64 {
+        self.0
+    }
+}
+
+type KeyMap<V> = HashMap<Box<[u8]>, V, std::hash::BuildHasherDefault<KeyHasher>>;
+
 /// Search limits.
 #[derive(Clone, Debug)]
 pub struct Limits {
@@ -178,7 +203,7 @@ pub fn explore(m: &Module, lim: &Limits) -> Explored {
     };
     // Per key, the measurement vectors seen, none dominated by another (V-2).
     // With each, where in the next level's frontier its state waits (this level only).
-    let mut visited: HashMap<Box<[u8]>, Vec<Seen>> = HashMap::new();
+    let mut visited: KeyMap<Vec<Seen>> = KeyMap::default();
     let mut meas = Vec::new();
     let root = Live {
         node: 0,

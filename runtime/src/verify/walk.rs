@@ -2,7 +2,7 @@
 //! set of rule V-3, so the search branches only on sensors some expression of the state
 //! reads).
 
-use mindart_lang::ir::{BehaviorIr, Expr, ExprKind, Instr, Trigger};
+use mindart_lang::ir::{secs_to_ms, BehaviorIr, Expr, ExprKind, Instr, Module, Trigger};
 
 fn sensors_of_expr(e: &Expr, set: &mut [bool]) {
     match &e.kind {
@@ -88,10 +88,27 @@ fn turn_successors(ins: &Instr, pc: usize, out: &mut Vec<usize>) {
     }
 }
 
+/// Whether `ins`, reached by a turn that started elsewhere (so with no timer or op of its
+/// own under way), certainly ends the turn: a `wait`/`for` of a constant positive duration
+/// sets its wake time past `now`; a `Call` of an op that takes time yields after starting it
+/// (D-15).
+fn ends_fresh_turn(m: &Module, ins: &Instr) -> bool {
+    let positive = |e: &Expr| {
+        mindart_lang::ir::eval::fold(e, &m.params).is_some_and(|v| secs_to_ms(v.as_f32()) > 0)
+    };
+    match ins {
+        Instr::Wait { duration } | Instr::CommandFor { duration, .. } => positive(duration),
+        Instr::Call { op, .. } => m.platform.ops.get(*op).is_some_and(|o| o.takes_ms > 0),
+        _ => false,
+    }
+}
+
 /// Per pc of `b` (and one past its end), the sensors a turn starting there can read before
 /// it ends (V-3: what a behavior at that pc can read in this tick). A turn ends at the
-/// latest at a `Yield`, so loops are cut there.
-pub fn turn_reads(b: &BehaviorIr, n_sensors: usize) -> Vec<Vec<bool>> {
+/// latest at a `Yield`, so loops are cut there, and at a timed step or op it reaches
+/// after its first instruction ([`ends_fresh_turn`]; what that step itself evaluates
+/// is read).
+pub fn turn_reads(m: &Module, b: &BehaviorIr, n_sensors: usize) -> Vec<Vec<bool>> {
     let n = b.code.len();
     let mut own: Vec<Vec<bool>> = Vec::with_capacity(n);
     for ins in &b.code {
@@ -117,6 +134,9 @@ pub fn turn_reads(b: &BehaviorIr, n_sensors: usize) -> Vec<Vec<bool>> {
                 *x |= r;
             }
             succ.clear();
+            if pc != start && ends_fresh_turn(m, ins) {
+                continue;
+            }
             turn_successors(ins, pc, &mut succ);
             stack.extend_from_slice(&succ);
         }

@@ -29,30 +29,70 @@ pub const H_TRIGGERS: &[&str] = &["when ir_front", "every 1s"];
 pub const L_TRIGGERS: &[&str] = &["always", "when ir_left"];
 pub const PROTOCOLS: &[&str] = &["none", "inherit", "ceiling"];
 
+/// One behavior of a shape: trigger, body, `preserves turret`, and the state it ends with
+/// a `goto` to (after its body), if any.
+pub type Beh = (&'static str, &'static str, bool, Option<&'static str>);
+
 /// One program of the grammar.
 #[derive(Clone, Debug)]
 pub struct Shape {
     pub protocol: &'static str,
-    /// `(trigger, body, preserves turret)` per behavior, highest priority first.
+    /// `(trigger, body, preserves turret)` per behavior of the initial state `S`, highest
+    /// priority first.
     pub behaviors: Vec<(&'static str, &'static str, bool)>,
+    /// A second state `T` (reached only by `goto`), with its behaviors; and the `goto T` of
+    /// `S`'s behaviors, by index.
+    pub second: Vec<Beh>,
+    pub goto_from: Vec<usize>,
+}
+
+fn push_state(s: &mut String, name: &str, initial: bool, behs: &[Beh]) {
+    s.push_str(&format!(
+        "    {}state {name} {{\n",
+        if initial { "initial " } else { "" }
+    ));
+    let n = behs.len();
+    for (i, (trig, body, pres, goto)) in behs.iter().enumerate() {
+        let bname = ["A", "B", "C", "D"].get(i).copied().unwrap_or("E");
+        let pres = if *pres { " preserves turret" } else { "" };
+        let goto = goto.map_or(String::new(), |t| format!("\n            goto {t}"));
+        s.push_str(&format!(
+            "        behavior {name}{bname} priority {} {trig}{pres} {{\n            let b: option<angle> = none\n            {body}{goto}\n        }}\n",
+            n - i
+        ));
+    }
+    s.push_str("    }\n");
 }
 
 impl Shape {
+    pub fn one_state(
+        protocol: &'static str,
+        behaviors: Vec<(&'static str, &'static str, bool)>,
+    ) -> Shape {
+        Shape {
+            protocol,
+            behaviors,
+            second: Vec::new(),
+            goto_from: Vec::new(),
+        }
+    }
+
     pub fn source(&self) -> String {
         let mut s = format!(
-            "import \"mindart\"\nprogram G on MinDART {{\n    var fix: option<pose> = none\n    resource camera: {p}\n    resource turret: {p}\n    initial state S {{\n",
+            "import \"mindart\"\nprogram G on MinDART {{\n    var fix: option<pose> = none\n    resource camera: {p}\n    resource turret: {p}\n",
             p = self.protocol
         );
-        let n = self.behaviors.len();
-        for (i, (trig, body, pres)) in self.behaviors.iter().enumerate() {
-            let name = ["A", "B", "C", "D"].get(i).copied().unwrap_or("E");
-            let pres = if *pres { " preserves turret" } else { "" };
-            s.push_str(&format!(
-                "        behavior {name} priority {} {trig}{pres} {{\n            let b: option<angle> = none\n            {body}\n        }}\n",
-                n - i
-            ));
+        let first: Vec<Beh> = self
+            .behaviors
+            .iter()
+            .enumerate()
+            .map(|(i, &(t, b, p))| (t, b, p, self.goto_from.contains(&i).then_some("T")))
+            .collect();
+        push_state(&mut s, "S", true, &first);
+        if !self.second.is_empty() {
+            push_state(&mut s, "T", false, &self.second);
         }
-        s.push_str("    }\n}\n");
+        s.push_str("}\n");
         s
     }
 }
@@ -67,10 +107,10 @@ pub fn two_behaviors() -> Vec<Shape> {
                 for &hb in BODIES {
                     for &lb in BODIES {
                         for pres in [false, true] {
-                            out.push(Shape {
+                            out.push(Shape::one_state(
                                 protocol,
-                                behaviors: vec![(ht, hb, false), (lt, lb, pres)],
-                            });
+                                vec![(ht, hb, false), (lt, lb, pres)],
+                            ));
                         }
                     }
                 }
@@ -88,14 +128,84 @@ pub fn three_behaviors() -> Vec<Shape> {
         for &hb in BODIES {
             for &mb in &[BODIES[0], BODIES[1], BODIES[9]] {
                 for &lb in BODIES {
-                    out.push(Shape {
+                    out.push(Shape::one_state(
                         protocol,
-                        behaviors: vec![
+                        vec![
                             ("when ir_front", hb, false),
                             ("when bump_front", mb, false),
                             ("always", lb, false),
                         ],
-                    });
+                    ));
+                }
+            }
+        }
+    }
+    out
+}
+
+/// The second state's behaviors: a high one that returns to `S` after a section or an
+/// op, and a low one that holds the turret (or uses it unlocked, or waits).
+const T_HIGH: &[&str] = &[BODIES[1], BODIES[0], BODIES[7]];
+const T_LOW: &[&str] = &[BODIES[3], BODIES[0], BODIES[9]];
+
+/// Two states with `goto`: `S` of two behaviors (the two-behavior grammar's first triggers,
+/// every body pair), one of which (the high or the low one) ends with `goto T`; `T` of two
+/// behaviors, its high one (`when bump_front`) ending with `goto S`. In `cargo test` the
+/// second state's bodies are the first of `T_HIGH` and `T_LOW` (3 × 10 × 10 × 2 = 600
+/// programs); `all_t` takes every pair (5,400).
+pub fn two_states(all_t: bool) -> Vec<Shape> {
+    let n_t = if all_t { T_HIGH.len() } else { 1 };
+    let mut out = Vec::new();
+    for &protocol in PROTOCOLS {
+        for &hb in BODIES {
+            for &lb in BODIES {
+                for from in [0, 1] {
+                    for &th in &T_HIGH[..n_t] {
+                        for &tl in &T_LOW[..n_t] {
+                            out.push(Shape {
+                                protocol,
+                                behaviors: vec![
+                                    ("when ir_front", hb, false),
+                                    ("always", lb, false),
+                                ],
+                                second: vec![
+                                    ("when bump_front", th, false, Some("S")),
+                                    ("always", tl, false, None),
+                                ],
+                                goto_from: vec![from],
+                            });
+                        }
+                    }
+                }
+            }
+        }
+    }
+    out
+}
+
+/// Four behaviors in one state: two middle ones (a section on the turret, a wait; or an
+/// unlocked op) between a high and a low one of the two-behavior grammar's bodies:
+/// 3 × 10 × 10 = 300 programs (`all` adds the middle pair of unlocked op and wait: 600).
+pub fn four_behaviors(all: bool) -> Vec<Shape> {
+    let middles: &[(&str, &str)] = if all {
+        &[(BODIES[1], BODIES[9]), (BODIES[0], BODIES[9])]
+    } else {
+        &[(BODIES[1], BODIES[9])]
+    };
+    let mut out = Vec::new();
+    for &protocol in PROTOCOLS {
+        for &hb in BODIES {
+            for &(m1, m2) in middles {
+                for &lb in BODIES {
+                    out.push(Shape::one_state(
+                        protocol,
+                        vec![
+                            ("when ir_front", hb, false),
+                            ("when bump_front", m1, false),
+                            ("when ir_right", m2, false),
+                            ("always", lb, false),
+                        ],
+                    ));
                 }
             }
         }
