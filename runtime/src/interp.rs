@@ -1033,8 +1033,9 @@ impl<'m> Interp<'m> {
     /// the locals of a behavior not started (D-stack: a start copies in their zero image)
     /// and latched arguments no resume re-latches (D-9 reads them only at a `CommandFor`
     /// with its wake time set). Two interpreters with equal keys do the same on equal port
-    /// answers. Times `horizon_ms` or more after `now` are all written alike (nothing at or
-    /// past the horizon is looked at).
+    /// answers. Times more than `horizon_ms` after `now` are all written alike (`horizon_ms` is
+    /// the offset of the last tick explored: nothing past it is looked at), and so is every
+    /// time since an `every` behavior's last start that cannot make it due by then.
     ///
     /// `live_var[v]` and `live_local(b, pc, l)` (behavior `b` of the current state at `pc`)
     /// say which vars and locals of started behaviors a future tick may still read before
@@ -1050,7 +1051,7 @@ impl<'m> Interp<'m> {
         let rel = |t: Option<u32>| {
             t.map_or(u32::MAX, |t| {
                 let d = t.saturating_sub(now);
-                if d >= horizon_ms {
+                if d > horizon_ms {
                     u32::MAX - 1
                 } else {
                     d
@@ -1071,9 +1072,15 @@ impl<'m> Interp<'m> {
                 // beyond it the behavior is due, however long ago it started.
                 let cap = mindart_lang::ir::eval::fold(period, &self.m.params)
                     .map_or(u32::MAX, |v| secs_to_ms(v.as_f32()));
-                let since = r
-                    .last_start
-                    .map_or(u32::MAX, |t| now.saturating_sub(t).min(cap));
+                // Not due before the horizon: every such time since is alike.
+                let since = r.last_start.map_or(u32::MAX, |t| {
+                    let s = now.saturating_sub(t).min(cap);
+                    if cap != u32::MAX && cap - s > horizon_ms {
+                        u32::MAX - 1
+                    } else {
+                        s
+                    }
+                });
                 out.extend_from_slice(&since.to_le_bytes());
             }
         }

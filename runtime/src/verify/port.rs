@@ -286,7 +286,7 @@ impl NondetPort {
     }
 
     /// Appends the port's part of the search state: the op in progress, relative to `now`
-    /// (only whether its bound is reached matters, so a bound at or past the horizon,
+    /// (only whether its bound is reached matters, so a bound past the last tick explored,
     /// `horizon_ms` after `now`, is written alike).
     pub fn state_key(&self, now: u32, horizon_ms: u32, out: &mut Vec<u8>) {
         match self.active {
@@ -295,7 +295,7 @@ impl NondetPort {
                 out.push(1);
                 out.extend_from_slice(&(op as u32).to_le_bytes());
                 let elapsed = now.saturating_sub(start);
-                let e = if bound.saturating_sub(elapsed) >= horizon_ms {
+                let e = if bound.saturating_sub(elapsed) > horizon_ms {
                     u32::MAX
                 } else {
                     elapsed
