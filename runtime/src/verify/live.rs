@@ -305,3 +305,82 @@ fn successors(ins: &Instr, pc: usize, n: usize) -> Vec<usize> {
     };
     v.into_iter().map(|x| x.min(n)).collect()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use mindart_lang::pipeline::compile_str;
+
+    fn module(src: &str) -> Module {
+        let c = compile_str("t.mbl", src, &[]);
+        match c.module {
+            Some(m) => m,
+            None => panic!("does not lower: {:?}", c.diagnostics),
+        }
+    }
+
+    fn var(m: &Module, name: &str) -> usize {
+        m.vars
+            .iter()
+            .position(|v| v.name == name)
+            .unwrap_or(usize::MAX)
+    }
+
+    fn live_at_entry(lv: &Liveness, state: usize) -> Vec<bool> {
+        let mut out = Vec::new();
+        lv.live_vars(state, &|_| None, &mut out);
+        out
+    }
+
+    /// V-2a on the forager: `DetectTarget` resets the approach counters before `goto
+    /// GrabTarget`, so they are dead in the other states and live in `GrabTarget`.
+    #[test]
+    fn v2a_the_foragers_approach_counters_are_live_only_in_grab_target() {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../examples/forager.mbl");
+        let src = std::fs::read_to_string(path).unwrap_or_default();
+        let m = module(&src);
+        let lv = Liveness::new(&m);
+        let state = |n: &str| m.states.iter().position(|s| s.name == n).unwrap_or(0);
+        for v in ["attempts", "redos", "steps"] {
+            let i = var(&m, v);
+            assert!(
+                !live_at_entry(&lv, state("FindTarget"))[i],
+                "{v} in FindTarget"
+            );
+            assert!(
+                !live_at_entry(&lv, state("ReturnTarget"))[i],
+                "{v} in ReturnTarget"
+            );
+            assert!(
+                live_at_entry(&lv, state("GrabTarget"))[i],
+                "{v} in GrabTarget"
+            );
+        }
+        assert!(live_at_entry(&lv, state("FindTarget"))[var(&m, "seen")]);
+    }
+
+    /// A var written before a `goto` and read after the way back stays live in the state
+    /// gone to; a var only written is never live; a local read before its behavior's wait
+    /// is dead after it.
+    #[test]
+    fn v2a_liveness_follows_gotos_and_ends_locals_at_their_last_read() {
+        let m = module(
+            "import \"mindart\"\nprogram P on MinDART {\n    var x: int = 0\n    var w: int = 0\n    initial state S {\n        behavior A priority 2 when ir_front {\n            x = 1\n            w = 2\n            goto T\n        }\n        behavior B priority 1 always {\n            let y: bool = ir_left\n            if y {\n                wait 100ms\n            }\n            if x == 1 {\n                wait 200ms\n            }\n        }\n    }\n    state T {\n        behavior C priority 1 always {\n            wait 100ms\n            goto S\n        }\n    }\n}\n",
+        );
+        let lv = Liveness::new(&m);
+        let (x, w) = (var(&m, "x"), var(&m, "w"));
+        assert!(live_at_entry(&lv, 0)[x]);
+        assert!(
+            live_at_entry(&lv, 1)[x],
+            "x is read in S after T's goto back"
+        );
+        assert!(!live_at_entry(&lv, 0)[w] && !live_at_entry(&lv, 1)[w]);
+        let b = &m.states[0].behaviors[1];
+        let wait = b
+            .code
+            .iter()
+            .position(|i| matches!(i, Instr::Wait { .. }))
+            .unwrap_or(0);
+        assert!(!lv.live_local(0, 1, wait, 0), "y is dead at the wait");
+    }
+}
