@@ -347,6 +347,22 @@ fn h_deadlock_no_preemption_point_between_locks_is_accepted() {
     insta::assert_snapshot!("e0304_no_gap_human", rendered(&r.diags, &r.sources));
 }
 
+/// Rule H-deadlock (a) with H-meanwhile (a V-11 false alarm, minimized): a suspension point
+/// between the higher behavior's two locks opens no cycle when no other member can run
+/// there (a behavior at a `wait` stays the winner) and the lower member takes both locks in
+/// one turn; accepted with W0415.
+#[test]
+fn h_deadlock_a_gap_in_the_higher_behavior_alone_is_accepted() {
+    let r = program("e0304_higher_gap");
+    assert_eq!(
+        codes(&r),
+        vec!["W0415"],
+        "{}",
+        rendered(&r.diags, &r.sources)
+    );
+    insta::assert_snapshot!("e0304_higher_gap_human", rendered(&r.diags, &r.sources));
+}
+
 /// Rule H-deadlock: blocking on the inner lock while holding the outer one is itself the
 /// suspension, when a third behavior can hold the inner resource across a turn.
 #[test]

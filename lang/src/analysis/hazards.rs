@@ -859,7 +859,16 @@ fn opening(
                 continue;
             }
             let Some(ins) = b.code.get(pc) else { continue };
-            if sched.suspends(module, state, by, ins) && reaches(b, pc, s.start, e.start, e.end) {
+            // Another behavior of the cycle must be able to run meanwhile (H-meanwhile): a
+            // behavior waiting at a `wait` stays the winner, so a lower one cannot take its
+            // first lock then (V-11's false alarms).
+            let others_run = cycle
+                .iter()
+                .any(|&(_, _, z, _)| z != by && sched.meanwhile(module, state, z, by, pc));
+            if sched.suspends(module, state, by, ins)
+                && others_run
+                && reaches(b, pc, s.start, e.start, e.end)
+            {
                 return Some(Opening {
                     edge,
                     why: Why::Between { pc },
@@ -886,6 +895,7 @@ fn opening(
                         && !h.iter().any(|r| mine.contains(r))
                         && !at_cycle_lock(z, pc)
                         && sched.suspends(module, state, z, ins)
+                        && sched.meanwhile(module, state, by, z, pc)
                     {
                         return Some(Opening {
                             edge,
