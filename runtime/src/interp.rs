@@ -416,17 +416,32 @@ impl<'m> Interp<'m> {
     /// Appends a normalized key of everything a future tick can depend on to `out`: the
     /// current state, per behavior of it its status, pc, timers (relative to `now`), op and
     /// lock state, the `every` due time (capped at the period when it is a constant), every
-    /// var, local, latched argument and saved device state, and the lock table. What is only
-    /// measured is left out: the statistics, and each activation's ready time and blocking
-    /// (read them with [`Interp::activation`]). Two interpreters with equal keys do the same
-    /// on equal port answers. Times `horizon_ms` or more after `now` are all written alike
-    /// (nothing at or past the horizon is looked at).
-    pub fn state_key(&self, horizon_ms: u32, out: &mut Vec<u8>) {
+    /// var and saved device state, the locals of each started behavior, the latched
+    /// arguments of each `CommandFor` whose time has not run out, and the lock table. What is
+    /// only measured is left out: the statistics, and each activation's ready time and
+    /// blocking (read them with [`Interp::activation`]); so is what no future tick reads:
+    /// the locals of a behavior not started (D-stack: a start copies in their zero image)
+    /// and latched arguments no resume re-latches (D-9 reads them only at a `CommandFor`
+    /// with its wake time set). Two interpreters with equal keys do the same on equal port
+    /// answers. Times more than `horizon_ms` after `now` are all written alike (`horizon_ms` is
+    /// the offset of the last tick explored: nothing past it is looked at), and so is every
+    /// time since an `every` behavior's last start that cannot make it due by then.
+    ///
+    /// `live_var[v]` and `live_local(b, pc, l)` (behavior `b` of the current state at `pc`)
+    /// say which vars and locals of started behaviors a future tick may still read before
+    /// writing them (`verify::live`); the others are left out too.
+    pub fn state_key(
+        &self,
+        horizon_ms: u32,
+        live_var: &[bool],
+        live_local: &dyn Fn(usize, Pc, usize) -> bool,
+        out: &mut Vec<u8>,
+    ) {
         let now = self.now;
         let rel = |t: Option<u32>| {
             t.map_or(u32::MAX, |t| {
                 let d = t.saturating_sub(now);
-                if d >= horizon_ms {
+                if d > horizon_ms {
                     u32::MAX - 1
                 } else {
                     d
@@ -442,19 +457,80 @@ impl<'m> Interp<'m> {
             out.extend_from_slice(&(r.pc as u32).to_le_bytes());
             out.extend_from_slice(&rel(r.wake).to_le_bytes());
             out.extend_from_slice(&rel(r.restore_wake).to_le_bytes());
-            out.extend_from_slice(&r.cmd_len.to_le_bytes());
             if let Trigger::Every { period, .. } = &self.behavior(bi).trigger {
                 // A constant period (after folding, D-arith) caps the time since the last start:
                 // beyond it the behavior is due, however long ago it started.
                 let cap = mindart_lang::ir::eval::fold(period, &self.m.params)
                     .map_or(u32::MAX, |v| secs_to_ms(v.as_f32()));
-                let since = r
-                    .last_start
-                    .map_or(u32::MAX, |t| now.saturating_sub(t).min(cap));
+                // Not due before the horizon: every such time since is alike.
+                let since = r.last_start.map_or(u32::MAX, |t| {
+                    let s = now.saturating_sub(t).min(cap);
+                    if cap != u32::MAX && cap - s > horizon_ms {
+                        u32::MAX - 1
+                    } else {
+                        s
+                    }
+                });
                 out.extend_from_slice(&since.to_le_bytes());
             }
         }
-        for v in &self.vals[self.shape.n_sens..self.shape.scratch_off] {
+        let sh = &*self.shape;
+        let mut live: Vec<&[Value]> = Vec::new();
+        for (v, &slot) in sh.var_slot.iter().enumerate() {
+            if live_var.get(v).copied().unwrap_or(true) {
+                let from = sh.vars_off + slot as usize;
+                let to = sh
+                    .var_slot
+                    .get(v + 1)
+                    .map_or(sh.locals_off, |&n| sh.vars_off + n as usize);
+                live.push(self.vals.get(from..to).unwrap_or(&[]));
+            }
+        }
+        for (bi, r) in self.rt.iter().enumerate() {
+            if r.status != Status::Started {
+                continue;
+            }
+            let b = &sh.beh[bi];
+            let from = sh.locals_off + b.local_base as usize;
+            let offs = sh
+                .local_offs
+                .get(b.offs_base as usize..)
+                .unwrap_or(&[])
+                .iter()
+                .take(self.behavior(bi).locals.len());
+            let n_loc = self.behavior(bi).locals.len();
+            for (l, &o) in offs.enumerate() {
+                if !live_local(bi.saturating_sub(self.lo), r.pc, l) {
+                    continue;
+                }
+                let end = if l + 1 < n_loc {
+                    sh.local_offs
+                        .get(b.offs_base as usize + l + 1)
+                        .map_or(b.local_len, |&n| n)
+                } else {
+                    b.local_len
+                };
+                let (x, y) = (from + o as usize, from + end as usize);
+                live.push(self.vals.get(x..y).unwrap_or(&[]));
+            }
+            let relatches = r.wake.is_some()
+                && matches!(
+                    self.behavior(bi).code.get(r.pc),
+                    Some(Instr::CommandFor { .. })
+                );
+            if relatches {
+                out.extend_from_slice(&(bi as u32).to_le_bytes());
+                out.extend_from_slice(&r.cmd_len.to_le_bytes());
+                let cb = b.cmd_base as usize;
+                live.push(self.vals.get(cb..cb + r.cmd_len as usize).unwrap_or(&[]));
+            }
+        }
+        let saved_off = sh
+            .beh
+            .first()
+            .map_or(sh.scratch_off, |b| b.saved_base as usize);
+        live.push(self.vals.get(saved_off..sh.scratch_off).unwrap_or(&[]));
+        for v in live.into_iter().flatten() {
             let (tag, a, b, c) = match *v {
                 Value::Unit => (0u8, 0, 0, 0),
                 Value::Bool(x) => (1, x as u32, 0, 0),

@@ -8,12 +8,38 @@
 //!
 //! Owns the search and its limits; reports what it found as node ids into its path tree.
 
+use super::live::Liveness;
 use super::monitor::{Kind, Monitor, MonitorSink};
 use super::port::NondetPort;
 use crate::interp::Interp;
 use crate::trace::NoTrace;
 use mindart_lang::ir::Module;
 use std::collections::{BTreeMap, HashMap};
+
+/// A fast non-cryptographic hasher for the visited set (keys are the search's own bytes, not
+/// adversarial input): FxHash's multiply-rotate over 8-byte words.
+#[derive(Default, Clone, Copy)]
+struct KeyHasher(u64);
+
+impl std::hash::Hasher for KeyHasher {
+    fn write(&mut self, bytes: &[u8]) {
+        const K: u64 = 0x51_7c_c1_b7_27_22_0a_95;
+        let mut chunks = bytes.chunks_exact(8);
+        for c in &mut chunks {
+            let mut w = [0u8; 8];
+            w.copy_from_slice(c);
+            self.0 = (self.0.rotate_left(5) ^ u64::from_le_bytes(w)).wrapping_mul(K);
+        }
+        for &b in chunks.remainder() {
+            self.0 = (self.0.rotate_left(5) ^ u64::from(b)).wrapping_mul(K);
+        }
+    }
+    fn finish(&self) -> u64 {
+        self.0
+    }
+}
+
+type KeyMap<V> = HashMap<Box<[u8]>, V, std::hash::BuildHasherDefault<KeyHasher>>;
 
 /// Search limits.
 #[derive(Clone, Debug)]
@@ -150,6 +176,14 @@ fn dominates(a: &[u64], b: &[u64]) -> bool {
     a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x >= y)
 }
 
+/// The interpreter's part of the key, with only its live vars and locals (V-2a).
+fn interp_key(lv: &Liveness, interp: &Interp, left: u32, vars: &mut Vec<bool>, key: &mut Vec<u8>) {
+    let state = interp.state();
+    let pc = |b: usize| interp.activation(b).filter(|a| a.started).map(|a| a.pc);
+    lv.live_vars(state, &pc, vars);
+    interp.state_key(left, vars, &|b, pc, l| lv.live_local(state, b, pc, l), key);
+}
+
 pub fn explore(m: &Module, lim: &Limits) -> Explored {
     let dt = lim.dt_ms.max(1);
     let max_depth = lim.horizon_ms / dt;
@@ -169,7 +203,7 @@ pub fn explore(m: &Module, lim: &Limits) -> Explored {
     };
     // Per key, the measurement vectors seen, none dominated by another (V-2).
     // With each, where in the next level's frontier its state waits (this level only).
-    let mut visited: HashMap<Box<[u8]>, Vec<Seen>> = HashMap::new();
+    let mut visited: KeyMap<Vec<Seen>> = KeyMap::default();
     let mut meas = Vec::new();
     let root = Live {
         node: 0,
@@ -179,7 +213,9 @@ pub fn explore(m: &Module, lim: &Limits) -> Explored {
     };
     let mut key = Vec::new();
     let span = max_depth * dt;
-    root.interp.state_key(span, &mut key);
+    let lv = Liveness::new(m);
+    let mut live_vars = Vec::new();
+    interp_key(&lv, &root.interp, span, &mut live_vars, &mut key);
     root.port.state_key(0, span, &mut key);
     root.mon.state_key(&mut key);
     measures(&root.interp, m, 0, &mut meas);
@@ -232,7 +268,7 @@ pub fn explore(m: &Module, lim: &Limits) -> Explored {
                 let domains = port.domains.clone();
                 key.clear();
                 let left = span.saturating_sub(now + dt);
-                interp.state_key(left, &mut key);
+                interp_key(&lv, &interp, left, &mut live_vars, &mut key);
                 port.state_key(now + dt, left, &mut key);
                 mon.state_key(&mut key);
                 measures(&interp, m, now + dt, &mut meas);
@@ -316,6 +352,11 @@ pub fn explore(m: &Module, lim: &Limits) -> Explored {
         ex.depth = depth + 1;
         ex.cores = visited.len();
         if std::env::var_os("VERIFY_DEBUG").is_some() {
+            let mut per = std::collections::BTreeMap::new();
+            for k in visited.keys() {
+                *per.entry(k.first().copied().unwrap_or(0)).or_insert(0usize) += 1;
+            }
+            eprintln!("depth {depth}: per state {per:?}");
             if let Some((k, v)) = visited.iter().max_by_key(|(_, v)| v.len()) {
                 eprintln!(
                     "depth {depth}: {} cores, biggest {} {:?} {:?}",
