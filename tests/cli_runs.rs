@@ -427,3 +427,26 @@ fn team8_the_forager_still_reports_its_targets() {
         "{text}"
     );
 }
+
+#[test]
+fn team6_a_scenario_without_targets_runs_to_the_cap() {
+    // "Every target home" is vacuous with no targets: a patrol with `targets.count = 0` must
+    // run to `--until`, not end at 0 s.
+    let d = tmp();
+    let p = patrol();
+    let v = run_json(
+        d.path(),
+        &[
+            "run",
+            &p,
+            "--until",
+            "30s",
+            "--set",
+            "targets.count=0",
+            "--json",
+        ],
+    );
+    let states = v["states"].as_array().cloned().unwrap_or_default();
+    let total: f64 = states.iter().filter_map(|s| s["total_s"].as_f64()).sum();
+    assert!((total - 30.0).abs() < 1e-6, "ran {total} s of 30: {v}");
+}

@@ -410,9 +410,13 @@ impl World {
     }
 
     pub fn all_returned(&self) -> bool {
-        self.targets
-            .iter()
-            .all(|t| matches!(t.state, TargetState::Returned(_)))
+        // A scenario without targets (a patrol, a coverage run) is never "all home": it runs
+        // to the cap, not zero seconds.
+        !self.targets.is_empty()
+            && self
+                .targets
+                .iter()
+                .all(|t| matches!(t.state, TargetState::Returned(_)))
     }
 
     /// Record each robot's path (on by default; large runs may turn it off).
