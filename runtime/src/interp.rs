@@ -33,7 +33,7 @@ mod turn;
 
 /// Instructions one turn may execute without reaching a yield point (D-17's guard): the
 /// timing model's budget, shared with the firmware emitter.
-pub use mindart_lang::ir::timing::TURN_FUEL;
+pub use mindart_lang::ir::timing::{turn_fuel, TURN_FUEL};
 
 /// What was measured for one behavior (rule D-20). Times are in ms, counted in whole ticks.
 #[derive(Clone, Debug, Default, PartialEq, Eq, serde::Serialize)]

@@ -543,3 +543,28 @@ fn lowering_leaves_no_mixed_operands() {
         }
     }
 }
+
+/// D-17: a straight run longer than the 10 000-instruction guard is still one turn (the
+/// behavior's budget is its code length), so a long section holds its locks for the ticks
+/// the timing model prices, not one more.
+#[test]
+fn d17_a_straight_run_longer_than_the_guard_is_one_turn() {
+    let steps = "            k = k + 1\n".repeat(12_000);
+    let m = compile(&format!(
+        r#"program T on P {{
+    initial state S {{
+        behavior B priority 1 always {{
+            let k: int = 0
+{steps}            show(k)
+            wait 1s
+        }}
+    }}
+}}"#
+    ));
+    let len = m.states[0].behaviors[0].code.len();
+    assert!(len > 12_000, "{len}");
+    assert!(mindart_lang::ir::timing::turn_fuel(&m.states[0].behaviors[0]) as usize > len);
+    // One tick (t = 0): the whole run and the `show` happen in it.
+    let (_, port) = run(&m, "", 100);
+    assert_eq!(commands(&port, 1), vec![vec![Value::Int(12_000)]]);
+}

@@ -31,6 +31,16 @@ pub const TICK_PARAM: &str = "tick";
 /// the interpreter and the firmware emitter.
 pub const TURN_FUEL: u32 = 10_000;
 
+/// One behavior's turn budget (D-17): [`TURN_FUEL`], or one more than its code's length when
+/// that is longer. Lowering's only backward edges are `Yield`s, so a turn of lowered code runs
+/// each instruction at most once and always reaches its own yield point: a straight run of
+/// any length (say 20,000 assignments inside a `lock`) takes the ticks this model gives it,
+/// never an extra turn the analysis did not price. The guard still stops hand-built IR.
+pub fn turn_fuel(b: &BehaviorIr) -> u32 {
+    let len = u32::try_from(b.code.len()).unwrap_or(u32::MAX);
+    TURN_FUEL.max(len.saturating_add(1))
+}
+
 /// The module's tick, ms, from its params: the value of a `duration` param named `tick`
 /// (after `--set`), rounded by D-time and at least 1 ms; [`DEFAULT_TICK_MS`] when there is none.
 pub fn tick_ms(params: &[ParamIr]) -> u32 {

@@ -40,7 +40,7 @@ impl<'m> Interp<'m> {
         let now = self.now;
         let beh = self.behavior(bi);
         let b = self.bref(bi);
-        let mut fuel = TURN_FUEL;
+        let mut fuel = turn_fuel(beh);
         loop {
             if fuel == 0 {
                 return TurnEnd::Yield;

@@ -24,9 +24,9 @@ impl Gen<'_> {
         w.line(format!("const S: usize = {s};\nconst B: usize = {b};"));
         w.line("let me = (S as u8, B as u8);");
         w.line("let _ = me;");
-        // The turn budget is the timing model's (`ir::timing::TURN_FUEL`), shared with the
+        // The turn budget is the timing model's (`ir::timing::turn_fuel`), shared with the
         // interpreter.
-        let fuel = grouped(crate::ir::timing::TURN_FUEL);
+        let fuel = grouped(crate::ir::timing::turn_fuel(beh));
         w.line(format!(
             "// D-17: a turn that reaches no yield point in {} instructions ends there.",
             fuel.replace('_', " ")
