@@ -11,6 +11,9 @@ use super::{BehaviorFacts, BlockingTerm, BlockingWhat, Inversion, StateFacts};
 use crate::ir::timing::Clock;
 use crate::ir::{BehaviorIr, Bound, CriticalSection, DeviceId, Instr, Module, Pc, StateIr};
 use crate::syntax::ast::Protocol;
+use std::cell::RefCell;
+use std::collections::HashMap;
+use std::rc::Rc;
 
 /// The protocol of device `d` (`none` when out of range).
 pub(crate) fn protocol(module: &Module, d: DeviceId) -> Protocol {
@@ -66,10 +69,13 @@ pub fn effective_priorities(module: &Module, state: &StateIr, ceil: &[Option<u32
                 .collect()
         })
         .collect();
+    // Per `inherit` device, the two highest waiter priorities from distinct behaviors, so each
+    // sweep costs O(sections + locks) rather than O(n²): a locker takes the highest waiter
+    // that is not itself. The least fixpoint is the same whatever the sweep order.
     loop {
-        let mut changed = false;
-        for j in 0..bs.len() {
-            for s in &bs[j].sections {
+        let mut top: HashMap<DeviceId, [Option<(u32, usize)>; 2]> = HashMap::new();
+        for (j, b) in bs.iter().enumerate() {
+            for s in &b.sections {
                 // The priority j waits at when it blocks on this lock: its base, raised by
                 // the ceilings it holds there, or (if it holds an `inherit` resource there)
                 // anything it may have inherited.
@@ -84,19 +90,40 @@ pub fn effective_priorities(module: &Module, state: &StateIr, ceil: &[Option<u32
                         .iter()
                         .filter(|&&d| protocol(module, d) == Protocol::Ceiling)
                         .filter_map(|&d| ceil.get(d).copied().flatten())
-                        .fold(bs[j].priority, u32::max)
+                        .fold(b.priority, u32::max)
                 };
-                for i in 0..bs.len() {
-                    if i != j
-                        && waiter > eff[i]
-                        && s.resources.iter().any(|d| {
-                            protocol(module, *d) == Protocol::Inherit
-                                && inherit_locks[i].contains(d)
-                        })
-                    {
-                        eff[i] = waiter;
-                        changed = true;
+                for &d in &s.resources {
+                    if protocol(module, d) != Protocol::Inherit {
+                        continue;
                     }
+                    let t = top.entry(d).or_insert([None, None]);
+                    match t[0] {
+                        Some((w, k)) if k == j => t[0] = Some((w.max(waiter), j)),
+                        Some((w, _)) if waiter > w => {
+                            t[1] = t[0];
+                            t[0] = Some((waiter, j));
+                        }
+                        Some(_) => {
+                            if t[1].is_none_or(|(w, _)| waiter > w) {
+                                t[1] = Some((waiter, j));
+                            }
+                        }
+                        None => t[0] = Some((waiter, j)),
+                    }
+                }
+            }
+        }
+        let mut changed = false;
+        for (i, locks) in inherit_locks.iter().enumerate() {
+            for d in locks {
+                let Some(t) = top.get(d) else { continue };
+                let w = match t {
+                    [Some((_, k)), second] if *k == i => second.map(|(w, _)| w),
+                    [first, _] => first.map(|(w, _)| w),
+                };
+                if let Some(w) = w.filter(|&w| w > eff[i]) {
+                    eff[i] = w;
+                    changed = true;
                 }
             }
         }
@@ -241,98 +268,6 @@ fn hold_runs(
     hold
 }
 
-/// A behavior that can preempt `b` inside section `s` while H waits on it and so abort a
-/// non-atomic timed op of the section, which restarts (D-7, D-15): one above both H and the
-/// least priority the holder runs at there (rule H-restart); or one that preempts it there
-/// when it preserves a device with a restore step, which each resume repeats (H-restore).
-/// How often it does so is bounded only by its triggers, so such a section is unbounded.
-fn restarter(
-    module: &Module,
-    state: &StateIr,
-    ceil: &[Option<u32>],
-    b: &BehaviorIr,
-    s: &CriticalSection,
-    hp: u32,
-) -> Option<usize> {
-    let clock = Clock::of(module);
-    let restartable = b
-        .code
-        .get(s.start + 1..s.end)
-        .is_some_and(|c| c.iter().any(|i| clock.instr(i).restarts));
-    // Each resume inside the section costs the restore step of D-9 (rule H-restore).
-    let restores = preemptible(module, b, s)
-        && b.preserves.iter().any(|&d| {
-            module
-                .platform
-                .devices
-                .get(d)
-                .is_some_and(|dev| dev.restore_ms > 0)
-        });
-    if !restartable && !restores {
-        return None;
-    }
-    let f = held_floor(module, ceil, b, s).max(hp);
-    state
-        .behaviors
-        .iter()
-        .enumerate()
-        .filter(|(_, m)| m.priority > f && !stalled_on_section(module, m, s))
-        .max_by_key(|(_, m)| m.priority)
-        .map(|(i, _)| i)
-}
-
-/// Whether `x` is stalled (H-middle) on a resource of `s`: preempting the holder there, it
-/// blocks on that resource in the same turn and stays blocked until the holder releases it,
-/// so it costs the holder one resume and not an unbounded number (rule H-restart).
-fn stalled_on_section(module: &Module, x: &BehaviorIr, s: &CriticalSection) -> bool {
-    s.resources.iter().any(|&d| blocks_at_once_on(module, x, d))
-}
-
-/// What the behaviors above H and the holder's floor that are stalled on `s` add to it
-/// (rule H-restart): each can preempt the holder once while H waits, and the holder then
-/// repeats its restore step and starts an aborted op over (at most the op's ticks of lost
-/// progress, its start turn included); a turn lost to X alone is not the holder's.
-fn stall_cost(
-    module: &Module,
-    state: &StateIr,
-    ceil: &[Option<u32>],
-    b: &BehaviorIr,
-    s: &CriticalSection,
-    hp: u32,
-) -> Bound {
-    let f = held_floor(module, ceil, b, s).max(hp);
-    let n = state
-        .behaviors
-        .iter()
-        .filter(|m| m.priority > f && stalled_on_section(module, m, s))
-        .count() as u64;
-    preempted_cost(module, b, s, n)
-}
-
-/// What `n` preemptions of the holder `b` inside `s` while H waits cost it (rules H-restart,
-/// H-middle): each repeats its restore step (D-9) and starts an aborted op over, losing at
-/// most the op's ticks of progress, its start turn included (D-7, D-15). Zero when `s` has no
-/// preemption point (it is never seen held).
-fn preempted_cost(module: &Module, b: &BehaviorIr, s: &CriticalSection, n: u64) -> Bound {
-    let clock = Clock::of(module);
-    if n == 0 || !preemptible(module, b, s) {
-        return Bound::ZERO;
-    }
-    let op = b
-        .code
-        .get(s.start + 1..s.end)
-        .into_iter()
-        .flatten()
-        .map(|i| clock.instr(i))
-        .filter(|t| t.restarts)
-        .filter_map(|t| t.ticks)
-        .max()
-        .unwrap_or(0);
-    clock.bound(Some(
-        n.saturating_mul(clock.resume_ticks(b).saturating_add(op)),
-    ))
-}
-
 /// Sections of `b` nested inside `outer` (strictly).
 fn nested<'a>(
     b: &'a BehaviorIr,
@@ -343,7 +278,14 @@ fn nested<'a>(
         .filter(move |s| s.start > outer.start && s.end < outer.end)
 }
 
+/// A bound, its terms and the inversions found on the way (rule H-block).
+type Blocking = (Bound, Vec<BlockingTerm>, Vec<Inversion>);
+
 /// All facts of state `sid`.
+///
+/// B(H) reads H only through its priority and the resources its waits reach (rule H-reach),
+/// so behaviors that agree on both share one computation; everything B(H) asks of the other
+/// behaviors is answered from [`Prep`]'s tables (issue 18: near-linear in behaviors).
 pub fn state_facts(module: &Module, sid: usize) -> StateFacts {
     let Some(state) = module.states.get(sid) else {
         return StateFacts {
@@ -354,13 +296,26 @@ pub fn state_facts(module: &Module, sid: usize) -> StateFacts {
     };
     let ceil = state.ceilings.clone();
     let eff = effective_priorities(module, state, &ceil);
+    let prep = Prep::new(module, state, &ceil);
+    let mut memo: HashMap<(u32, bool, Vec<DeviceId>), Rc<Blocking>> = HashMap::new();
+    let mut bound = |h: usize, before_start: bool| {
+        let reached = prep.reach(h, before_start);
+        let key = (state.behaviors[h].priority, before_start, reached);
+        if let Some(b) = memo.get(&key) {
+            return Rc::clone(b);
+        }
+        let b = Rc::new(prep.blocking_of(h, &key.2));
+        memo.insert(key, Rc::clone(&b));
+        b
+    };
     let behaviors = state
         .behaviors
         .iter()
         .enumerate()
         .map(|(h, b)| {
-            let (blocking, chain, inversions) = blocking_of(module, state, &ceil, h, false);
-            let (start_blocking, start_chain, _) = blocking_of(module, state, &ceil, h, true);
+            let full = bound(h, false);
+            let start = bound(h, true);
+            let (blocking, start_blocking) = (full.0, start.0);
             let slack_ms = match (b.deadline_ms, start_blocking) {
                 (Some(d), Bound::Ms(bl)) => Some(i64::from(d) - bl.min(i64::MAX as u64) as i64),
                 _ => None,
@@ -372,10 +327,10 @@ pub fn state_facts(module: &Module, sid: usize) -> StateFacts {
                 locks: b.devices_locked.clone(),
                 uses: b.devices_used.clone(),
                 blocking,
-                blocking_chain: chain,
+                blocking_chain: full.1.clone(),
                 start_blocking,
-                start_chain,
-                inversions,
+                start_chain: start.1.clone(),
+                inversions: full.2.clone(),
                 deadline_ms: b.deadline_ms,
                 slack_ms,
             }
@@ -388,73 +343,356 @@ pub fn state_facts(module: &Module, sid: usize) -> StateFacts {
     }
 }
 
-/// The resources a behavior's waits can reach (rule H-reach): `inherit` resources locked by
-/// any behavior of priority >= H (one of them blocking hands H's priority down), `none`
-/// resources H itself locks, closed under nesting in lower-priority behaviors (a holder may
-/// itself block on an inner lock).
-///
-/// Before H starts (`before_start`), H itself waits on no lock: only `inherit` resources of
-/// strictly higher behaviors count (a lower holder runs at their priority while H is ready).
-fn reach(module: &Module, state: &StateIr, h: usize, before_start: bool) -> Vec<DeviceId> {
-    let hp = state.behaviors[h].priority;
-    let mut r: Vec<DeviceId> = Vec::new();
-    for (i, b) in state.behaviors.iter().enumerate() {
-        for &d in &b.devices_locked {
-            let p = protocol(module, d);
-            let start = if before_start {
-                p == Protocol::Inherit && b.priority > hp
+/// Behaviors split by a test (stalled on a section, held-at-once on a device), each side
+/// sorted by (priority, index): "how many above f", "the highest below p" are binary searches.
+struct Split {
+    /// Priorities of the behaviors that pass, ascending.
+    yes: Vec<u32>,
+    /// (priority, index) of those that fail, ascending.
+    no: Vec<(u32, usize)>,
+}
+
+impl Split {
+    fn new(n: usize, prio: impl Fn(usize) -> u32, test: impl Fn(usize) -> bool) -> Split {
+        let (mut yes, mut no) = (Vec::new(), Vec::new());
+        for i in 0..n {
+            if test(i) {
+                yes.push(prio(i));
             } else {
-                (p == Protocol::Inherit && b.priority >= hp) || (p == Protocol::None && i == h)
-            };
-            if start && !r.contains(&d) {
-                r.push(d);
+                no.push((prio(i), i));
             }
         }
+        yes.sort_unstable();
+        no.sort_unstable();
+        Split { yes, no }
     }
-    // A lower section keeps H out when H's waits reach it or it holds a ceiling at or above
-    // H; a lock nested in it can block its holder, and H then waits for that lock's holder
-    // too (rule H-reach: the ceiling case is issue 11's classes 1 and 2).
-    let ceiling_reaches = |d: &DeviceId| {
-        protocol(module, *d) == Protocol::Ceiling
-            && state
-                .ceilings
-                .get(*d)
-                .copied()
-                .flatten()
-                .is_some_and(|c| c >= hp)
-    };
-    loop {
-        let mut changed = false;
-        for b in state.behaviors.iter().filter(|b| b.priority < hp) {
+    /// Passing behaviors with priority strictly between `lo` and `hi`.
+    fn yes_between(&self, lo: u32, hi: u32) -> u64 {
+        let a = self.yes.partition_point(|&p| p <= lo);
+        let b = self.yes.partition_point(|&p| p < hi);
+        b.saturating_sub(a) as u64
+    }
+    /// The failing behavior of highest priority (the last index among equals) below `hi`.
+    fn no_below(&self, hi: u32) -> Option<(u32, usize)> {
+        let k = self.no.partition_point(|&(p, _)| p < hi);
+        k.checked_sub(1).and_then(|k| self.no.get(k)).copied()
+    }
+}
+
+/// What B(H) needs of one critical section, whatever H is.
+struct Sec {
+    /// [`held_floor`].
+    floor: u32,
+    /// The highest ceiling among the section's own `ceiling` resources.
+    max_ceil: Option<u32>,
+    preemptible: bool,
+    /// [`resume_cost`].
+    resume: Bound,
+    /// Whether a preempting behavior can restart an op or repeat a restore step inside
+    /// (the precondition of [`Prep::restarter`]).
+    may_restart: bool,
+    /// Ticks one preemption of the holder inside costs it (rule H-restart).
+    per_preempt: u64,
+}
+
+/// Per-state tables for B(H) of every behavior (rules H-reach, H-middle, H-restart, H-hold).
+struct Prep<'a> {
+    module: &'a Module,
+    state: &'a StateIr,
+    ceil: &'a [Option<u32>],
+    secs: Vec<Vec<Sec>>,
+    /// (pc, op) of each atomic-run call, per behavior.
+    atomics: Vec<Vec<(Pc, usize)>>,
+    /// [`blocks_at_once_on`], by (behavior, device).
+    at_once: RefCell<HashMap<(usize, DeviceId), bool>>,
+    /// Behaviors split by [`blocks_at_once_on`] a device.
+    by_dev: RefCell<HashMap<DeviceId, Rc<Split>>>,
+    /// Behaviors split by whether they are stalled (H-middle) on some resource of a list.
+    by_set: RefCell<HashMap<Vec<DeviceId>, Rc<Split>>>,
+    /// [`hold_runs`] by (behavior, which of its sections keep H out).
+    holds: RefCell<HashMap<(usize, Vec<bool>), Rc<Vec<Bound>>>>,
+    /// Per `inherit` device: the highest priority of a behavior locking it.
+    inherit_top: HashMap<DeviceId, u32>,
+    /// Rule H-reach through a waited section: resource t reaches d when a behavior of
+    /// priority below H nests a lock of d in a section on t; (d, least such priority).
+    waited: HashMap<DeviceId, Vec<(DeviceId, u32)>>,
+    /// Rule H-reach through a ceiling section: per non-`ceiling` d nested in a section with a
+    /// `ceiling` resource, (that ceiling, the holder's priority) sorted by ceiling descending,
+    /// with the priority replaced by its running minimum.
+    ceiling_seeds: Vec<(DeviceId, Vec<(u32, u32)>)>,
+}
+
+impl<'a> Prep<'a> {
+    fn new(module: &'a Module, state: &'a StateIr, ceil: &'a [Option<u32>]) -> Prep<'a> {
+        let clock = Clock::of(module);
+        let bs = &state.behaviors;
+        let max_ceil_of = |ds: &[DeviceId]| {
+            ds.iter()
+                .filter(|&&d| protocol(module, d) == Protocol::Ceiling)
+                .filter_map(|&d| ceil.get(d).copied().flatten())
+                .max()
+        };
+        let secs = bs
+            .iter()
+            .map(|b| {
+                b.sections
+                    .iter()
+                    .map(|s| {
+                        let inside = b.code.get(s.start + 1..s.end);
+                        let restartable =
+                            inside.is_some_and(|c| c.iter().any(|i| clock.instr(i).restarts));
+                        let pre = preemptible(module, b, s);
+                        let restores = pre
+                            && b.preserves.iter().any(|&d| {
+                                module
+                                    .platform
+                                    .devices
+                                    .get(d)
+                                    .is_some_and(|dev| dev.restore_ms > 0)
+                            });
+                        let op = inside
+                            .into_iter()
+                            .flatten()
+                            .map(|i| clock.instr(i))
+                            .filter(|t| t.restarts)
+                            .filter_map(|t| t.ticks)
+                            .max()
+                            .unwrap_or(0);
+                        Sec {
+                            floor: held_floor(module, ceil, b, s),
+                            max_ceil: max_ceil_of(&s.resources),
+                            preemptible: pre,
+                            resume: resume_cost(module, b, s),
+                            may_restart: restartable || restores,
+                            per_preempt: clock.resume_ticks(b).saturating_add(op),
+                        }
+                    })
+                    .collect()
+            })
+            .collect();
+        let atomics = bs
+            .iter()
+            .map(|b| {
+                b.code
+                    .iter()
+                    .enumerate()
+                    .filter_map(|(pc, ins)| match ins {
+                        Instr::Call { op, .. } if clock.is_atomic_run(ins) => Some((pc, *op)),
+                        _ => None,
+                    })
+                    .collect()
+            })
+            .collect();
+        let mut inherit_top: HashMap<DeviceId, u32> = HashMap::new();
+        for b in bs {
+            for &d in &b.devices_locked {
+                if protocol(module, d) == Protocol::Inherit {
+                    let t = inherit_top.entry(d).or_insert(b.priority);
+                    *t = (*t).max(b.priority);
+                }
+            }
+        }
+        let mut waited_min: HashMap<(DeviceId, DeviceId), u32> = HashMap::new();
+        let mut seeds: HashMap<DeviceId, Vec<(u32, u32)>> = HashMap::new();
+        for b in bs {
             for s in &b.sections {
-                let waited = s.resources.iter().any(|d| r.contains(d));
-                if waited || s.resources.iter().any(ceiling_reaches) {
-                    for inner in nested(b, s) {
-                        for &d in &inner.resources {
-                            // Through a ceiling section only a lock that can be held by a
-                            // preemptible holder blocks: a `ceiling` resource's holder runs at
-                            // or above every locker of it, so a locker never finds it held.
-                            let blocks = waited || protocol(module, d) != Protocol::Ceiling;
-                            if blocks && !r.contains(&d) {
-                                r.push(d);
-                                changed = true;
-                            }
+                let mc = max_ceil_of(&s.resources);
+                for inner in nested(b, s) {
+                    for &d in &inner.resources {
+                        for &t in &s.resources {
+                            let m = waited_min.entry((t, d)).or_insert(b.priority);
+                            *m = (*m).min(b.priority);
+                        }
+                        if let (Some(c), false) = (mc, protocol(module, d) == Protocol::Ceiling) {
+                            seeds.entry(d).or_default().push((c, b.priority));
                         }
                     }
                 }
             }
         }
-        if !changed {
-            r.sort_unstable();
-            return r;
+        let mut waited: HashMap<DeviceId, Vec<(DeviceId, u32)>> = HashMap::new();
+        for ((t, d), m) in waited_min {
+            waited.entry(t).or_default().push((d, m));
+        }
+        let mut ceiling_seeds: Vec<(DeviceId, Vec<(u32, u32)>)> = seeds
+            .into_iter()
+            .map(|(d, mut v)| {
+                v.sort_unstable_by(|a, b| b.0.cmp(&a.0));
+                let mut least = u32::MAX;
+                for e in &mut v {
+                    least = least.min(e.1);
+                    e.1 = least;
+                }
+                (d, v)
+            })
+            .collect();
+        ceiling_seeds.sort_unstable_by_key(|e| e.0);
+        Prep {
+            module,
+            state,
+            ceil,
+            secs,
+            atomics,
+            at_once: RefCell::new(HashMap::new()),
+            by_dev: RefCell::new(HashMap::new()),
+            by_set: RefCell::new(HashMap::new()),
+            holds: RefCell::new(HashMap::new()),
+            inherit_top,
+            waited,
+            ceiling_seeds,
         }
     }
-}
 
-/// One candidate term with the resource it is charged to (for the per-resource bound).
-struct Item {
-    term: Cand,
-    resource: Option<DeviceId>,
+    fn at_once(&self, m: usize, d: DeviceId) -> bool {
+        if let Some(&v) = self.at_once.borrow().get(&(m, d)) {
+            return v;
+        }
+        let v = self
+            .state
+            .behaviors
+            .get(m)
+            .is_some_and(|b| blocks_at_once_on(self.module, b, d));
+        self.at_once.borrow_mut().insert((m, d), v);
+        v
+    }
+
+    fn split_dev(&self, d: DeviceId) -> Rc<Split> {
+        if let Some(s) = self.by_dev.borrow().get(&d) {
+            return Rc::clone(s);
+        }
+        let bs = &self.state.behaviors;
+        let s = Rc::new(Split::new(
+            bs.len(),
+            |i| bs[i].priority,
+            |i| self.at_once(i, d),
+        ));
+        self.by_dev.borrow_mut().insert(d, Rc::clone(&s));
+        s
+    }
+
+    fn split_set(&self, set: &[DeviceId]) -> Rc<Split> {
+        if let Some(s) = self.by_set.borrow().get(set) {
+            return Rc::clone(s);
+        }
+        let bs = &self.state.behaviors;
+        let s = Rc::new(Split::new(
+            bs.len(),
+            |i| bs[i].priority,
+            |i| set.iter().any(|&d| self.at_once(i, d)),
+        ));
+        self.by_set.borrow_mut().insert(set.to_vec(), Rc::clone(&s));
+        s
+    }
+
+    fn hold(&self, l: usize, keeps_out: &dyn Fn(&CriticalSection) -> bool) -> Rc<Vec<Bound>> {
+        let b = &self.state.behaviors[l];
+        let key = (l, b.sections.iter().map(keeps_out).collect::<Vec<bool>>());
+        if let Some(h) = self.holds.borrow().get(&key) {
+            return Rc::clone(h);
+        }
+        let h = Rc::new(hold_runs(self.module, b, keeps_out));
+        self.holds.borrow_mut().insert(key, Rc::clone(&h));
+        h
+    }
+
+    /// A behavior that can preempt `b` inside section `s` while H waits on it and so abort a
+    /// non-atomic timed op of the section, which restarts (D-7, D-15): one above both H and the
+    /// least priority the holder runs at there (rule H-restart); or one that preempts it there
+    /// when it preserves a device with a restore step, which each resume repeats (H-restore).
+    /// How often it does so is bounded only by its triggers, so such a section is unbounded.
+    fn restarter(&self, l: usize, si: usize, hp: u32) -> Option<usize> {
+        let sec = self.secs.get(l)?.get(si)?;
+        if !sec.may_restart {
+            return None;
+        }
+        let s = self.state.behaviors.get(l)?.sections.get(si)?;
+        let f = sec.floor.max(hp);
+        // The highest-priority behavior not stalled on the section, the last among equals.
+        self.split_set(&s.resources)
+            .no
+            .last()
+            .filter(|&&(p, _)| p > f)
+            .map(|&(_, i)| i)
+    }
+
+    /// What the behaviors above H and the holder's floor that are stalled on `s` add to it
+    /// (rule H-restart): each can preempt the holder once while H waits, and the holder then
+    /// repeats its restore step and starts an aborted op over (at most the op's ticks of lost
+    /// progress, its start turn included); a turn lost to X alone is not the holder's.
+    /// A behavior is stalled (H-middle) on a resource of the section when, preempting the holder
+    /// there, it blocks on that resource in the same turn and stays blocked until the holder
+    /// releases it, so it costs the holder one resume and not an unbounded number (H-restart).
+    fn stall_cost(&self, l: usize, si: usize, hp: u32) -> Bound {
+        let (Some(sec), Some(s)) = (
+            self.secs.get(l).and_then(|v| v.get(si)),
+            self.state.behaviors.get(l).and_then(|b| b.sections.get(si)),
+        ) else {
+            return Bound::ZERO;
+        };
+        let f = sec.floor.max(hp);
+        let split = self.split_set(&s.resources);
+        let n = (split.yes.len() - split.yes.partition_point(|&p| p <= f)) as u64;
+        self.preempted_cost(sec, n)
+    }
+
+    /// What `n` preemptions of the holder `b` inside `s` while H waits cost it (rules H-restart,
+    /// H-middle): each repeats its restore step (D-9) and starts an aborted op over, losing at
+    /// most the op's ticks of progress, its start turn included (D-7, D-15). Zero when `s` has no
+    /// preemption point (it is never seen held).
+    fn preempted_cost(&self, sec: &Sec, n: u64) -> Bound {
+        if n == 0 || !sec.preemptible {
+            return Bound::ZERO;
+        }
+        Clock::of(self.module).bound(Some(n.saturating_mul(sec.per_preempt)))
+    }
+
+    /// The resources H's waits can reach (rule H-reach), sorted: `inherit` resources locked by
+    /// any behavior of priority >= H (strictly above before H starts), `none` resources H
+    /// itself locks, closed under nesting in lower-priority behaviors.
+    fn reach(&self, h: usize, before_start: bool) -> Vec<DeviceId> {
+        let module = self.module;
+        let hp = self.state.behaviors[h].priority;
+        let mut r: Vec<DeviceId> = self
+            .inherit_top
+            .iter()
+            .filter(|&(_, &top)| if before_start { top > hp } else { top >= hp })
+            .map(|(&d, _)| d)
+            .collect();
+        if !before_start {
+            r.extend(
+                self.state.behaviors[h]
+                    .devices_locked
+                    .iter()
+                    .copied()
+                    .filter(|&d| protocol(module, d) == Protocol::None),
+            );
+        }
+        // A lower section holding a ceiling at or above H keeps H out, and a non-`ceiling`
+        // lock nested in it can block its holder (issue 11's classes 1 and 2).
+        for (d, v) in &self.ceiling_seeds {
+            let k = v.partition_point(|&(c, _)| c >= hp);
+            if k.checked_sub(1)
+                .and_then(|k| v.get(k))
+                .is_some_and(|&(_, least)| least < hp)
+            {
+                r.push(*d);
+            }
+        }
+        r.sort_unstable();
+        r.dedup();
+        let mut todo = r.clone();
+        while let Some(t) = todo.pop() {
+            for &(d, least) in self.waited.get(&t).map_or(&[][..], |v| v.as_slice()) {
+                if least < hp && r.binary_search(&d).is_err() {
+                    if let Err(at) = r.binary_search(&d) {
+                        r.insert(at, d);
+                    }
+                    todo.push(d);
+                }
+            }
+        }
+        r
+    }
 }
 
 /// A candidate term, allocation-free until it makes the final bound.
@@ -520,119 +758,119 @@ fn materialize(state: &StateIr, c: &Cand) -> BlockingTerm {
 ///
 /// With `before_start`, the bound covers only the time from ready to start (what a `deadline`
 /// limits): the same terms, with the reach of rule H-reach-start.
-fn blocking_of(
-    module: &Module,
-    state: &StateIr,
-    ceil: &[Option<u32>],
-    h: usize,
-    before_start: bool,
-) -> (Bound, Vec<BlockingTerm>, Vec<Inversion>) {
-    let hp = state.behaviors[h].priority;
-    let reached = reach(module, state, h, before_start);
-    let mut inversions = Vec::new();
-    let lower: Vec<usize> = (0..state.behaviors.len())
-        .filter(|&l| state.behaviors[l].priority < hp)
-        .collect();
-    let mut firsts: Vec<Option<Cand>> = Vec::new();
-    let mut chains: Vec<Vec<Item>> = Vec::new();
-    for &l in &lower {
-        let b = &state.behaviors[l];
-        let keeps_out = |s: &CriticalSection| {
-            s.resources.iter().any(|&d| {
-                reached.contains(&d)
-                    || (protocol(module, d) == Protocol::Ceiling
-                        && ceil.get(d).copied().flatten().is_some_and(|c| c >= hp))
-            })
-        };
-        let hold = hold_runs(module, b, keeps_out);
-        let cont = &hold;
-        let mut first: Option<Cand> = None;
-        let mut consider = |t: Cand| {
-            if first.as_ref().is_none_or(|f| t.duration > f.duration) {
-                first = Some(t);
-            }
-        };
+impl Prep<'_> {
+    /// B(H) for H = behavior `h`, whose waits reach `reached` (sorted).
+    fn blocking_of(&self, h: usize, reached: &[DeviceId]) -> Blocking {
+        let (module, state, ceil) = (self.module, self.state, self.ceil);
         let clock = Clock::of(module);
-        for (pc, ins) in b.code.iter().enumerate() {
-            if let (true, Instr::Call { op, .. }) = (clock.is_atomic_run(ins), ins) {
-                let span = b.spans.get(pc).copied().unwrap_or(b.span);
+        let hp = state.behaviors[h].priority;
+        let ceiling_at_or_above = |d: DeviceId| {
+            protocol(module, d) == Protocol::Ceiling
+                && ceil.get(d).copied().flatten().is_some_and(|c| c >= hp)
+        };
+        let keeps_out = |s: &CriticalSection| {
+            s.resources
+                .iter()
+                .any(|&d| reached.binary_search(&d).is_ok() || ceiling_at_or_above(d))
+        };
+        // Per reached resource: the inversion with the least (holder floor, holder, section),
+        // the one the E0301 of (H, resource) names; and the longest term charged to it (the
+        // last among equals).
+        let mut inv_of: Vec<Option<(u32, Inversion)>> = vec![None; reached.len()];
+        let mut res_best: Vec<Option<Cand>> = vec![None; reached.len()];
+        let mut best_first: Option<Cand> = None;
+        let mut firsts: Vec<Option<Cand>> = Vec::new();
+        let mut chains: Vec<Option<Cand>> = Vec::new();
+        for (l, b) in state.behaviors.iter().enumerate() {
+            if b.priority >= hp {
+                continue;
+            }
+            let hold = self.hold(l, &keeps_out);
+            let cont = hold.as_slice();
+            let mut first: Option<Cand> = None;
+            let mut consider = |t: Cand| {
+                if first.as_ref().is_none_or(|f| t.duration > f.duration) {
+                    first = Some(t);
+                }
+            };
+            for &(pc, op) in self.atomics.get(l).map_or(&[][..], |v| v.as_slice()) {
                 consider(Cand {
                     behavior: l,
-                    what: What::Atomic { op: *op, pc },
-                    duration: cont[pc],
-                    span,
+                    what: What::Atomic { op, pc },
+                    duration: cont.get(pc).copied().unwrap_or(Bound::ZERO),
+                    span: b.spans.get(pc).copied().unwrap_or(b.span),
                 });
             }
-        }
-        let mut items = Vec::new();
-        for (si, s) in b.sections.iter().enumerate() {
-            let counts_ceiling = s.resources.iter().any(|&d| {
-                protocol(module, d) == Protocol::Ceiling
-                    && ceil.get(d).copied().flatten().is_some_and(|c| c >= hp)
-            });
-            if counts_ceiling {
-                consider(match restarter(module, state, ceil, b, s, hp) {
-                    Some(m) => Cand {
-                        behavior: l,
-                        what: What::Preempted(si, m),
-                        duration: Bound::Unbounded,
-                        span: s.span,
-                    },
-                    None => Cand {
-                        behavior: l,
-                        what: What::Section(si),
-                        duration: section_block(cont, s)
-                            .add(stall_cost(module, state, ceil, b, s, hp)),
-                        span: s.span,
-                    },
-                });
-            }
-            for &d in s.resources.iter().filter(|d| reached.contains(d)) {
-                let p = protocol(module, d);
-                // A holder under `none` (or a ceiling below H) runs only if nothing between it
-                // and H is ready: anything in between can starve it (rule H-block, case none).
-                let floor = match p {
-                    Protocol::Inherit => None,
-                    Protocol::None | Protocol::Ceiling => Some(held_floor(module, ceil, b, s)),
+            let mut chain: Option<Cand> = None;
+            for (si, s) in b.sections.iter().enumerate() {
+                let Some(sec) = self.secs.get(l).and_then(|v| v.get(si)) else {
+                    continue;
                 };
-                // Middle behaviors that hold `d` wherever they take time cannot starve the
-                // holder: each runs at most the one tick in which it blocks on `d` (rule
-                // H-middle); any other middle behavior can.
-                let mut stalled = 0u64;
-                let middle = floor.and_then(|f| {
-                    state
-                        .behaviors
-                        .iter()
-                        .enumerate()
-                        .filter(|(_, m)| m.priority > f && m.priority < hp)
-                        .filter(|(_, m)| {
-                            let immune = blocks_at_once_on(module, m, d);
-                            stalled += u64::from(immune);
-                            !immune
-                        })
-                        .max_by_key(|(_, m)| m.priority)
-                        .map(|(i, _)| i)
-                });
-                // Each stalled middle behavior runs its one tick, and that tick preempts the
-                // holder: its restore step and the progress of an aborted op are lost too.
-                let stalled = Clock::of(module)
-                    .bound(Some(stalled))
-                    .add(preempted_cost(module, b, s, stalled));
-                let preempter = middle.or_else(|| restarter(module, state, ceil, b, s, hp));
-                // A section with no preemption point is never seen held by a waiter: its
-                // holder keeps the robot from `Lock` to `Unlock` (that is `first`).
-                let pre = preemptible(module, b, s);
-                if let (true, Some(m)) = (pre, middle) {
-                    // A middle behavior can starve the holder while H waits: an inversion
-                    // (E0301, rule H-inversion), whatever else the bound picks.
-                    inversions.push(Inversion {
-                        holder: l,
-                        section: si,
-                        preempter: m,
-                        resource: d,
+                if sec.max_ceil.is_some_and(|c| c >= hp) {
+                    consider(match self.restarter(l, si, hp) {
+                        Some(m) => Cand {
+                            behavior: l,
+                            what: What::Preempted(si, m),
+                            duration: Bound::Unbounded,
+                            span: s.span,
+                        },
+                        None => Cand {
+                            behavior: l,
+                            what: What::Section(si),
+                            duration: section_block(cont, s).add(self.stall_cost(l, si, hp)),
+                            span: s.span,
+                        },
                     });
                 }
-                if pre {
+                for &d in &s.resources {
+                    let Ok(ri) = reached.binary_search(&d) else {
+                        continue;
+                    };
+                    // A holder under `none` (or a ceiling below H) runs only if nothing
+                    // between it and H is ready: anything in between can starve it (rule
+                    // H-block, case none). Middle behaviors that hold `d` wherever they take
+                    // time cannot: each runs at most the one tick in which it blocks on `d`
+                    // (rule H-middle).
+                    let (middle, stalled) = match protocol(module, d) {
+                        Protocol::Inherit => (None, 0),
+                        Protocol::None | Protocol::Ceiling => {
+                            let split = self.split_dev(d);
+                            let middle = split
+                                .no_below(hp)
+                                .filter(|&(p, _)| p > sec.floor)
+                                .map(|(_, i)| i);
+                            (middle, split.yes_between(sec.floor, hp))
+                        }
+                    };
+                    // Each stalled middle behavior runs its one tick, and that tick preempts
+                    // the holder: its restore step and the progress of an aborted op are lost.
+                    let stalled = clock
+                        .bound(Some(stalled))
+                        .add(self.preempted_cost(sec, stalled));
+                    let preempter = middle.or_else(|| self.restarter(l, si, hp));
+                    // A section with no preemption point is never seen held by a waiter: its
+                    // holder keeps the robot from `Lock` to `Unlock` (that is `first`).
+                    if !sec.preemptible {
+                        continue;
+                    }
+                    if let Some(m) = middle {
+                        // A middle behavior can starve the holder while H waits: an inversion
+                        // (E0301, rule H-inversion), whatever else the bound picks.
+                        let inv = Inversion {
+                            holder: l,
+                            section: si,
+                            preempter: m,
+                            resource: d,
+                        };
+                        let slot = &mut inv_of[ri];
+                        let key = |(f, i): &(u32, Inversion)| (*f, i.holder, i.section);
+                        if slot
+                            .as_ref()
+                            .is_none_or(|o| key(&(sec.floor, inv)) < key(o))
+                        {
+                            *slot = Some((sec.floor, inv));
+                        }
+                    }
                     let t = match preempter {
                         Some(m) => Cand {
                             behavior: l,
@@ -640,95 +878,94 @@ fn blocking_of(
                             duration: Bound::Unbounded,
                             span: s.span,
                         },
-                        _ => Cand {
+                        None => Cand {
                             behavior: l,
                             what: What::Section(si),
                             duration: section_block(cont, s)
-                                .add(resume_cost(module, b, s))
+                                .add(sec.resume)
                                 .add(stalled)
-                                .add(stall_cost(module, state, ceil, b, s, hp)),
+                                .add(self.stall_cost(l, si, hp)),
                             span: s.span,
                         },
                     };
-                    items.push(Item {
-                        term: t,
-                        resource: Some(d),
-                    });
+                    if chain.as_ref().is_none_or(|c| t.duration >= c.duration) {
+                        chain = Some(t);
+                    }
+                    if res_best[ri]
+                        .as_ref()
+                        .is_none_or(|c| t.duration >= c.duration)
+                    {
+                        res_best[ri] = Some(t);
+                    }
                 }
             }
+            if let Some(f) = first {
+                if best_first.as_ref().is_none_or(|b| f.duration >= b.duration) {
+                    best_first = Some(f);
+                }
+            }
+            firsts.push(first);
+            chains.push(chain);
         }
-        firsts.push(first);
-        chains.push(items);
-    }
-    // Per-behavior bound: durations first, terms only for the winning choice of L0.
-    let chain_of = |i: usize| -> Option<&Cand> {
-        chains[i]
+        // Per-behavior bound: max over L0 of own(L0) + the chains of the others, from one sum
+        // (finite part and count of unbounded terms) instead of a sum per L0.
+        let own_of = |i0: usize| -> Option<Cand> {
+            match (firsts[i0], chains[i0]) {
+                (Some(f), Some(c)) if c.duration > f.duration => Some(c),
+                (Some(f), _) => Some(f),
+                (None, c) => c,
+            }
+        };
+        let parts = |b: Bound| match b {
+            Bound::Ms(v) => (0u64, u128::from(v)),
+            Bound::Unbounded => (1, 0),
+        };
+        let (unb, fin) = chains
             .iter()
-            .map(|it| &it.term)
-            .max_by(|a, b| a.duration.cmp(&b.duration))
-    };
-    let chain_d: Vec<Bound> = (0..lower.len())
-        .map(|i| chain_of(i).map_or(Bound::ZERO, |t| t.duration))
-        .collect();
-    let own_of = |i0: usize| -> Option<&Cand> {
-        match (firsts[i0].as_ref(), chain_of(i0)) {
-            (Some(f), Some(c)) if c.duration > f.duration => Some(c),
-            (Some(f), _) => Some(f),
-            (None, c) => c,
+            .map(|c| parts(c.map_or(Bound::ZERO, |t| t.duration)))
+            .fold((0u64, 0u128), |(a, b), (c, d)| (a + c, b + d));
+        let total_of = |unb: u64, fin: u128| {
+            if unb > 0 {
+                Bound::Unbounded
+            } else {
+                Bound::Ms(u64::try_from(fin).unwrap_or(u64::MAX))
+            }
+        };
+        let mut best: (Bound, Option<usize>) = (total_of(unb, fin), None);
+        for i0 in 0..chains.len() {
+            let Some(own) = own_of(i0) else { continue };
+            let (cu, cf) = parts(chains[i0].map_or(Bound::ZERO, |t| t.duration));
+            let (ou, of) = parts(own.duration);
+            let total = total_of(unb - cu + ou, fin - cf + of);
+            if total > best.0 {
+                best = (total, Some(i0));
+            }
         }
-    };
-    let mut best: (Bound, Option<usize>) =
-        (chain_d.iter().copied().fold(Bound::ZERO, Bound::add), None);
-    for i0 in 0..lower.len() {
-        let Some(own) = own_of(i0) else { continue };
-        let total = chain_d
+        // Per-resource bound.
+        let res_terms: Vec<Cand> = best_first
+            .into_iter()
+            .chain(res_best.iter().flatten().copied())
+            .collect();
+        let res_total = res_terms
             .iter()
-            .enumerate()
-            .filter(|&(i, _)| i != i0)
-            .fold(own.duration, |acc, (_, d)| acc.add(*d));
-        if total > best.0 {
-            best = (total, Some(i0));
-        }
+            .map(|t| t.duration)
+            .fold(Bound::ZERO, Bound::add);
+        let (total, mut terms) = if res_total < best.0 {
+            (res_total, res_terms)
+        } else {
+            let mut beh: Vec<Cand> = best.1.and_then(own_of).into_iter().collect();
+            beh.extend(
+                (0..chains.len())
+                    .filter(|&i| Some(i) != best.1)
+                    .filter_map(|i| chains[i]),
+            );
+            (best.0, beh)
+        };
+        terms.retain(|t| t.duration != Bound::ZERO);
+        (
+            total,
+            terms.iter().map(|c| materialize(state, c)).collect(),
+            inv_of.into_iter().flatten().map(|(_, i)| i).collect(),
+        )
     }
-    let mut beh_terms: Vec<Cand> = best.1.and_then(own_of).copied().into_iter().collect();
-    beh_terms.extend(
-        (0..lower.len())
-            .filter(|&i| Some(i) != best.1)
-            .filter_map(|i| chain_of(i).copied()),
-    );
-    let best_beh = (best.0, beh_terms);
-    // Per-resource bound.
-    let mut res_terms: Vec<Cand> = firsts
-        .iter()
-        .flatten()
-        .max_by(|a, b| a.duration.cmp(&b.duration))
-        .copied()
-        .into_iter()
-        .collect();
-    for &d in &reached {
-        if let Some(t) = chains
-            .iter()
-            .flatten()
-            .filter(|it| it.resource == Some(d))
-            .map(|it| &it.term)
-            .max_by(|a, b| a.duration.cmp(&b.duration))
-        {
-            res_terms.push(*t);
-        }
-    }
-    let res_total = res_terms
-        .iter()
-        .map(|t| t.duration)
-        .fold(Bound::ZERO, Bound::add);
-    let (total, mut terms) = if res_total < best_beh.0 {
-        (res_total, res_terms)
-    } else {
-        best_beh
-    };
-    terms.retain(|t| t.duration != Bound::ZERO);
-    (
-        total,
-        terms.iter().map(|c| materialize(state, c)).collect(),
-        inversions,
-    )
 }
