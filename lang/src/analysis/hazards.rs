@@ -13,6 +13,7 @@ use crate::ir::{BehaviorIr, Bound, DeviceId, Instr, Module, Pc, StateIr};
 use crate::source::Span;
 use crate::syntax::ast::Protocol;
 use petgraph::graph::{DiGraph, NodeIndex};
+use std::collections::{HashMap, HashSet};
 
 pub(crate) fn dev_name(module: &Module, d: DeviceId) -> &str {
     module
@@ -71,40 +72,40 @@ fn inversion(module: &Module, state: &StateIr, facts: &StateFacts, out: &mut Vec
     let mut by_prio: Vec<usize> = (0..bs.len()).collect();
     by_prio.sort_by_key(|&i| std::cmp::Reverse(bs[i].priority));
     let ceil = state.ceilings.clone();
-    let mut reported: Vec<(usize, usize, Pc)> = Vec::new();
+    let mut reported: HashSet<(usize, usize, Pc)> = HashSet::new();
     for r in 0..module.platform.devices.len() {
         if protocol(module, r) != Protocol::None {
             continue;
         }
-        for &h in &by_prio {
+        // Lockers and non-lockers of R, each in `by_prio` order (priority descending): the
+        // first non-locker below H is the highest middle behavior, and only a holder below it
+        // can be starved by it (a holder's floor is at least its priority).
+        let (lockers, others): (Vec<usize>, Vec<usize>) = by_prio
+            .iter()
+            .copied()
+            .partition(|&i| bs[i].devices_locked.contains(&r));
+        for &h in &lockers {
             let hb = &bs[h];
-            if !hb.devices_locked.contains(&r) {
-                continue;
-            }
-            let found = by_prio.iter().find_map(|&l| {
-                let lb = &bs[l];
-                if lb.priority >= hb.priority || !lb.devices_locked.contains(&r) {
-                    return None;
-                }
-                lb.sections
-                    .iter()
-                    .filter(|s| s.resources.contains(&r) && preemptible(module, lb, s))
-                    .find_map(|sec| {
+            let m = others
+                .get(others.partition_point(|&m| bs[m].priority >= hb.priority))
+                .copied();
+            let found = m.and_then(|m| {
+                let mp = bs[m].priority;
+                let from = lockers.partition_point(|&l| bs[l].priority >= mp);
+                lockers.get(from..)?.iter().find_map(|&l| {
+                    let lb = &bs[l];
+                    lb.sections
+                        .iter()
+                        .filter(|s| s.resources.contains(&r) && preemptible(module, lb, s))
                         // Ceiling resources held with R keep L above anything up to them.
-                        let floor = held_floor(module, &ceil, lb, sec);
-                        let m = by_prio.iter().copied().find(|&m| {
-                            bs[m].priority < hb.priority
-                                && bs[m].priority > floor
-                                && !bs[m].devices_locked.contains(&r)
-                        })?;
-                        Some((l, sec, m))
-                    })
+                        .find(|sec| mp > held_floor(module, &ceil, lb, sec))
+                        .map(|sec| (l, sec, m))
+                })
             });
             let Some((l, lsec, m)) = found else { continue };
-            if reported.contains(&(h, l, lsec.start)) {
+            if !reported.insert((h, l, lsec.start)) {
                 continue;
             }
-            reported.push((h, l, lsec.start));
             let rn = dev_name(module, r);
             let hspan = hb
                 .sections
@@ -155,10 +156,9 @@ fn inversion(module: &Module, state: &StateIr, facts: &StateFacts, out: &mut Vec
                 continue;
             }
             done.push(r);
-            if reported.contains(&(h, inv.holder, lsec.start)) {
+            if !reported.insert((h, inv.holder, lsec.start)) {
                 continue;
             }
-            reported.push((h, inv.holder, lsec.start));
             let rn = dev_name(module, r);
             let (ln, mn, hn) = (&lb.name, &mb.name, &hb.name);
             let p = match protocol(module, r) {
@@ -369,6 +369,8 @@ struct Sched {
     ceiling_only: bool,
     /// Rule H-eff-hi: an upper bound of each behavior's effective priority (D-5).
     eff_hi: Vec<u32>,
+    /// Per locked device: how many behaviors lock it, and one of them.
+    lockers: HashMap<DeviceId, (usize, usize)>,
 }
 
 impl Sched {
@@ -391,44 +393,64 @@ impl Sched {
             })
             .collect();
         // A holder of an `inherit` resource runs at the priority of a behavior blocked on it,
-        // transitively: to a fixpoint over behaviors that share an `inherit` resource.
-        let shares_inherit = |i: usize, j: usize| {
-            bs[i].devices_locked.iter().any(|d| {
-                protocol(module, *d) == Protocol::Inherit && bs[j].devices_locked.contains(d)
-            })
-        };
-        loop {
-            let mut changed = false;
-            for i in 0..bs.len() {
-                for j in 0..bs.len() {
-                    if i != j && eff[j] > eff[i] && shares_inherit(i, j) {
-                        eff[i] = eff[j];
-                        changed = true;
+        // transitively: sharing an `inherit` resource is symmetric, so the fixpoint gives each
+        // behavior the highest priority of its component (union-find, near-linear).
+        let mut parent: Vec<usize> = (0..bs.len()).collect();
+        fn root(parent: &mut [usize], mut i: usize) -> usize {
+            while parent[i] != i {
+                parent[i] = parent[parent[i]];
+                i = parent[i];
+            }
+            i
+        }
+        let mut first_locker: HashMap<DeviceId, usize> = HashMap::new();
+        let mut lockers: HashMap<DeviceId, (usize, usize)> = HashMap::new();
+        for (i, b) in bs.iter().enumerate() {
+            for &d in &b.devices_locked {
+                let e = lockers.entry(d).or_insert((0, i));
+                if e.1 != i || e.0 == 0 {
+                    e.0 += 1;
+                }
+                if protocol(module, d) != Protocol::Inherit {
+                    continue;
+                }
+                match first_locker.get(&d) {
+                    Some(&j) => {
+                        let (a, b) = (root(&mut parent, i), root(&mut parent, j));
+                        parent[a] = b;
+                    }
+                    None => {
+                        first_locker.insert(d, i);
                     }
                 }
             }
-            if !changed {
-                break;
-            }
+        }
+        let mut top: Vec<u32> = vec![0; bs.len()];
+        for i in 0..bs.len() {
+            let r = root(&mut parent, i);
+            top[r] = top[r].max(eff[i]);
+        }
+        for i in 0..bs.len() {
+            let r = root(&mut parent, i);
+            eff[i] = top[r];
         }
         Sched {
             ceiling_only,
             eff_hi: eff,
+            lockers,
         }
     }
 
     /// Rule H-block-at: a `Lock` of behavior `bi` can find a resource held by another behavior.
-    fn can_block(&self, state: &StateIr, bi: usize, ins: &Instr) -> bool {
+    fn can_block(&self, _state: &StateIr, bi: usize, ins: &Instr) -> bool {
         let Instr::Lock { resources } = ins else {
             return false;
         };
         !self.ceiling_only
             && resources.iter().any(|r| {
-                state
-                    .behaviors
-                    .iter()
-                    .enumerate()
-                    .any(|(j, o)| j != bi && o.devices_locked.contains(r))
+                self.lockers
+                    .get(r)
+                    .is_some_and(|&(n, one)| n >= 2 || one != bi)
             })
     }
 
