@@ -409,8 +409,11 @@ struct Prep<'a> {
     by_dev: RefCell<HashMap<DeviceId, Rc<Split>>>,
     /// Behaviors split by whether they are stalled (H-middle) on some resource of a list.
     by_set: RefCell<HashMap<Vec<DeviceId>, Rc<Split>>>,
-    /// [`hold_runs`] by (behavior, which of its sections keep H out).
-    holds: RefCell<HashMap<(usize, Vec<bool>), Rc<Vec<Bound>>>>,
+    /// [`hold_runs`] per behavior, by which of its sections keep H out (a behavior sees few
+    /// such masks, so a short list beats hashing).
+    holds: RefCell<Vec<Vec<(Vec<bool>, Rc<Vec<Bound>>)>>>,
+    /// Per behavior and section: the behaviors split by whether they are stalled on it.
+    sec_split: Vec<Vec<std::cell::OnceCell<Rc<Split>>>>,
     /// Per `inherit` device: the highest priority of a behavior locking it.
     inherit_top: HashMap<DeviceId, u32>,
     /// Rule H-reach through a waited section: resource t reaches d when a behavior of
@@ -536,7 +539,16 @@ impl<'a> Prep<'a> {
             at_once: RefCell::new(HashMap::new()),
             by_dev: RefCell::new(HashMap::new()),
             by_set: RefCell::new(HashMap::new()),
-            holds: RefCell::new(HashMap::new()),
+            holds: RefCell::new(vec![Vec::new(); bs.len()]),
+            sec_split: bs
+                .iter()
+                .map(|b| {
+                    b.sections
+                        .iter()
+                        .map(|_| std::cell::OnceCell::new())
+                        .collect()
+                })
+                .collect(),
             inherit_top,
             waited,
             ceiling_seeds,
@@ -586,13 +598,29 @@ impl<'a> Prep<'a> {
 
     fn hold(&self, l: usize, keeps_out: &dyn Fn(&CriticalSection) -> bool) -> Rc<Vec<Bound>> {
         let b = &self.state.behaviors[l];
-        let key = (l, b.sections.iter().map(keeps_out).collect::<Vec<bool>>());
-        if let Some(h) = self.holds.borrow().get(&key) {
+        let same = |m: &[bool]| {
+            m.len() == b.sections.len() && b.sections.iter().zip(m).all(|(s, &k)| keeps_out(s) == k)
+        };
+        if let Some((_, h)) = self
+            .holds
+            .borrow()
+            .get(l)
+            .and_then(|v| v.iter().find(|(m, _)| same(m)))
+        {
             return Rc::clone(h);
         }
         let h = Rc::new(hold_runs(self.module, b, keeps_out));
-        self.holds.borrow_mut().insert(key, Rc::clone(&h));
+        if let Some(v) = self.holds.borrow_mut().get_mut(l) {
+            v.push((b.sections.iter().map(keeps_out).collect(), Rc::clone(&h)));
+        }
         h
+    }
+
+    /// The behaviors split by whether they are stalled on section `si` of `l`.
+    fn split_sec(&self, l: usize, si: usize) -> Option<Rc<Split>> {
+        let cell = self.sec_split.get(l)?.get(si)?;
+        let s = self.state.behaviors.get(l)?.sections.get(si)?;
+        Some(Rc::clone(cell.get_or_init(|| self.split_set(&s.resources))))
     }
 
     /// A behavior that can preempt `b` inside section `s` while H waits on it and so abort a
@@ -605,10 +633,9 @@ impl<'a> Prep<'a> {
         if !sec.may_restart {
             return None;
         }
-        let s = self.state.behaviors.get(l)?.sections.get(si)?;
         let f = sec.floor.max(hp);
         // The highest-priority behavior not stalled on the section, the last among equals.
-        self.split_set(&s.resources)
+        self.split_sec(l, si)?
             .no
             .last()
             .filter(|&&(p, _)| p > f)
@@ -623,14 +650,13 @@ impl<'a> Prep<'a> {
     /// there, it blocks on that resource in the same turn and stays blocked until the holder
     /// releases it, so it costs the holder one resume and not an unbounded number (H-restart).
     fn stall_cost(&self, l: usize, si: usize, hp: u32) -> Bound {
-        let (Some(sec), Some(s)) = (
+        let (Some(sec), Some(split)) = (
             self.secs.get(l).and_then(|v| v.get(si)),
-            self.state.behaviors.get(l).and_then(|b| b.sections.get(si)),
+            self.split_sec(l, si),
         ) else {
             return Bound::ZERO;
         };
         let f = sec.floor.max(hp);
-        let split = self.split_set(&s.resources);
         let n = (split.yes.len() - split.yes.partition_point(|&p| p <= f)) as u64;
         self.preempted_cost(sec, n)
     }
