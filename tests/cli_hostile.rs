@@ -261,6 +261,33 @@ fn fmt_edits_through_symlinks_keeps_mode_and_refuses_to_split_links() {
     );
 }
 
+/// Issue 18, class 4: `fmt` run by another user (root here) gave the file to that user. The
+/// file keeps its owner, group and mode. Needs root to give a file away; skipped (loudly)
+/// otherwise.
+#[cfg(unix)]
+#[test]
+fn fmt_keeps_another_users_owner_group_and_mode() {
+    use std::os::unix::fs::{MetadataExt, PermissionsExt};
+    let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
+    let f = temp_file(dir.path(), "theirs.mbl", UNFORMATTED.as_bytes());
+    let me = std::fs::metadata(&f).map(|m| m.uid()).unwrap_or(u32::MAX);
+    if me != 0 {
+        eprintln!("SKIPPED fmt_keeps_another_users_owner_group_and_mode: not root (uid {me}), cannot chown");
+        return;
+    }
+    std::os::unix::fs::chown(&f, Some(65534), Some(65534)).unwrap_or_else(|e| panic!("{e}"));
+    let _ = std::fs::set_permissions(&f, std::fs::Permissions::from_mode(0o604));
+    let o = mindartc(&["fmt", s(&f)]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&f).unwrap_or_default();
+    assert!(text.contains("\n    initial state S"), "{text}");
+    let m = std::fs::metadata(&f).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(
+        (m.uid(), m.gid(), m.permissions().mode() & 0o7777),
+        (65534, 65534, 0o604)
+    );
+}
+
 /// EXP-12: an output directory holds only what mindartc wrote (its marker lists it); a user's
 /// file is never overwritten without `--force`, and a merge into a shard directory leaves no
 /// stale `shard.txt`.

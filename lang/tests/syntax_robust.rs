@@ -232,3 +232,22 @@ fn fmt_block_then_line_comment_stays_trailing_and_idempotent() {
     let twice = format_source(&once).unwrap_or_default();
     assert_eq!(once, twice);
 }
+
+/// Issue 18, class 6: `fmt` rewrote `2.0s` as `2s`, `1.50` as `1.5` and rounded large
+/// quantities through an `f64` (`9007199254740993ms` became `9007199254740992ms`); a trailing
+/// line comment on a statement stays on its line.
+#[test]
+fn fmt_keeps_number_literal_spelling_and_trailing_comments() {
+    let src = "program P on X {\n    param t: duration = 2.0s\n    param u: duration = 9223372036854775807ms\n    param v: duration = 9007199254740993ms\n    param x: real = 1.50\n    initial state S {\n        behavior B priority 1 always {\n            drive(0.50, 1.0) for 2.0s // keep\n        }\n    }\n}\n";
+    let once = format_source(src).unwrap_or_else(|d| panic!("{d:?}"));
+    for lit in [
+        "= 2.0s\n",
+        "= 9223372036854775807ms\n",
+        "= 9007199254740993ms\n",
+        "= 1.50\n",
+        "drive(0.50, 1.0) for 2.0s  // keep\n",
+    ] {
+        assert!(once.contains(lit), "{lit:?} missing from\n{once}");
+    }
+    assert_eq!(format_source(&once).ok().as_deref(), Some(once.as_str()));
+}

@@ -6,8 +6,31 @@
 //! names or types; it relies on the parser for what is valid.
 
 use crate::diag::Diagnostic;
-use crate::source::FileId;
+use crate::source::{FileId, Span};
 use crate::syntax::ast::*;
+use std::cell::RefCell;
+
+thread_local! {
+    /// The text [`format_source`] is formatting, so number literals are printed as the user
+    /// spelled them: `2.0s` stays `2.0s`, and `9007199254740993ms` is not rounded through an
+    /// `f64` (docs/spec.md, "Formatter").
+    static SOURCE: RefCell<Option<String>> = const { RefCell::new(None) };
+}
+
+/// The source text of a number literal at `span` while [`format_source`] runs, if it is one:
+/// digits first, then digits, `.`, `_`, and the unit letters.
+fn spelled(span: Span, unit: &str) -> Option<String> {
+    SOURCE.with(|s| {
+        let s = s.borrow();
+        let t = s.as_deref()?.get(span.start as usize..span.end as usize)?;
+        let num = t.strip_suffix(unit)?;
+        let ok = num.starts_with(|c: char| c.is_ascii_digit())
+            && num
+                .chars()
+                .all(|c| c.is_ascii_digit() || c == '.' || c == '_');
+        ok.then(|| t.to_string())
+    })
+}
 
 /// Canonical layout of a parsed file, keeping every comment (in order, on its own line or at
 /// the end of a line as in the source). Idempotent.
@@ -47,7 +70,10 @@ pub fn format_source(src: &str) -> Result<String, Vec<Diagnostic>> {
     if diags.iter().any(|d| d.is_error()) {
         return Err(diags);
     }
-    Ok(format_file(&file))
+    let prev = SOURCE.with(|s| s.replace(Some(src.to_string())));
+    let out = format_file(&file);
+    SOURCE.with(|s| s.replace(prev));
+    Ok(out)
 }
 
 enum Event<'a> {
@@ -411,9 +437,13 @@ fn list(es: &[Expr]) -> String {
 /// An expression on one line, exactly as the AST has it.
 pub fn expr(e: &Expr) -> String {
     match &e.kind {
-        ExprKind::Int(v) => v.to_string(),
-        ExprKind::Real(v) => real(*v),
-        ExprKind::Quantity { value, unit } => format!("{value}{}", unit.as_str()),
+        ExprKind::Int(v) => spelled(e.span, "").unwrap_or_else(|| v.to_string()),
+        ExprKind::Real(v) => spelled(e.span, "")
+            .filter(|t| t.contains('.'))
+            .unwrap_or_else(|| real(*v)),
+        ExprKind::Quantity { value, unit } => {
+            spelled(e.span, unit.as_str()).unwrap_or_else(|| format!("{value}{}", unit.as_str()))
+        }
         ExprKind::Bool(b) => b.to_string(),
         ExprKind::None => "none".to_string(),
         ExprKind::Color(c) => format!("#{c}"),
