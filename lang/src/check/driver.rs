@@ -9,8 +9,38 @@ use crate::diag::{self, Diagnostic};
 use crate::source::{FileId, SourceMap, Span};
 use crate::stdlib;
 use crate::syntax::{ast, parser};
+use std::cell::RefCell;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
+
+/// Node ids of standard library modules start here, apart from the user's files (which cannot
+/// reach it: a file is at most `MAX_SOURCE_BYTES`, fewer nodes than bytes), so a module's parse
+/// is the same whatever was loaded before it and can be reused.
+const STDLIB_IDS: u32 = 1 << 31;
+
+thread_local! {
+    /// Parsed standard library modules by (module file, file id). The stdlib is the same text
+    /// every time, and parsing it (mostly doc comments) was most of a small `check` (issue 18:
+    /// the fuzzing campaign).
+    static STDLIB_AST: RefCell<HashMap<(&'static str, FileId), (ast::File, Vec<Diagnostic>)>> =
+        RefCell::new(HashMap::new());
+}
+
+/// The parse of stdlib module `file` (the `index`th) as file `id`, from the cache.
+fn parse_stdlib(
+    index: usize,
+    file: &'static str,
+    src: &str,
+    id: FileId,
+) -> (ast::File, Vec<Diagnostic>) {
+    if let Some(hit) = STDLIB_AST.with(|c| c.borrow().get(&(file, id)).cloned()) {
+        return hit;
+    }
+    let mut next = STDLIB_IDS.saturating_add((index as u32).saturating_mul(1 << 24));
+    let parsed = parser::parse_file(src, id, &mut next);
+    STDLIB_AST.with(|c| c.borrow_mut().insert((file, id), parsed.clone()));
+    parsed
+}
 
 /// Everything one `check` produced.
 #[derive(Debug)]
@@ -41,6 +71,15 @@ pub fn check_str(name: &str, src: &str) -> Compilation {
     check_source(name.to_string(), src.to_string(), Path::new(name))
 }
 
+/// Check already-parsed files (the first is the root) without loading or parsing anything,
+/// returning the checker's diagnostics: the checker's own cost, for benchmarks.
+#[doc(hidden)]
+pub fn check_parsed(files: &[ast::File]) -> Vec<Diagnostic> {
+    let mut tables = Tables::default();
+    let _ = check_files(files, &mut tables);
+    tables.diags
+}
+
 fn key_of(path: &Path) -> String {
     std::fs::canonicalize(path)
         .unwrap_or_else(|_| path.to_path_buf())
@@ -51,7 +90,7 @@ fn key_of(path: &Path) -> String {
 fn check_source(name: String, text: String, path: &Path) -> Compilation {
     let mut l = Loader::default();
     let dir = path.parent().map(Path::to_path_buf);
-    l.load(name, text, dir, key_of(path));
+    l.load(name, text, dir, key_of(path), None);
     let Loader {
         sources,
         files,
@@ -95,10 +134,22 @@ struct Loader {
 }
 
 impl Loader {
-    fn load(&mut self, name: String, text: String, dir: Option<PathBuf>, key: String) -> FileId {
+    /// Load a file; `stdlib` is `Some((index, module file))` for a standard library module.
+    fn load(
+        &mut self,
+        name: String,
+        text: String,
+        dir: Option<PathBuf>,
+        key: String,
+        stdlib: Option<(usize, &'static str)>,
+    ) -> FileId {
         let id = self.sources.add(name, text);
         self.by_key.insert(key, id);
-        let (file, ds) = parser::parse_file(&self.sources.get(id).text, id, &mut self.next_id);
+        let src = &self.sources.get(id).text;
+        let (file, ds) = match stdlib {
+            Some((index, module)) => parse_stdlib(index, module, src, id),
+            None => parser::parse_file(src, id, &mut self.next_id),
+        };
         self.diags.extend(ds);
         let imports: Vec<(String, Span)> = file
             .items
@@ -191,12 +242,22 @@ impl Loader {
         }
         match resolved {
             Resolved::Stdlib(file, src) => {
-                self.load(file.to_string(), src.to_string(), None, key);
+                let index = stdlib::STDLIB
+                    .iter()
+                    .position(|(_, f, _)| *f == file)
+                    .unwrap_or(0);
+                self.load(
+                    file.to_string(),
+                    src.to_string(),
+                    None,
+                    key,
+                    Some((index, file)),
+                );
             }
             Resolved::File(p) => match crate::source::read_text(&p) {
                 Ok(text) => {
                     let dir = p.parent().map(Path::to_path_buf);
-                    self.load(p.display().to_string(), text, dir, key);
+                    self.load(p.display().to_string(), text, dir, key, None);
                 }
                 Err(e) => {
                     self.diags.push(

@@ -16,7 +16,7 @@ mod stmt;
 pub mod suggest;
 
 pub use checker::MAX_STACK;
-pub use driver::{check_path, check_str, Compilation};
+pub use driver::{check_parsed, check_path, check_str, Compilation};
 pub use expr::fits;
 
 use crate::source::Span;
