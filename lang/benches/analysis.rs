@@ -79,7 +79,7 @@ fn big_program(states: usize, behaviors: usize, devices: usize, protocols: &[&st
     s
 }
 
-/// One state of `behaviors` behaviors at distinct priorities on 8 devices under `ceiling` and
+/// One state of `behaviors` behaviors (priorities are distinct in a state) on 8 devices under `ceiling` and
 /// `inherit`: each nests two locks around atomic ops, uses a device outside any lock, waits,
 /// drives and has a deadline, so every behavior is a party of every other's blocking bound,
 /// re-entrancy, race and lock-order analysis. Its sections cannot be preempted inside, so its
@@ -155,10 +155,11 @@ fn bench(c: &mut Criterion) {
         ir::lower::lower(&checked, &mut sources.clone(), &[]).unwrap_or_else(|e| panic!("{e:?}"));
     c.bench_function("analyze 50x16x8", |b| b.iter(|| analysis::analyze(&m)));
 
-    // One state, many behaviors (issue 18: 4,000 in under 200 ms).
+    // One state, many behaviors (issue 18 asks 4,000 in under 200 ms; not met, see
+    // `docs/benchmarks.md`: the sizes stop where one iteration takes seconds).
     let mut g = c.benchmark_group("analyze_one_state");
     g.sample_size(10);
-    for behaviors in [500usize, 1000, 2000, 4000] {
+    for behaviors in [250usize, 500, 1000, 2000] {
         let comp = check::check_str("wide.mbl", &wide_program(behaviors));
         let Some(checked) = comp.checked else {
             panic!(

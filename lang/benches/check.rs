@@ -1,9 +1,10 @@
 //! Parse + check of generated programs of about 1,000, 10,000 and 100,000 lines (many states
-//! and behaviors on the stdlib platform). Target (DESIGN §8): 10,000 lines in under 250 ms,
-//! growing linearly.
+//! and behaviors on the stdlib platform). Target: 10,000 lines in under 250 ms, growing
+//! linearly. And the checker alone on one behavior with 10,000 to 100,000 locals (issue 18:
+//! 100,000 in under 100 ms).
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
-use mindart_lang::check::check_str;
+use mindart_lang::check::{check_parsed, check_str};
 
 /// A program of `states` states with four behaviors each (about 37 lines per state), every
 /// state reachable: state i goes to i+1, the last back to the first.
@@ -100,5 +101,37 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench);
+/// One behavior declaring `n` locals, each read by the next, on a platform of its own.
+fn locals_program(n: usize) -> String {
+    let mut s = String::from("platform L {\n    sensor s: bool\n}\n\nprogram P on L {\n    initial state S {\n        behavior B priority 1 always {\n            let v0 = 0\n");
+    for i in 1..n {
+        s.push_str(&format!("            let v{i} = v{} + 1\n", i - 1));
+    }
+    s.push_str("        }\n    }\n}\n");
+    s
+}
+
+fn locals(c: &mut Criterion) {
+    let mut g = c.benchmark_group("check_locals");
+    g.sample_size(10);
+    for n in [10_000usize, 50_000, 100_000] {
+        let src = locals_program(n);
+        let mut next = 0;
+        let (file, diags) = mindart_lang::syntax::parser::parse_file(
+            &src,
+            mindart_lang::source::FileId(0),
+            &mut next,
+        );
+        assert!(diags.is_empty(), "{:?}", diags.first().map(|d| &d.message));
+        let files = vec![file];
+        assert!(check_parsed(&files).iter().all(|d| !d.is_error()));
+        g.throughput(Throughput::Elements(n as u64));
+        g.bench_with_input(BenchmarkId::new("locals", n), &files, |b, files| {
+            b.iter(|| check_parsed(files))
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench, locals);
 criterion_main!(benches);
