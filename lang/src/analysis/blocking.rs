@@ -395,6 +395,9 @@ struct Sec {
     per_preempt: u64,
 }
 
+/// One behavior's [`hold_runs`] for one mask of the sections that keep H out.
+type HoldRuns = (Vec<bool>, Rc<Vec<Bound>>);
+
 /// Per-state tables for B(H) of every behavior (rules H-reach, H-middle, H-restart, H-hold).
 struct Prep<'a> {
     module: &'a Module,
@@ -411,7 +414,7 @@ struct Prep<'a> {
     by_set: RefCell<HashMap<Vec<DeviceId>, Rc<Split>>>,
     /// [`hold_runs`] per behavior, by which of its sections keep H out (a behavior sees few
     /// such masks, so a short list beats hashing).
-    holds: RefCell<Vec<Vec<(Vec<bool>, Rc<Vec<Bound>>)>>>,
+    holds: RefCell<Vec<Vec<HoldRuns>>>,
     /// Per behavior and section: the behaviors split by whether they are stalled on it.
     sec_split: Vec<Vec<std::cell::OnceCell<Rc<Split>>>>,
     /// Per `inherit` device: the highest priority of a behavior locking it.
@@ -520,7 +523,7 @@ impl<'a> Prep<'a> {
         let mut ceiling_seeds: Vec<(DeviceId, Vec<(u32, u32)>)> = seeds
             .into_iter()
             .map(|(d, mut v)| {
-                v.sort_unstable_by(|a, b| b.0.cmp(&a.0));
+                v.sort_unstable_by_key(|e| std::cmp::Reverse(e.0));
                 let mut least = u32::MAX;
                 for e in &mut v {
                     least = least.min(e.1);
@@ -958,9 +961,9 @@ impl Prep<'_> {
             }
         };
         let mut best: (Bound, Option<usize>) = (total_of(unb, fin), None);
-        for i0 in 0..chains.len() {
+        for (i0, chain) in chains.iter().enumerate() {
             let Some(own) = own_of(i0) else { continue };
-            let (cu, cf) = parts(chains[i0].map_or(Bound::ZERO, |t| t.duration));
+            let (cu, cf) = parts(chain.map_or(Bound::ZERO, |t| t.duration));
             let (ou, of) = parts(own.duration);
             let total = total_of(unb - cu + ou, fin - cf + of);
             if total > best.0 {

@@ -426,13 +426,12 @@ impl Sched {
             }
         }
         let mut top: Vec<u32> = vec![0; bs.len()];
-        for i in 0..bs.len() {
+        for (i, &e) in eff.iter().enumerate() {
             let r = root(&mut parent, i);
-            top[r] = top[r].max(eff[i]);
+            top[r] = top[r].max(e);
         }
-        for i in 0..bs.len() {
-            let r = root(&mut parent, i);
-            eff[i] = top[r];
+        for (i, e) in eff.iter_mut().enumerate() {
+            *e = top[root(&mut parent, i)];
         }
         Sched {
             ceiling_only,

@@ -18,11 +18,14 @@ use std::path::{Path, PathBuf};
 /// is the same whatever was loaded before it and can be reused.
 const STDLIB_IDS: u32 = 1 << 31;
 
+/// A file's tree and its syntax diagnostics.
+type Parsed = (ast::File, Vec<Diagnostic>);
+
 thread_local! {
     /// Parsed standard library modules by (module file, file id). The stdlib is the same text
     /// every time, and parsing it (mostly doc comments) was most of a small `check` (issue 18:
     /// the fuzzing campaign).
-    static STDLIB_AST: RefCell<HashMap<(&'static str, FileId), (ast::File, Vec<Diagnostic>)>> =
+    static STDLIB_AST: RefCell<HashMap<(&'static str, FileId), Parsed>> =
         RefCell::new(HashMap::new());
 }
 
