@@ -251,3 +251,17 @@ fn fmt_keeps_number_literal_spelling_and_trailing_comments() {
     }
     assert_eq!(format_source(&once).ok().as_deref(), Some(once.as_str()));
 }
+
+/// Fuzzing campaign (issue 18): a line comment after a block comment spanning lines moved to a
+/// line of its own, attached to the next item, and the second `fmt` added a blank line.
+#[test]
+fn fmt_line_comment_after_multiline_block_comment_is_idempotent() {
+    let src = "import\"\"/*\n*///\nimport\"\"";
+    let once = format_source(src).unwrap_or_else(|d| panic!("{d:?}"));
+    assert_eq!(
+        format_source(&once).ok().as_deref(),
+        Some(once.as_str()),
+        "{once:?}"
+    );
+    assert!(once.starts_with("import \"\"  /*\n*/  //\n"), "{once:?}");
+}

@@ -144,8 +144,11 @@ impl<'a> Fmt<'a> {
                             l.push_str("  ");
                             l.push_str(&text);
                         }
-                        // Only a line comment (or a block comment spanning lines) ends the line.
-                        self.last_has_comment = text.starts_with("//") || text.contains('\n');
+                        // Only a line comment ends the line. A block comment spanning lines
+                        // does not: a comment after its `*/` trails it again on the next run
+                        // (issue 18 campaign: moving it to its own line attached it to the
+                        // next item, and the second run added a blank line before it).
+                        self.last_has_comment = text.starts_with("//");
                     } else {
                         self.line(text);
                         // An own-line comment is a line of its own: nothing may trail it.
