@@ -79,7 +79,8 @@ struct Rt {
     /// Effective priority (D-5); only meaningful while some lock is held.
     eff: u32,
     held_count: u32,
-    /// Wake-up time of the `Wait`/`CommandFor` timed step at `pc`.
+    /// Wake-up time of the `Wait`/`CommandFor` timed step at `pc`; while `op_active`, the due
+    /// time of the op at `pc` (D-takes), from which a poll that finds it running aborts it.
     wake: Option<u32>,
     /// Wake-up time of the restore step (D-9).
     restore_wake: Option<u32>,
@@ -138,6 +139,8 @@ struct Shape {
     /// behavior after behavior: where a turn ends and whether an op keeps its behavior the
     /// winner or restarts is read here, never decided again.
     timing: Vec<InstrTiming>,
+    /// Per op, D-takes' bound after its start (`ir::timing::Clock::op_due_ms`).
+    op_due: Vec<u32>,
 }
 
 /// How a turn ended.
@@ -300,6 +303,9 @@ impl<'m> Interp<'m> {
             beh: beh_shape,
             zero,
             timing,
+            op_due: (0..module.platform.ops.len())
+                .map(|o| clock.op_due_ms(o))
+                .collect(),
         };
         let mut it = Interp {
             m: module,
@@ -440,7 +446,10 @@ impl<'m> Interp<'m> {
             out.push(r.status as u8 | (r.paused as u8) << 2 | (r.op_active as u8) << 3);
             out.extend_from_slice(&r.blocked_on.unwrap_or(u32::MAX).to_le_bytes());
             out.extend_from_slice(&(r.pc as u32).to_le_bytes());
-            out.extend_from_slice(&rel(r.wake).to_le_bytes());
+            // An op's due time is left out: every port that keeps `takes` (the verify port
+            // does, V-3) is done before it, so it never decides what happens.
+            let wake = if r.op_active { None } else { r.wake };
+            out.extend_from_slice(&rel(wake).to_le_bytes());
             out.extend_from_slice(&rel(r.restore_wake).to_le_bytes());
             out.extend_from_slice(&r.cmd_len.to_le_bytes());
             if let Trigger::Every { period, .. } = &self.behavior(bi).trigger {

@@ -16,6 +16,7 @@
 //! results = ["none", [1.0, 2.0, 0.5]]              # one per completion; the last repeats
 //! sets = "turret"                                  # the op leaves this device at its 1st argument
 //! durations = ["300ms", "100ms"]                   # per start (k-th start); then `duration`
+//! stuck = true                                     # a broken driver: never completes (D-takes)
 //! [[device]]
 //! name = "turret"
 //! at = "4s"
@@ -67,6 +68,10 @@ pub struct OpScript {
     /// past the list take `duration`. Counterexamples of `mindartc verify` use it.
     #[serde(default)]
     pub durations: Vec<Spanned<ScriptTime>>,
+    /// The op never completes, whatever its `takes`: a driver that breaks its contract, for
+    /// tests of D-takes (the interpreter cuts it off at its bound).
+    #[serde(default)]
+    pub stuck: bool,
 }
 
 #[derive(Clone, Debug, Deserialize)]
@@ -239,6 +244,8 @@ struct OpPlan {
     durations: Vec<u32>,
     results: Vec<Value>,
     sets: Option<DeviceId>,
+    /// Never done (`OpScript::stuck`).
+    stuck: bool,
 }
 
 /// One command the program latched.
@@ -326,6 +333,7 @@ impl ScriptedPort {
                 durations: Vec::new(),
                 results: Vec::new(),
                 sets: None,
+                stuck: false,
             })
             .collect();
         for o in &script.op {
@@ -367,6 +375,7 @@ impl ScriptedPort {
             if let Some(s) = &o.sets {
                 plan.sets = Some(find_device(s)?);
             }
+            plan.stuck = o.stuck;
         }
         Ok(ScriptedPort {
             now: 0,
@@ -478,7 +487,7 @@ impl RobotPort for ScriptedPort {
     fn op_poll(&mut self, op: OpId, now_ms: u32) -> OpStatus {
         match self.active {
             Some((a, done, first)) if a == op => {
-                if now_ms < done {
+                if now_ms < done || self.plans.get(op).is_some_and(|p| p.stuck) {
                     return OpStatus::Running;
                 }
                 self.active = None;

@@ -84,6 +84,12 @@ pub enum Event {
         b: BehaviorRef,
         op: OpId,
     },
+    /// D-takes: the op was still running at its bound; it was aborted and gave its failure
+    /// value.
+    OpFault {
+        b: BehaviorRef,
+        op: OpId,
+    },
     Command {
         b: BehaviorRef,
         actuator: ActuatorId,

@@ -744,3 +744,68 @@ fn d21_same_inputs_same_trace() {
     let c = run(&m, &script.replace("42", "43"), 5000).to_jsonl();
     assert_ne!(a, c, "the seed drives `random`");
 }
+
+/// D-takes: `examples/stuck_op.mbl` on `examples/stuck_op.toml`, a port whose atomic
+/// `localize` (takes 5 s = 50 ticks) never completes and a bump from 2 s (Avoid is ready
+/// from then on, while Fix is inside its atomic `localize`). The interpreter aborts it exactly at its bound (5 s after its start, the
+/// port sees `op_abort`), records `OpFault` and no `OpEnd`, the program sees the failure
+/// value `none` (it takes the `else` arm: `drive(0, 0)`), and Avoid, ready at 2 s, starts
+/// within the blocking bound the analysis proves (5 s), instead of never.
+#[test]
+fn d_takes_a_stuck_atomic_op_is_cut_off_at_its_bound() {
+    let src = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../examples/stuck_op.mbl"
+    ))
+    .expect("example");
+    let m = compile("stuck_op.mbl", &src).expect("checks");
+    let (avoid, fix) = (0usize, 1usize);
+    let a = mindart_lang::analysis::analyze(&m);
+    let facts = a.behavior(0, avoid).expect("facts");
+    assert_eq!(facts.start_blocking, Bound::Ms(5_000));
+    assert_eq!(facts.blocking, Bound::Ms(5_000));
+    let op = m.platform.ops.iter().position(|o| o.name == "localize");
+    assert_eq!(op, Some(LOCALIZE));
+    assert_eq!(m.platform.ops[LOCALIZE].takes_ms, 5_000);
+
+    let script = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../examples/stuck_op.toml"
+    ))
+    .expect("script file");
+    let script = Script::parse(&script).expect("script");
+    let (interp, port, tr) =
+        mindart_runtime::scripted::run_scripted_at_tick(&m, &script, 12_000, 0).expect("binds");
+    let b = (0, fix);
+    assert_eq!(
+        at(&tr, |e| *e == Event::OpStart { b, op: LOCALIZE }),
+        vec![0]
+    );
+    assert_eq!(
+        at(&tr, |e| *e == Event::OpFault { b, op: LOCALIZE }),
+        vec![5_000]
+    );
+    assert!(at(&tr, |e| matches!(e, Event::OpEnd { .. })).is_empty());
+    assert_eq!(port.op_aborts, 1);
+    // The failure value is `none`: Fix stops the tracks (the `else` arm) in the fault's turn.
+    let stop = Event::Command {
+        b,
+        actuator: DRIVE,
+        args: vec![Value::Num(0.0), Value::Num(0.0)],
+    };
+    assert_eq!(at(&tr, |e| *e == stop), vec![5_000]);
+    assert_eq!(at(&tr, |e| *e == Event::Finish { b }), vec![5_000]);
+    // Avoid: ready at 2 s, started once Fix's cut-off op lets go, within the proven bound.
+    let av = (0, avoid);
+    assert_eq!(
+        at(&tr, |e| *e == Event::Ready { b: av }).first(),
+        Some(&2_000)
+    );
+    let started = at(&tr, |e| *e == Event::Start { b: av });
+    assert!(started.first().is_some_and(|&t| t <= 7_000), "{started:?}");
+    let s = &interp.stats()[avoid];
+    assert!(
+        s.starts >= 1 && s.max_ready_to_start_ms <= 5_000 && s.max_blocking_ms <= 5_000,
+        "{s:?}"
+    );
+}

@@ -281,6 +281,7 @@ pub fn event(e: fw::Event) -> RtEvent {
         E::OpStart { b: x, op } => RtEvent::OpStart { b: b(x), op: op as usize },
         E::OpEnd { b: x, op } => RtEvent::OpEnd { b: b(x), op: op as usize },
         E::OpAbort { b: x, op } => RtEvent::OpAbort { b: b(x), op: op as usize },
+        E::OpFault { b: x, op } => RtEvent::OpFault { b: b(x), op: op as usize },
         E::Command { b: x, actuator, args } => RtEvent::Command {
             b: b(x),
             actuator: actuator as usize,

@@ -76,7 +76,13 @@ pub fn write_trait(w: &mut Writer, module: &Module, n: &HalNames) {
     w.line(
         "/// Nothing here may block: an op is started, then polled once per tick until it is done,",
     );
-    w.line("/// and must be done by `start + bound_ms`. Time is supplied by the caller of `tick`.");
+    w.line(
+        "/// and must be done by `start + bound_ms`; the kernel aborts one still pending a tick's",
+    );
+    w.line(
+        "/// rounding later and gives its failure value (rule D-takes). Time is supplied by the",
+    );
+    w.line("/// caller of `tick`.");
     w.open("pub trait Hal {");
     for (s, name) in p.sensors.iter().zip(&n.sensors) {
         w.line(format!(

@@ -15,8 +15,8 @@
 //! instruction does not compile until it is classified here.
 
 use super::{
-    secs_to_ms, BehaviorIr, BinOp, Bound, DeviceIr, Expr, ExprKind, Field, Instr, Module, OpIr,
-    ParamIr, UnOp, Value,
+    secs_to_ms, BehaviorIr, BinOp, Bound, DeviceIr, Expr, ExprKind, Field, Instr, Module, OpId,
+    OpIr, ParamIr, UnOp, Value,
 };
 use crate::check::Builtin;
 use crate::types::Type;
@@ -117,6 +117,15 @@ impl<'a> Clock<'a> {
                 .max(1),
             _ => 0,
         }
+    }
+
+    /// D-15's enforced bound (rule D-takes): how long after its start an op may run, ms, the
+    /// `ticks` of its `Call` in this model times the tick. A poll that finds the op still
+    /// running at or past `start + op_due_ms` aborts it; an op that keeps its `takes`
+    /// contract is done by then, so the bound only ever cuts a driver that breaks it.
+    pub fn op_due_ms(&self, op: OpId) -> u32 {
+        let ticks = Self::op_ticks(self.ops.get(op), self.tick_ms);
+        u32::try_from(ticks.saturating_mul(u64::from(self.tick_ms.max(1)))).unwrap_or(u32::MAX)
     }
 
     /// The timing of one instruction (rule H-time).

@@ -248,6 +248,7 @@ impl<'m> Interp<'m> {
                 trace_ev(trace, now, || Event::OpAbort { b: bp, op });
             }
             self.rt[p].op_active = false;
+            self.rt[p].wake = None;
         }
         if self.rt[p].restore_wake.is_none() {
             for (i, &d) in beh.preserves.iter().enumerate() {

@@ -102,24 +102,35 @@ impl<'m> Interp<'m> {
                         port.op_start(*op, &self.vals[base..base + n], now, takes);
                         trace_ev(trace, now, || Event::OpStart { b, op: *op });
                         self.rt[bi].op_active = true;
+                        let due = self.shape.op_due.get(*op).copied().unwrap_or(0);
+                        self.rt[bi].wake = Some(now.saturating_add(due));
                         if self.timing_at(bi, pc).ends_turn {
                             return TurnEnd::Yield;
                         }
                     }
-                    match port.op_poll(*op, now) {
-                        OpStatus::Running => return TurnEnd::Yield,
-                        OpStatus::Done(v) => {
-                            self.rt[bi].op_active = false;
-                            trace_ev(trace, now, || Event::OpEnd { b, op: *op });
-                            if let (Some(d), Some(ret)) = (
-                                dest,
-                                self.m.platform.ops.get(*op).and_then(|o| o.ret.as_ref()),
-                            ) {
-                                self.write_converted(*d, bi, v, ret);
-                            }
-                            self.rt[bi].pc = pc + 1;
+                    let ret = self.m.platform.ops.get(*op).and_then(|o| o.ret.as_ref());
+                    let v = match port.op_poll(*op, now) {
+                        OpStatus::Running if self.rt[bi].wake.is_some_and(|d| now < d) => {
+                            return TurnEnd::Yield
                         }
+                        OpStatus::Running => {
+                            // D-takes: past its bound the op is cut off, so the bounds the
+                            // analysis proved from `takes` hold whatever the driver does.
+                            port.op_abort(*op);
+                            trace_ev(trace, now, || Event::OpFault { b, op: *op });
+                            ret.map_or(Value::Unit, Value::zero)
+                        }
+                        OpStatus::Done(v) => {
+                            trace_ev(trace, now, || Event::OpEnd { b, op: *op });
+                            v
+                        }
+                    };
+                    self.rt[bi].op_active = false;
+                    self.rt[bi].wake = None;
+                    if let (Some(d), Some(ret)) = (dest, ret) {
+                        self.write_converted(*d, bi, v, ret);
                     }
+                    self.rt[bi].pc = pc + 1;
                 }
                 Instr::Push { stack, value } => {
                     let v = self.eval(value, bi, port);

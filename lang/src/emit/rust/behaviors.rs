@@ -166,23 +166,38 @@ impl Gen<'_> {
                 call.push(o.takes_ms.to_string());
                 w.line(format!("hal.{start}({});", call.join(", ")));
                 w.line(format!(
-                    "self.op_started(hal, now_ms, S, B, {op}, {});",
-                    t.keeps_winner
+                    "self.op_started(hal, now_ms, S, B, {op}, {}, {});",
+                    t.keeps_winner,
+                    crate::ir::timing::Clock::of(self.m).op_due_ms(*op)
                 ));
                 if t.ends_turn {
                     w.line("return; // first polled in the next turn");
                 }
                 w.close("}");
-                let bind = if dest.is_some() && o.ret.is_some() {
-                    "v"
-                } else {
-                    "_"
+                let abort = &self.hal.ops[*op].2;
+                let ret = o.ret.as_ref().filter(|_| dest.is_some());
+                // D-takes: pending past its bound, the op is cut off with its failure value.
+                let (open, bind, close) = match ret {
+                    Some(_) => ("let v = match", "v", "};"),
+                    None => ("match", "_", "}"),
                 };
-                w.open(format!("match hal.{poll}(now_ms) {{"));
-                w.line("Poll::Pending => return,");
+                w.open(format!("{open} hal.{poll}(now_ms) {{"));
+                w.line("Poll::Pending if !self.op_overdue(B, now_ms) => return,");
+                w.open("Poll::Pending => {");
+                w.line(format!("hal.{abort}();"));
+                w.line("self.op_faulted(hal, now_ms, S, B);");
+                if let Some(r) = ret {
+                    w.line(value_lit(&Value::zero(r), r));
+                }
+                w.close("}");
                 w.open(format!("Poll::Ready({bind}) => {{"));
                 w.line("self.op_ended(hal, now_ms, S, B);");
-                if let (Some(d), Some(ret)) = (dest, &o.ret) {
+                if ret.is_some() {
+                    w.line("v");
+                }
+                w.close("}");
+                w.close(close);
+                if let (Some(d), Some(ret)) = (dest, ret) {
                     let ty = self.place_ty(*d, s, b);
                     w.line(format!(
                         "{} = {};",
@@ -191,8 +206,6 @@ impl Gen<'_> {
                     ));
                 }
                 w.line(next);
-                w.close("}");
-                w.close("}");
             }
             Instr::Push { stack, value } => {
                 let elem = match self.place_ty(*stack, s, b) {

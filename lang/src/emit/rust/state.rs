@@ -21,7 +21,7 @@ impl Gen<'_> {
             "wake_ms",
             "u32",
             U32,
-            "End of the timed step (`wait`, `for`) at `pc` (rule D-10).",
+            "End of the timed step (`wait`, `for`; D-10) or due time of the op (D-takes) at `pc`.",
         );
         t.field(
             "restore_until_ms",
