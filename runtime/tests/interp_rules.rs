@@ -809,3 +809,51 @@ fn d_takes_a_stuck_atomic_op_is_cut_off_at_its_bound() {
         "{s:?}"
     );
 }
+
+/// D-takes for a non-atomic op and for `takes = 0`: a stuck `find_beacon` (400 ms = 4 ticks)
+/// is cut off 4 ticks after its start and gives `none`; with `takes = 0` (0 ticks in H-time)
+/// the poll in its start turn cuts it off, and the behavior goes on in that same turn.
+#[test]
+fn d_takes_a_stuck_non_atomic_op_and_a_zero_bound() {
+    let src = r#"import "mindart"
+program P on MinDART {
+    initial state S {
+        behavior Look priority 1 every 60s {
+            let b: option<angle> = find_beacon()
+            if let a = b {
+                drive(1, 1)
+            } else {
+                drive(0, 0)
+            }
+        }
+    }
+}
+"#;
+    let script = Script::parse(
+        "seed = 1\n[[op]]\nname = \"find_beacon\"\nstuck = true\nresults = [\"0.3rad\"]\n",
+    )
+    .expect("script");
+    let stop = Event::Command {
+        b: (0, 0),
+        actuator: DRIVE,
+        args: vec![Value::Num(0.0), Value::Num(0.0)],
+    };
+    let b = (0, 0);
+    for (takes, due) in [(400, 400), (0, 0), (450, 500)] {
+        let mut m = compile("look.mbl", src).expect("checks");
+        m.platform.ops[FIND_BEACON].takes_ms = takes;
+        let (_, port, tr) =
+            mindart_runtime::scripted::run_scripted_at_tick(&m, &script, 2_000, 0).expect("binds");
+        assert_eq!(
+            at(&tr, |e| *e == Event::OpStart { b, op: FIND_BEACON }),
+            vec![0]
+        );
+        assert_eq!(
+            at(&tr, |e| *e == Event::OpFault { b, op: FIND_BEACON }),
+            vec![due],
+            "takes {takes}"
+        );
+        assert_eq!(at(&tr, |e| *e == stop), vec![due], "takes {takes}");
+        assert_eq!(port.op_aborts, 1);
+    }
+}
