@@ -59,6 +59,8 @@ pub enum PortCall {
     /// A tick begins at this time (marked by the test driver, not by the program).
     Tick(u32),
     Read(usize, mindart_lang::ir::Value),
+    /// The read failed (rule D-sensor-fault).
+    ReadFault(usize),
     Command(usize, Vec<mindart_lang::ir::Value>),
     OpStart(usize, Vec<mindart_lang::ir::Value>, u32, u32),
     OpPoll(usize, u32, Option<mindart_lang::ir::Value>),
@@ -91,6 +93,7 @@ impl PortCall {
         match self {
             PortCall::Tick(t) => format!("tick {t}"),
             PortCall::Read(s, v) => format!("read {s} {}", value_key(v)),
+            PortCall::ReadFault(s) => format!("read {s} fault"),
             PortCall::Command(a, args) => format!("command {a} [{}]", vs(args)),
             PortCall::OpStart(o, args, now, bound) => {
                 format!("op_start {o} [{}] {now} {bound}", vs(args))
@@ -128,6 +131,14 @@ impl<P: mindart_runtime::port::RobotPort> mindart_runtime::port::RobotPort for L
     fn read_sensor(&mut self, s: usize) -> mindart_lang::ir::Value {
         let v = self.inner.read_sensor(s);
         self.log.push(PortCall::Read(s, v));
+        v
+    }
+    fn try_read_sensor(&mut self, s: usize) -> Option<mindart_lang::ir::Value> {
+        let v = self.inner.try_read_sensor(s);
+        self.log.push(match v {
+            Some(v) => PortCall::Read(s, v),
+            None => PortCall::ReadFault(s),
+        });
         v
     }
     fn command(&mut self, a: usize, args: &[mindart_lang::ir::Value]) {

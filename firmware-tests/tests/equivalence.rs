@@ -193,24 +193,51 @@ fn f2_timers_fire_on_time_in_the_firmware() {
     assert_eq!(first_difference(&want, &got), None);
 }
 
+/// Runs `examples/stuck_op.mbl` on `script` in the interpreter and in its firmware, asserts
+/// equal traces and equal port-call logs, and gives the firmware's trace and call log.
+fn stuck_op_both_ways(script: &str, until: u32) -> (Vec<TraceEvent>, Vec<String>) {
+    use firmware_tests::{first_log_difference, LogPort, PortCall};
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/stuck_op.mbl");
+    let (module, _) = fixtures::load(&fixtures::Origin::File(path)).expect("stuck_op checks");
+    let want = interp_trace(&module, script, &History::new(), until);
+    let mut port = ScriptedPort::from_toml(&module, script).expect("binds");
+    let got = firmware_tests::ex_stuck_op::adapter::run(&mut port, until, DT, 0, &mut |p, now| {
+        p.set_time(now)
+    });
+    assert_eq!(first_difference(&want, &got), None);
+
+    let new_port = || LogPort::new(ScriptedPort::from_toml(&module, script).expect("binds"));
+    let mut port = new_port();
+    let mut interp = Interp::new(&module);
+    let mut now = 0;
+    while now < until {
+        port.log.push(PortCall::Tick(now));
+        port.inner.set_time(now);
+        interp.tick(&mut port, now, DT, &mut mindart_runtime::trace::NoTrace);
+        now += DT;
+    }
+    let want = port.log;
+    let mut port = new_port();
+    firmware_tests::ex_stuck_op::adapter::run(&mut port, until, DT, 0, &mut |p, now| {
+        p.log.push(PortCall::Tick(now));
+        p.inner.set_time(now)
+    });
+    if let Some(d) = first_log_difference(&want, &port.log) {
+        panic!("{d}");
+    }
+    (got, port.log.iter().map(PortCall::key).collect())
+}
+
 /// D-takes in the firmware: `examples/stuck_op.mbl` on a port whose atomic `localize` never
 /// completes. The kernel cuts it off at its bound (5 s) exactly as the interpreter does: the
 /// same trace (`OpFault` at 5 s, the failure value's `else` arm, Avoid started within its
 /// proven 5 s) and the same port calls, the HAL's abort included.
 #[test]
 fn f2_a_stuck_op_faults_in_the_firmware_as_in_the_interpreter() {
-    use firmware_tests::{first_log_difference, LogPort, PortCall};
     use mindart_runtime::trace::Event;
-    const UNTIL: u32 = 12_000;
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples");
     let script = std::fs::read_to_string(dir.join("stuck_op.toml")).expect("script file");
-    let path = dir.join("stuck_op.mbl");
-    let (module, _) = fixtures::load(&fixtures::Origin::File(path)).expect("stuck_op checks");
-    let want = interp_trace(&module, &script, &History::new(), UNTIL);
-    let mut port = ScriptedPort::from_toml(&module, &script).expect("binds");
-    let got = firmware_tests::ex_stuck_op::adapter::run(&mut port, UNTIL, DT, 0, &mut |p, now| {
-        p.set_time(now)
-    });
+    let (got, calls) = stuck_op_both_ways(&script, 12_000);
     let faults: Vec<u32> = got
         .iter()
         .filter(|e| e.event == Event::OpFault { b: (0, 1), op: 0 })
@@ -225,30 +252,26 @@ fn f2_a_stuck_op_faults_in_the_firmware_as_in_the_interpreter() {
         avoid_start.is_some_and(|t| t <= 2_000 + 5_000),
         "{avoid_start:?}"
     );
-    assert_eq!(first_difference(&want, &got), None);
+    assert_eq!(calls.iter().filter(|c| *c == "op_abort 0").count(), 1);
+}
 
-    let new_port = || LogPort::new(ScriptedPort::from_toml(&module, &script).expect("binds"));
-    let mut port = new_port();
-    let mut interp = Interp::new(&module);
-    let mut now = 0;
-    while now < UNTIL {
-        port.log.push(PortCall::Tick(now));
-        port.inner.set_time(now);
-        interp.tick(&mut port, now, DT, &mut mindart_runtime::trace::NoTrace);
-        now += DT;
-    }
-    let want = port.log;
-    assert_eq!(
-        want.iter().filter(|c| c.key() == "op_abort 0").count(),
-        1,
-        "the interpreter aborts the stuck op once"
-    );
-    let mut port = new_port();
-    firmware_tests::ex_stuck_op::adapter::run(&mut port, UNTIL, DT, 0, &mut |p, now| {
-        p.log.push(PortCall::Tick(now));
-        p.inner.set_time(now)
-    });
-    if let Some(d) = first_log_difference(&want, &port.log) {
-        panic!("{d}");
-    }
+/// D-sensor-fault in the firmware: `bump_front` fails from 1 s to 3 s; the HAL's `Err` is
+/// recorded as `SensorFault` each tick and the zero stands in, as in the interpreter (same
+/// trace, same port calls).
+#[test]
+fn f2_a_failing_sensor_faults_in_the_firmware_as_in_the_interpreter() {
+    use mindart_runtime::trace::Event;
+    let script = "seed = 1\n[[sensor]]\nname = \"bump_front\"\nat = \"1s\"\nvalue = \"fail\"\n[[sensor]]\nname = \"bump_front\"\nat = \"3s\"\nvalue = true\n";
+    let (got, calls) = stuck_op_both_ways(script, 4_000);
+    let faults = got
+        .iter()
+        .filter(|e| matches!(e.event, Event::SensorFault { .. }))
+        .count();
+    assert_eq!(faults, 20);
+    assert_eq!(calls.iter().filter(|c| c.ends_with(" fault")).count(), 20);
+    let ready = got
+        .iter()
+        .find(|e| e.event == Event::Ready { b: (0, 0) })
+        .map(|e| e.t_ms);
+    assert_eq!(ready, Some(3_000));
 }

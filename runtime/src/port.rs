@@ -21,6 +21,11 @@ pub enum OpStatus {
 pub trait RobotPort {
     /// The sensor's value at the start of this tick (rule D-sample).
     fn read_sensor(&mut self, sensor: SensorId) -> Value;
+    /// The sensor's value, or `None` when the read failed (the driver reported an error;
+    /// rule D-sensor-fault). A port whose reads cannot fail keeps this default.
+    fn try_read_sensor(&mut self, sensor: SensorId) -> Option<Value> {
+        Some(self.read_sensor(sensor))
+    }
     /// Latch an actuator command.
     fn command(&mut self, actuator: ActuatorId, args: &[Value]);
     /// Start an op at `now_ms`; `bound_ms` is its `takes` bound (the op must end by then).

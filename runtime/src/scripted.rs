@@ -9,7 +9,7 @@
 //! [[sensor]]
 //! name = "ir_front"
 //! at = "3s"                                        # from this time on (until the next step)
-//! value = true
+//! value = true                                     # or "fail": the read fails (D-sensor-fault)
 //! [[op]]
 //! name = "localize"
 //! duration = "2s"                                  # default: the op's `takes` bound
@@ -260,11 +260,14 @@ pub struct CommandRecord {
 pub struct ScriptedPort {
     now: u32,
     /// Sensor steps sorted by time (stable: file order among equal times).
-    sensor_steps: Vec<(u32, SensorId, Value)>,
+    /// `None`: from then on the sensor's reads fail.
+    sensor_steps: Vec<(u32, SensorId, Option<Value>)>,
     next_sensor: usize,
     device_steps: Vec<(u32, DeviceId, f32)>,
     next_device: usize,
     sensors: Vec<Value>,
+    /// Sensors whose reads fail (a script step `value = "fail"`, until the next step).
+    failing: Vec<bool>,
     devices: Vec<DeviceState>,
     plans: Vec<OpPlan>,
     ret_zero: Vec<Value>,
@@ -299,7 +302,11 @@ impl ScriptedPort {
                 );
             };
             let ty = &p.sensors[id].ty;
-            let Some(v) = to_value(s.value.get_ref(), ty) else {
+            let fails = s.value.get_ref().as_str() == Some("fail");
+            let Some(v) = to_value(s.value.get_ref(), ty)
+                .map(Some)
+                .or(fails.then_some(None))
+            else {
                 return err(
                     format!(
                         "this value does not fit sensor `{}` of type {ty}",
@@ -384,6 +391,7 @@ impl ScriptedPort {
             device_steps,
             next_device: 0,
             sensors: p.sensors.iter().map(|s| Value::zero(&s.ty)).collect(),
+            failing: vec![false; p.sensors.len()],
             devices: vec![DeviceState::default(); p.devices.len()],
             ret_zero: p
                 .ops
@@ -423,7 +431,13 @@ impl ScriptedPort {
             if t > now_ms {
                 break;
             }
-            self.sensors[id] = v;
+            match v {
+                Some(v) => {
+                    self.sensors[id] = v;
+                    self.failing[id] = false;
+                }
+                None => self.failing[id] = true,
+            }
             self.next_sensor += 1;
         }
         while let Some(&(t, id, v)) = self.device_steps.get(self.next_device) {
@@ -454,6 +468,14 @@ impl RobotPort for ScriptedPort {
             self.sensors[sensor]
         } else {
             Value::Unit
+        }
+    }
+
+    fn try_read_sensor(&mut self, sensor: SensorId) -> Option<Value> {
+        if self.failing.get(sensor).copied().unwrap_or(false) {
+            None
+        } else {
+            Some(self.read_sensor(sensor))
         }
     }
 

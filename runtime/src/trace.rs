@@ -5,7 +5,7 @@
 //!
 //! Owns the event vocabulary and its JSON form; must not know how events are produced.
 
-use mindart_lang::ir::{ActuatorId, BehaviorId, DeviceId, OpId, StateId, Value};
+use mindart_lang::ir::{ActuatorId, BehaviorId, DeviceId, OpId, SensorId, StateId, Value};
 use serde::Serialize;
 use std::io::Write;
 
@@ -83,6 +83,10 @@ pub enum Event {
     OpAbort {
         b: BehaviorRef,
         op: OpId,
+    },
+    /// D-sensor-fault: reading `sensor` failed this tick; the program sees its zero.
+    SensorFault {
+        sensor: SensorId,
     },
     /// D-takes: the op was still running at its bound; it was aborted and gave its failure
     /// value.

@@ -745,20 +745,26 @@ fn d21_same_inputs_same_trace() {
     assert_ne!(a, c, "the seed drives `random`");
 }
 
-/// D-takes: `examples/stuck_op.mbl` on `examples/stuck_op.toml`, a port whose atomic
-/// `localize` (takes 5 s = 50 ticks) never completes and a bump from 2 s (Avoid is ready
-/// from then on, while Fix is inside its atomic `localize`). The interpreter aborts it exactly at its bound (5 s after its start, the
-/// port sees `op_abort`), records `OpFault` and no `OpEnd`, the program sees the failure
-/// value `none` (it takes the `else` arm: `drive(0, 0)`), and Avoid, ready at 2 s, starts
-/// within the blocking bound the analysis proves (5 s), instead of never.
-#[test]
-fn d_takes_a_stuck_atomic_op_is_cut_off_at_its_bound() {
+/// `examples/stuck_op.mbl`, lowered: Avoid (priority 5, `when bump_front`) and Fix (priority 1,
+/// an atomic `localize` under `lock camera, turret`).
+fn stuck_op() -> Module {
     let src = std::fs::read_to_string(concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/../examples/stuck_op.mbl"
     ))
     .expect("example");
-    let m = compile("stuck_op.mbl", &src).expect("checks");
+    compile("stuck_op.mbl", &src).expect("checks")
+}
+
+/// D-takes: `examples/stuck_op.mbl` on `examples/stuck_op.toml`, a port whose atomic
+/// `localize` (takes 5 s = 50 ticks) never completes and a bump from 2 s (Avoid is ready
+/// from then on, while Fix is inside its atomic `localize`). The interpreter aborts it
+/// exactly at its bound (5 s after its start, the port sees `op_abort`), records `OpFault` and no `OpEnd`, the program sees the failure
+/// value `none` (it takes the `else` arm: `drive(0, 0)`), and Avoid, ready at 2 s, starts
+/// within the blocking bound the analysis proves (5 s), instead of never.
+#[test]
+fn d_takes_a_stuck_atomic_op_is_cut_off_at_its_bound() {
+    let m = stuck_op();
     let (avoid, fix) = (0usize, 1usize);
     let a = mindart_lang::analysis::analyze(&m);
     let facts = a.behavior(0, avoid).expect("facts");
@@ -857,3 +863,21 @@ program P on MinDART {
         assert_eq!(port.op_aborts, 1);
     }
 }
+
+/// D-sensor-fault: `bump_front` fails from 1 s to 3 s (then reads true). Each tick of the
+/// failure records `SensorFault` and reads the zero (`false`), so Avoid is not triggered by
+/// a bump that cannot be read; from 3 s it reads true and Avoid becomes ready at once.
+#[test]
+fn d_sensor_fault_reads_zero_and_is_recorded() {
+    let m = stuck_op();
+    let script = Script::parse(SENSOR_FAULT_SCRIPT).expect("script");
+    let (_, _, tr) =
+        mindart_runtime::scripted::run_scripted_at_tick(&m, &script, 4_000, 0).expect("binds");
+    let faults = at(&tr, |e| *e == Event::SensorFault { sensor: BUMP_FRONT });
+    assert_eq!(faults, (10..30).map(|k| k * 100).collect::<Vec<u32>>());
+    assert_eq!(at(&tr, |e| matches!(e, Event::SensorFault { .. })), faults);
+    assert_eq!(at(&tr, |e| *e == Event::Ready { b: (0, 0) }), vec![3_000]);
+}
+
+/// A script whose `bump_front` fails from 1 s and reads true from 3 s (D-sensor-fault).
+pub const SENSOR_FAULT_SCRIPT: &str = "seed = 1\n[[sensor]]\nname = \"bump_front\"\nat = \"1s\"\nvalue = \"fail\"\n[[sensor]]\nname = \"bump_front\"\nat = \"3s\"\nvalue = true\n";

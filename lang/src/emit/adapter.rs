@@ -71,10 +71,16 @@ pub fn port_adapter(module: &Module) -> String {
     w.close("}");
     w.blank();
     w.open("impl fw::Hal for PortHal<'_> {");
+    w.line("type Error = ();");
     for (i, (s, name)) in p.sensors.iter().zip(&n.sensors).enumerate() {
-        w.open(format!("fn {name}(&mut self) -> {} {{", value_ty(&s.ty)));
-        w.line(format!("let v = self.port.read_sensor({i});"));
-        w.line(from_ir(&s.ty, "v"));
+        w.open(format!(
+            "fn {name}(&mut self) -> Result<{}, ()> {{",
+            value_ty(&s.ty)
+        ));
+        w.line(format!(
+            "let v = self.port.try_read_sensor({i}).ok_or(())?;"
+        ));
+        w.line(format!("Ok({})", from_ir(&s.ty, "v")));
         w.close("}");
     }
     for (i, (a, name)) in p.actuators.iter().zip(&n.actuators).enumerate() {
@@ -184,9 +190,13 @@ pub fn probe_board(module: &Module) -> String {
     w.line("pub struct Board;");
     w.blank();
     w.open("impl fw::Hal for Board {");
+    w.line("type Error = core::convert::Infallible;");
     for (s, name) in p.sensors.iter().zip(&n.sensors) {
-        w.open(format!("fn {name}(&mut self) -> {} {{", value_ty(&s.ty)));
-        w.line("Opaque::opaque()");
+        w.open(format!(
+            "fn {name}(&mut self) -> Result<{}, Self::Error> {{",
+            value_ty(&s.ty)
+        ));
+        w.line("Ok(Opaque::opaque())");
         w.close("}");
     }
     let sig = |params: &[(String, Type)]| -> (Vec<String>, Vec<String>) {
@@ -281,6 +291,7 @@ pub fn event(e: fw::Event) -> RtEvent {
         E::OpStart { b: x, op } => RtEvent::OpStart { b: b(x), op: op as usize },
         E::OpEnd { b: x, op } => RtEvent::OpEnd { b: b(x), op: op as usize },
         E::OpAbort { b: x, op } => RtEvent::OpAbort { b: b(x), op: op as usize },
+        E::SensorFault { sensor } => RtEvent::SensorFault { sensor: sensor as usize },
         E::OpFault { b: x, op } => RtEvent::OpFault { b: b(x), op: op as usize },
         E::Command { b: x, actuator, args } => RtEvent::Command {
             b: b(x),

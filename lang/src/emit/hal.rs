@@ -84,12 +84,18 @@ pub fn write_trait(w: &mut Writer, module: &Module, n: &HalNames) {
     );
     w.line("/// caller of `tick`.");
     w.open("pub trait Hal {");
+    w.line("/// A driver's error. A failed sensor read is recorded (`Event::SensorFault`) and the");
+    w.line("/// program sees the sensor type's zero for that tick (rule D-sensor-fault).");
+    w.line("type Error;");
     for (s, name) in p.sensors.iter().zip(&n.sensors) {
         w.line(format!(
             "/// sensor `{}: {}`, sampled once at the start of each tick.",
             s.name, s.ty
         ));
-        w.line(format!("fn {name}(&mut self) -> {};", value_ty(&s.ty)));
+        w.line(format!(
+            "fn {name}(&mut self) -> Result<{}, Self::Error>;",
+            value_ty(&s.ty)
+        ));
     }
     for (a, name) in p.actuators.iter().zip(&n.actuators) {
         let params: Vec<String> = a

@@ -19,7 +19,18 @@ impl<'m> Interp<'m> {
         // D-2 sample
         let n_sens = self.shape.n_sens;
         for (i, slot) in self.vals[..n_sens].iter_mut().enumerate() {
-            *slot = port.read_sensor(i);
+            *slot = match port.try_read_sensor(i) {
+                Some(v) => v,
+                None => {
+                    // D-sensor-fault: a failed read is the sensor type's zero, never stale.
+                    trace_ev(trace, now_ms, || Event::SensorFault { sensor: i });
+                    self.m
+                        .platform
+                        .sensors
+                        .get(i)
+                        .map_or(Value::Unit, |s| Value::zero(&s.ty))
+                }
+            };
         }
         let (lo, hi) = (self.lo, self.hi);
         let base = lo;

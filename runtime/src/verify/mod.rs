@@ -256,6 +256,13 @@ fn timeline(m: &Module, r: &script::Replay, loc: Locate) -> Vec<String> {
                     name(b.1),
                     m.platform.ops.get(*op).map_or("?", |o| o.name.as_str())
                 ),
+                E::SensorFault { sensor } => format!(
+                    "sensor {} fails",
+                    m.platform
+                        .sensors
+                        .get(*sensor)
+                        .map_or("?", |s| s.name.as_str())
+                ),
                 E::OpFault { b, op } => format!(
                     "{} cuts {} off at its bound",
                     name(b.1),

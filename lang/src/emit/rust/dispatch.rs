@@ -13,16 +13,21 @@ impl Gen<'_> {
         w.blank();
         w.open("impl Program {");
         // sample
-        w.line("/// D-2: read every sensor, in sensor order.");
-        w.open("fn sample(&mut self, hal: &mut impl Hal) {");
-        for (sn, name) in m.platform.sensors.iter().zip(&self.hal.sensors) {
+        w.line("/// D-2: read every sensor, in sensor order (a failed read: D-sensor-fault).");
+        w.open("fn sample(&mut self, hal: &mut impl Hal, now_ms: u32) {");
+        for (i, (sn, name)) in m.platform.sensors.iter().zip(&self.hal.sensors).enumerate() {
+            w.open(format!("self.sensors.{name} = match hal.{name}() {{"));
+            w.line(format!("Ok(v) => {},", store("v".into(), &sn.ty)));
+            w.open("Err(_) => {");
             w.line(format!(
-                "self.sensors.{name} = {};",
-                store(format!("hal.{name}()"), &sn.ty)
+                "hal.event(now_ms, Event::SensorFault {{ sensor: {i} }});"
             ));
+            w.line(stored_lit(&Value::zero(&sn.ty), &sn.ty));
+            w.close("}");
+            w.close("};");
         }
         if m.platform.sensors.is_empty() {
-            w.line("let _ = hal;");
+            w.line("let _ = (hal, now_ms);");
         }
         w.close("}");
         w.blank();
