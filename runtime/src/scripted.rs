@@ -9,13 +9,14 @@
 //! [[sensor]]
 //! name = "ir_front"
 //! at = "3s"                                        # from this time on (until the next step)
-//! value = true
+//! value = true                                     # or "fail": the read fails (D-sensor-fault)
 //! [[op]]
 //! name = "localize"
 //! duration = "2s"                                  # default: the op's `takes` bound
 //! results = ["none", [1.0, 2.0, 0.5]]              # one per completion; the last repeats
 //! sets = "turret"                                  # the op leaves this device at its 1st argument
 //! durations = ["300ms", "100ms"]                   # per start (k-th start); then `duration`
+//! stuck = true                                     # a broken driver: never completes (D-takes)
 //! [[device]]
 //! name = "turret"
 //! at = "4s"
@@ -67,6 +68,10 @@ pub struct OpScript {
     /// past the list take `duration`. Counterexamples of `mindartc verify` use it.
     #[serde(default)]
     pub durations: Vec<Spanned<ScriptTime>>,
+    /// The op never completes, whatever its `takes`: a driver that breaks its contract, for
+    /// tests of D-takes (the interpreter cuts it off at its bound).
+    #[serde(default)]
+    pub stuck: bool,
 }
 
 #[derive(Clone, Debug, Deserialize)]
@@ -239,6 +244,8 @@ struct OpPlan {
     durations: Vec<u32>,
     results: Vec<Value>,
     sets: Option<DeviceId>,
+    /// Never done (`OpScript::stuck`).
+    stuck: bool,
 }
 
 /// One command the program latched.
@@ -253,11 +260,14 @@ pub struct CommandRecord {
 pub struct ScriptedPort {
     now: u32,
     /// Sensor steps sorted by time (stable: file order among equal times).
-    sensor_steps: Vec<(u32, SensorId, Value)>,
+    /// `None`: from then on the sensor's reads fail.
+    sensor_steps: Vec<(u32, SensorId, Option<Value>)>,
     next_sensor: usize,
     device_steps: Vec<(u32, DeviceId, f32)>,
     next_device: usize,
     sensors: Vec<Value>,
+    /// Sensors whose reads fail (a script step `value = "fail"`, until the next step).
+    failing: Vec<bool>,
     devices: Vec<DeviceState>,
     plans: Vec<OpPlan>,
     ret_zero: Vec<Value>,
@@ -292,7 +302,11 @@ impl ScriptedPort {
                 );
             };
             let ty = &p.sensors[id].ty;
-            let Some(v) = to_value(s.value.get_ref(), ty) else {
+            let fails = s.value.get_ref().as_str() == Some("fail");
+            let Some(v) = to_value(s.value.get_ref(), ty)
+                .map(Some)
+                .or(fails.then_some(None))
+            else {
                 return err(
                     format!(
                         "this value does not fit sensor `{}` of type {ty}",
@@ -326,6 +340,7 @@ impl ScriptedPort {
                 durations: Vec::new(),
                 results: Vec::new(),
                 sets: None,
+                stuck: false,
             })
             .collect();
         for o in &script.op {
@@ -367,6 +382,7 @@ impl ScriptedPort {
             if let Some(s) = &o.sets {
                 plan.sets = Some(find_device(s)?);
             }
+            plan.stuck = o.stuck;
         }
         Ok(ScriptedPort {
             now: 0,
@@ -375,6 +391,7 @@ impl ScriptedPort {
             device_steps,
             next_device: 0,
             sensors: p.sensors.iter().map(|s| Value::zero(&s.ty)).collect(),
+            failing: vec![false; p.sensors.len()],
             devices: vec![DeviceState::default(); p.devices.len()],
             ret_zero: p
                 .ops
@@ -414,7 +431,13 @@ impl ScriptedPort {
             if t > now_ms {
                 break;
             }
-            self.sensors[id] = v;
+            match v {
+                Some(v) => {
+                    self.sensors[id] = v;
+                    self.failing[id] = false;
+                }
+                None => self.failing[id] = true,
+            }
             self.next_sensor += 1;
         }
         while let Some(&(t, id, v)) = self.device_steps.get(self.next_device) {
@@ -448,6 +471,14 @@ impl RobotPort for ScriptedPort {
         }
     }
 
+    fn try_read_sensor(&mut self, sensor: SensorId) -> Option<Value> {
+        if self.failing.get(sensor).copied().unwrap_or(false) {
+            None
+        } else {
+            Some(self.read_sensor(sensor))
+        }
+    }
+
     fn command(&mut self, actuator: ActuatorId, args: &[Value]) {
         if let Some(l) = self.latched.get_mut(actuator) {
             l.clear();
@@ -478,7 +509,7 @@ impl RobotPort for ScriptedPort {
     fn op_poll(&mut self, op: OpId, now_ms: u32) -> OpStatus {
         match self.active {
             Some((a, done, first)) if a == op => {
-                if now_ms < done {
+                if now_ms < done || self.plans.get(op).is_some_and(|p| p.stuck) {
                     return OpStatus::Running;
                 }
                 self.active = None;

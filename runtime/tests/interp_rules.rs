@@ -744,3 +744,140 @@ fn d21_same_inputs_same_trace() {
     let c = run(&m, &script.replace("42", "43"), 5000).to_jsonl();
     assert_ne!(a, c, "the seed drives `random`");
 }
+
+/// `examples/stuck_op.mbl`, lowered: Avoid (priority 5, `when bump_front`) and Fix (priority 1,
+/// an atomic `localize` under `lock camera, turret`).
+fn stuck_op() -> Module {
+    let src = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../examples/stuck_op.mbl"
+    ))
+    .expect("example");
+    compile("stuck_op.mbl", &src).expect("checks")
+}
+
+/// D-takes: `examples/stuck_op.mbl` on `examples/stuck_op.toml`, a port whose atomic
+/// `localize` (takes 5 s = 50 ticks) never completes and a bump from 2 s (Avoid is ready
+/// from then on, while Fix is inside its atomic `localize`). The interpreter aborts it
+/// exactly at its bound (5 s after its start, the port sees `op_abort`), records `OpFault` and no `OpEnd`, the program sees the failure
+/// value `none` (it takes the `else` arm: `drive(0, 0)`), and Avoid, ready at 2 s, starts
+/// within the blocking bound the analysis proves (5 s), instead of never.
+#[test]
+fn d_takes_a_stuck_atomic_op_is_cut_off_at_its_bound() {
+    let m = stuck_op();
+    let (avoid, fix) = (0usize, 1usize);
+    let a = mindart_lang::analysis::analyze(&m);
+    let facts = a.behavior(0, avoid).expect("facts");
+    assert_eq!(facts.start_blocking, Bound::Ms(5_000));
+    assert_eq!(facts.blocking, Bound::Ms(5_000));
+    let op = m.platform.ops.iter().position(|o| o.name == "localize");
+    assert_eq!(op, Some(LOCALIZE));
+    assert_eq!(m.platform.ops[LOCALIZE].takes_ms, 5_000);
+
+    let script = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../examples/stuck_op.toml"
+    ))
+    .expect("script file");
+    let script = Script::parse(&script).expect("script");
+    let (interp, port, tr) =
+        mindart_runtime::scripted::run_scripted_at_tick(&m, &script, 12_000, 0).expect("binds");
+    let b = (0, fix);
+    assert_eq!(
+        at(&tr, |e| *e == Event::OpStart { b, op: LOCALIZE }),
+        vec![0]
+    );
+    assert_eq!(
+        at(&tr, |e| *e == Event::OpFault { b, op: LOCALIZE }),
+        vec![5_000]
+    );
+    assert!(at(&tr, |e| matches!(e, Event::OpEnd { .. })).is_empty());
+    assert_eq!(port.op_aborts, 1);
+    // The failure value is `none`: Fix stops the tracks (the `else` arm) in the fault's turn.
+    let stop = Event::Command {
+        b,
+        actuator: DRIVE,
+        args: vec![Value::Num(0.0), Value::Num(0.0)],
+    };
+    assert_eq!(at(&tr, |e| *e == stop), vec![5_000]);
+    assert_eq!(at(&tr, |e| *e == Event::Finish { b }), vec![5_000]);
+    // Avoid: ready at 2 s, started once Fix's cut-off op lets go, within the proven bound.
+    let av = (0, avoid);
+    assert_eq!(
+        at(&tr, |e| *e == Event::Ready { b: av }).first(),
+        Some(&2_000)
+    );
+    let started = at(&tr, |e| *e == Event::Start { b: av });
+    assert!(started.first().is_some_and(|&t| t <= 7_000), "{started:?}");
+    let s = &interp.stats()[avoid];
+    assert!(
+        s.starts >= 1 && s.max_ready_to_start_ms <= 5_000 && s.max_blocking_ms <= 5_000,
+        "{s:?}"
+    );
+}
+
+/// D-takes for a non-atomic op and for `takes = 0`: a stuck `find_beacon` (400 ms = 4 ticks)
+/// is cut off 4 ticks after its start and gives `none`; with `takes = 0` (0 ticks in H-time)
+/// the poll in its start turn cuts it off, and the behavior goes on in that same turn.
+#[test]
+fn d_takes_a_stuck_non_atomic_op_and_a_zero_bound() {
+    let src = r#"import "mindart"
+program P on MinDART {
+    initial state S {
+        behavior Look priority 1 every 60s {
+            let b: option<angle> = find_beacon()
+            if let a = b {
+                drive(1, 1)
+            } else {
+                drive(0, 0)
+            }
+        }
+    }
+}
+"#;
+    let script = Script::parse(
+        "seed = 1\n[[op]]\nname = \"find_beacon\"\nstuck = true\nresults = [\"0.3rad\"]\n",
+    )
+    .expect("script");
+    let stop = Event::Command {
+        b: (0, 0),
+        actuator: DRIVE,
+        args: vec![Value::Num(0.0), Value::Num(0.0)],
+    };
+    let b = (0, 0);
+    for (takes, due) in [(400, 400), (0, 0), (450, 500)] {
+        let mut m = compile("look.mbl", src).expect("checks");
+        m.platform.ops[FIND_BEACON].takes_ms = takes;
+        let (_, port, tr) =
+            mindart_runtime::scripted::run_scripted_at_tick(&m, &script, 2_000, 0).expect("binds");
+        assert_eq!(
+            at(&tr, |e| *e == Event::OpStart { b, op: FIND_BEACON }),
+            vec![0]
+        );
+        assert_eq!(
+            at(&tr, |e| *e == Event::OpFault { b, op: FIND_BEACON }),
+            vec![due],
+            "takes {takes}"
+        );
+        assert_eq!(at(&tr, |e| *e == stop), vec![due], "takes {takes}");
+        assert_eq!(port.op_aborts, 1);
+    }
+}
+
+/// D-sensor-fault: `bump_front` fails from 1 s to 3 s (then reads true). Each tick of the
+/// failure records `SensorFault` and reads the zero (`false`), so Avoid is not triggered by
+/// a bump that cannot be read; from 3 s it reads true and Avoid becomes ready at once.
+#[test]
+fn d_sensor_fault_reads_zero_and_is_recorded() {
+    let m = stuck_op();
+    let script = Script::parse(SENSOR_FAULT_SCRIPT).expect("script");
+    let (_, _, tr) =
+        mindart_runtime::scripted::run_scripted_at_tick(&m, &script, 4_000, 0).expect("binds");
+    let faults = at(&tr, |e| *e == Event::SensorFault { sensor: BUMP_FRONT });
+    assert_eq!(faults, (10..30).map(|k| k * 100).collect::<Vec<u32>>());
+    assert_eq!(at(&tr, |e| matches!(e, Event::SensorFault { .. })), faults);
+    assert_eq!(at(&tr, |e| *e == Event::Ready { b: (0, 0) }), vec![3_000]);
+}
+
+/// A script whose `bump_front` fails from 1 s and reads true from 3 s (D-sensor-fault).
+pub const SENSOR_FAULT_SCRIPT: &str = "seed = 1\n[[sensor]]\nname = \"bump_front\"\nat = \"1s\"\nvalue = \"fail\"\n[[sensor]]\nname = \"bump_front\"\nat = \"3s\"\nvalue = true\n";

@@ -76,14 +76,26 @@ pub fn write_trait(w: &mut Writer, module: &Module, n: &HalNames) {
     w.line(
         "/// Nothing here may block: an op is started, then polled once per tick until it is done,",
     );
-    w.line("/// and must be done by `start + bound_ms`. Time is supplied by the caller of `tick`.");
+    w.line(
+        "/// and must be done by `start + bound_ms`; the kernel aborts one still pending a tick's",
+    );
+    w.line(
+        "/// rounding later and gives its failure value (rule D-takes). Time is supplied by the",
+    );
+    w.line("/// caller of `tick`.");
     w.open("pub trait Hal {");
+    w.line("/// A driver's error. A failed sensor read is recorded (`Event::SensorFault`) and the");
+    w.line("/// program sees the sensor type's zero for that tick (rule D-sensor-fault).");
+    w.line("type Error;");
     for (s, name) in p.sensors.iter().zip(&n.sensors) {
         w.line(format!(
             "/// sensor `{}: {}`, sampled once at the start of each tick.",
             s.name, s.ty
         ));
-        w.line(format!("fn {name}(&mut self) -> {};", value_ty(&s.ty)));
+        w.line(format!(
+            "fn {name}(&mut self) -> Result<{}, Self::Error>;",
+            value_ty(&s.ty)
+        ));
     }
     for (a, name) in p.actuators.iter().zip(&n.actuators) {
         let params: Vec<String> = a
