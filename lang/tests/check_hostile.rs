@@ -81,18 +81,31 @@ fn s4_quantity_beyond_64_bits_is_e0107() {
     );
 }
 
-/// Locals were a linear scan per lookup (40,000 `let`: 1.9 s in release); now a map. 100,000
-/// locals check in a few seconds even unoptimized; the quadratic scan took minutes.
+/// Locals were a linear scan per lookup (40,000 `let`: 1.9 s in release); now a map. Not a
+/// timing target (that is the criterion bench of `docs/benchmarks.md`) but the shape of the
+/// cost: four times the locals must cost well under the sixteen times a quadratic scan takes
+/// (best of three runs each, so a loaded machine does not decide it).
 #[test]
 fn t19_many_locals_check_in_near_linear_time() {
-    let body: Vec<String> = (0..100_000)
-        .map(|i| format!("            let v{i} = {i}"))
-        .collect();
-    let src = prog("", &body.join("\n"));
-    let t = std::time::Instant::now();
-    let c = check_str("test.mbl", &src);
-    assert!(!c.has_errors(), "{}", render_all(&c));
-    assert!(t.elapsed().as_secs() < 60, "{:?}", t.elapsed());
+    let time = |n: usize| {
+        let body: Vec<String> = (0..n)
+            .map(|i| format!("            let v{i} = {i}"))
+            .collect();
+        let src = prog("", &body.join("\n"));
+        (0..3)
+            .map(|_| {
+                let t = std::time::Instant::now();
+                let c = check_str("test.mbl", &src);
+                assert!(!c.has_errors(), "{}", render_all(&c));
+                t.elapsed().as_secs_f64()
+            })
+            .fold(f64::INFINITY, f64::min)
+    };
+    let (small, big) = (time(10_000), time(40_000));
+    assert!(
+        big < 10.0 * small,
+        "10,000 locals: {small:.3} s, 40,000: {big:.3} s"
+    );
     // Shadowing inside a nested block is still refused.
     let src = prog(
         "",
