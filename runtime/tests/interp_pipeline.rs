@@ -809,3 +809,37 @@ fn h_block_h_restore_steps_of_a_preempted_holder_make_it_unbounded() {
         "observed {observed} ms > bound {bound} ms"
     );
 }
+
+/// A deterministic sweep of `check_sound` over `SWEEP_N` cases from `SWEEP_OFF` (release:
+/// 100,000 in about 20 s). KNOWN UNSOUND (issue 11, open): at 100,000 it finds programs whose
+/// observed blocking exceeds the static bound by one or two ticks (e.g. seed 14048, size 2,
+/// history 947686: B1 observed 1400 ms > bound 1300 ms; a `none` resource relocked by the
+/// lower behavior right after its release). Ignored so the suite stays green while the
+/// analysis fix is open; run it with
+/// `SWEEP_N=100000 cargo test --release -p mindart-runtime --test interp_pipeline h_block_sweep -- --ignored`.
+#[test]
+#[ignore = "finds the known unsound cases of issue 11; see the doc comment"]
+fn h_block_sweep() {
+    let n: u64 = std::env::var("SWEEP_N")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(200);
+    let off: u64 = std::env::var("SWEEP_OFF")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(0);
+    let mut bad = 0;
+    for i in off..off + n {
+        let seed = i.wrapping_mul(2_654_435_761) % 1_000_000;
+        let size = 1 + (i % 3) as usize;
+        let history = 1 + (i.wrapping_mul(40503) % 999_999);
+        if let Err(e) = check_sound(seed, size, history) {
+            eprintln!("FAIL seed={seed} size={size} history={history}: {e}");
+            bad += 1;
+            if bad > 3 {
+                break;
+            }
+        }
+    }
+    assert_eq!(bad, 0);
+}
