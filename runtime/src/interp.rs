@@ -85,6 +85,9 @@ struct Rt {
     restore_wake: Option<u32>,
     ready_since: u32,
     last_start: Option<u32>,
+    /// `now` of the first tick of the current state (`after`, rule D-3): set when its trigger
+    /// is first evaluated, which is in that tick since every behavior is idle at entry.
+    armed: Option<u32>,
     activation_blocking: u64,
     /// How many latched arguments of the `CommandFor` in progress are at
     /// `Interp::vals[BehShape::cmd_base ..]` (re-latched on resume).
@@ -240,6 +243,7 @@ impl<'m> Interp<'m> {
                     restore_wake: None,
                     ready_since: 0,
                     last_start: None,
+                    armed: None,
                     activation_blocking: 0,
                     cmd_len: 0,
                 });
@@ -415,7 +419,8 @@ impl<'m> Interp<'m> {
     }
     /// Appends a normalized key of everything a future tick can depend on to `out`: the
     /// current state, per behavior of it its status, pc, timers (relative to `now`), op and
-    /// lock state, the `every` due time (capped at the period when it is a constant), every
+    /// lock state, the `every` and `after` due times (capped at the period or delay when
+    /// constant), every
     /// var and saved device state, the locals of each started behavior, the latched
     /// arguments of each `CommandFor` whose time has not run out, and the lock table. What is
     /// only measured is left out: the statistics, and each activation's ready time and
@@ -425,7 +430,8 @@ impl<'m> Interp<'m> {
     /// with its wake time set). Two interpreters with equal keys do the same on equal port
     /// answers. Times more than `horizon_ms` after `now` are all written alike (`horizon_ms` is
     /// the offset of the last tick explored: nothing past it is looked at), and so is every
-    /// time since an `every` behavior's last start that cannot make it due by then.
+    /// time since an `every` behavior's last start (or an `after` behavior's state entry)
+    /// that cannot make it due by then.
     ///
     /// `live_var[v]` and `live_local(b, pc, l)` (behavior `b` of the current state at `pc`)
     /// say which vars and locals of started behaviors a future tick may still read before
@@ -471,6 +477,23 @@ impl<'m> Interp<'m> {
                         s
                     }
                 });
+                out.extend_from_slice(&since.to_le_bytes());
+            }
+            if let Trigger::After { delay_ms } = self.behavior(bi).trigger {
+                // Started since entry: never due again. Otherwise the time since entry, capped
+                // at the delay (due either way beyond it) and alike while not due by the horizon.
+                let since = match (r.last_start, r.armed) {
+                    (Some(_), _) => u32::MAX,
+                    (None, None) => u32::MAX - 2,
+                    (None, Some(t)) => {
+                        let s = now.saturating_sub(t).min(delay_ms);
+                        if delay_ms - s > horizon_ms {
+                            u32::MAX - 1
+                        } else {
+                            s
+                        }
+                    }
+                };
                 out.extend_from_slice(&since.to_le_bytes());
             }
         }

@@ -53,7 +53,7 @@ pub(crate) fn behavior_exprs(b: &BehaviorIr) -> Vec<&Expr> {
             out.push(period);
             out.extend(when.iter());
         }
-        Trigger::Always => {}
+        Trigger::After { .. } | Trigger::Always => {}
     }
     for ins in &b.code {
         match ins {

@@ -270,7 +270,9 @@ impl<'a, 't> Checker<'a, 't> {
                     b.name.span,
                     "never becomes ready",
                 )
-                .with_help("add `always`, `when CONDITION` or `every PERIOD` after the priority"),
+                .with_help(
+                    "add `always`, `when CONDITION`, `every PERIOD` or `after DELAY` after the priority",
+                ),
             ),
             Some(t) => match &t.kind {
                 ast::TriggerKind::When(c) => {
@@ -284,6 +286,19 @@ impl<'a, 't> Checker<'a, 't> {
                         let ty = self.expr(c);
                         self.expect(&ty, &Type::Bool, c);
                     }
+                }
+                ast::TriggerKind::After(d) => {
+                    // A constant, so that the earliest start is known statically (rule T-after).
+                    self.const_expr(
+                        d,
+                        &Type::Duration,
+                        ConstRule {
+                            what: "an `after` delay",
+                            platform_params: self.platform_params.len(),
+                            program_params: self.program_params.len(),
+                        },
+                    );
+                    self.check_duration_value(d, "an `after` delay");
                 }
                 ast::TriggerKind::Always => {}
             },

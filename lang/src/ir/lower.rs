@@ -211,6 +211,12 @@ impl<'a> Cx<'a> {
                 period: self.expr(period),
                 when: when.as_ref().map(|w| self.expr(w)),
             },
+            Some(ast::TriggerKind::After(d)) => {
+                self.note_folded(d);
+                Trigger::After {
+                    delay_ms: bound_to_u32(self.duration_ms(d)),
+                }
+            }
             Some(ast::TriggerKind::Always) | None => Trigger::Always,
         };
         let deadline_ms = b.deadline.as_ref().map(|d| {

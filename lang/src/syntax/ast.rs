@@ -209,6 +209,8 @@ pub enum TriggerKind {
     When(Expr),
     /// `every E [when E]`
     Every { period: Expr, when: Option<Expr> },
+    /// `after D` (a constant duration)
+    After(Expr),
     /// `always`
     Always,
 }

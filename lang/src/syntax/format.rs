@@ -261,6 +261,7 @@ impl<'a> Fmt<'a> {
                         t.push_str(&format!(" when {}", expr(w)));
                     }
                 }
+                TriggerKind::After(d) => t.push_str(&format!(" after {}", expr(d))),
                 TriggerKind::Always => t.push_str(" always"),
             }
         }

@@ -47,6 +47,7 @@ pub const KEYWORDS: &[&str] = &[
     "priority",
     "when",
     "every",
+    "after",
     "always",
     "deadline",
     "preserves",
@@ -623,6 +624,10 @@ impl<'a> Builder<'a> {
                 let when = self.opt_expr(it.next());
                 TriggerKind::Every { period, when }
             }
+            Some(t) if t.as_rule() == Rule::after_trigger => {
+                let e = t.into_inner().find(|q| q.as_rule() == Rule::expr);
+                TriggerKind::After(self.expr_or_dummy(e, span))
+            }
             _ => TriggerKind::Always,
         };
         Trigger { kind, span }
@@ -1105,9 +1110,8 @@ fn describe(r: &str) -> Option<&'static str> {
         "let_stmt" | "if_let" | "if_stmt" | "loop_stmt" | "repeat_stmt" | "lock_stmt"
         | "goto_stmt" | "wait_until" | "wait_stmt" | "assign" | "expr_stmt" | "kw_let"
         | "kw_if" | "kw_loop" | "kw_repeat" | "kw_lock" | "kw_goto" | "kw_wait" => "a statement",
-        "trigger" | "when_trigger" | "every_trigger" | "kw_always" | "kw_when" | "kw_every" => {
-            "a trigger (`when`, `every` or `always`)"
-        }
+        "trigger" | "when_trigger" | "every_trigger" | "after_trigger" | "kw_always" | "kw_when"
+        | "kw_every" | "kw_after" => "a trigger (`when`, `every`, `after` or `always`)",
         "deadline" | "kw_deadline" => "`deadline`",
         "preserves" | "kw_preserves" => "`preserves`",
         "sensor" | "actuator" | "device" | "param" | "op" | "kw_sensor" | "kw_actuator"

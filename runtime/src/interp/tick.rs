@@ -126,6 +126,12 @@ impl<'m> Interp<'m> {
                     None => true,
                 }
             }
+            Trigger::After { delay_ms } => {
+                let now = self.now;
+                let r = &mut self.rt[bi];
+                let entered = *r.armed.get_or_insert(now);
+                r.last_start.is_none() && now.saturating_sub(entered) >= *delay_ms
+            }
         }
     }
 
@@ -438,6 +444,7 @@ impl<'m> Interp<'m> {
         for r in &mut self.rt[lo..hi] {
             r.status = Status::Idle;
             r.last_start = None;
+            r.armed = None;
         }
         self.current = None;
     }

@@ -107,7 +107,7 @@ fn uses_defs(
 fn trigger_uses(t: &Trigger, vars: &mut [bool]) {
     let mut no_locals: [bool; 0] = [];
     match t {
-        Trigger::Always => {}
+        Trigger::Always | Trigger::After { .. } => {}
         Trigger::When(e) => uses_of_expr(e, vars, &mut no_locals),
         Trigger::Every { period, when } => {
             uses_of_expr(period, vars, &mut no_locals);

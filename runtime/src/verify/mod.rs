@@ -44,8 +44,9 @@ impl Default for Options {
 
 /// V-4: the default horizon covers every behavior's longest path, run one after another,
 /// in the initial state: the sum of the bounded `wcet`s plus one tick per instruction
-/// (each yield point may take a tick), plus the longest constant `every` period when it is at
-/// most twice that sum (so a periodic behavior can run twice), at least 1 s, at most 60 s.
+/// (each yield point may take a tick), plus the longest constant `every` period or `after`
+/// delay when it is at most twice that sum (so a periodic behavior can run twice, a delayed
+/// one once), at least 1 s, at most 60 s.
 pub fn default_horizon(m: &Module, dt: u32) -> u32 {
     let mut total: u64 = 0;
     if let Some(st) = m.states.get(m.initial) {
@@ -58,6 +59,7 @@ pub fn default_horizon(m: &Module, dt: u32) -> u32 {
                     ExprKind::Param(p) => m.params.get(*p).map(|p| secs_to_ms(p.value.as_f32())),
                     _ => None,
                 },
+                Trigger::After { delay_ms } => Some(*delay_ms),
                 _ => None,
             })
             .max()

@@ -34,7 +34,7 @@ fn sensors_of_expr(e: &Expr, set: &mut [bool]) {
 /// Marks in `set` every sensor `b`'s trigger reads.
 pub fn sensors_of_trigger(b: &BehaviorIr, set: &mut [bool]) {
     match &b.trigger {
-        Trigger::Always => {}
+        Trigger::Always | Trigger::After { .. } => {}
         Trigger::When(e) => sensors_of_expr(e, set),
         Trigger::Every { period, when } => {
             sensors_of_expr(period, set);

@@ -55,6 +55,18 @@ impl Gen<'_> {
                         }
                         w.close("}");
                     }
+                    Trigger::After { delay_ms } => {
+                        // The first evaluation is in the state's first tick (all idle at entry):
+                        // it arms the timer in `last_start_ms`, which a start then overwrites.
+                        w.open(format!("({s}, {b}) => {{"));
+                        w.line(format!("let t = &mut self.tasks[{b}];"));
+                        w.open("if t.flags & ARMED == 0 {");
+                        w.line("t.flags |= ARMED;");
+                        w.line("t.last_start_ms = now_ms;");
+                        w.close("}");
+                        w.line(format!("t.flags & EVER_STARTED == 0 && now_ms.saturating_sub(t.last_start_ms) >= {delay_ms}"));
+                        w.close("}");
+                    }
                 }
             }
         }

@@ -33,7 +33,7 @@ impl Gen<'_> {
             "last_start_ms",
             "u32",
             U32,
-            "`now` of the tick it last started in (`every`, rule D-3).",
+            "`now` of the tick it last started in (`every`), or of the state's first tick until then (`after`, rule D-3).",
         );
         t.field(
             "saved",
@@ -53,7 +53,7 @@ impl Gen<'_> {
             "flags",
             "u8",
             U8,
-            "PAUSED, BLOCKED, STEP, OP, ATOMIC, RESTORING, EVER_STARTED.",
+            "PAUSED, BLOCKED, STEP, OP, ATOMIC, RESTORING, EVER_STARTED, ARMED.",
         );
         t.field(
             "blocked_on",
@@ -216,7 +216,8 @@ impl Gen<'_> {
             w.line("/// An op is in progress (rule D-15).\npub const OP: u8 = 8;");
             w.line("/// ... and it keeps its behavior the winner: atomic and timed (rule D-6).\npub const ATOMIC: u8 = 16;");
             w.line("/// In its restore step (rule D-9).\npub const RESTORING: u8 = 32;");
-            w.line("/// Started since its state was entered (`every`, rule D-3).\npub const EVER_STARTED: u8 = 64;");
+            w.line("/// Started since its state was entered (`every`, `after`, rule D-3).\npub const EVER_STARTED: u8 = 64;");
+            w.line("/// `last_start_ms` holds the state's entry time, until the first start (`after`, rule D-3).\npub const ARMED: u8 = 128;");
             w.blank();
             w.open("impl Task {");
             w.open("pub const IDLE: Task = Task {");
