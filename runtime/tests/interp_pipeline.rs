@@ -98,6 +98,80 @@ fn d3_every_fires_at_entry_then_once_per_period_in_minutes() {
         .any(|e| e.t_ms == 30_100 && e.event == Event::StateChange { from: 0, to: 1 }));
 }
 
+/// D-3 and D-19 on `examples/alarm.mbl`: an `after D` behavior starts exactly once per
+/// entry of its state, at the first tick at least D after the entry (the `now` of the
+/// state's first tick), and again only after the state is entered again. `Search` is entered
+/// at 0, 17.2 s and 34.4 s (`Back`'s `goto` at 17.1 s; the first tick in the new state is the
+/// next one), `Home` at 12.1 s and 29.3 s.
+#[test]
+fn d3_after_fires_once_per_entry() {
+    let src = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../examples/alarm.mbl"
+    ))
+    .expect("examples/alarm.mbl is readable");
+    let m = compile("examples/alarm.mbl", &src).expect("the alarm example checks");
+    let script = Script::parse("seed = 1\n").unwrap();
+    let (_, _, tr) = run_scripted(&m, &script, 50_000, 100, 0).unwrap();
+    let starts = |b: (usize, usize)| -> Vec<u32> {
+        tr.events
+            .iter()
+            .filter(|e| e.event == Event::Start { b })
+            .map(|e| e.t_ms)
+            .collect()
+    };
+    let ready = |b: (usize, usize)| -> Vec<u32> {
+        tr.events
+            .iter()
+            .filter(|e| e.event == Event::Ready { b })
+            .map(|e| e.t_ms)
+            .collect()
+    };
+    // `after 0.2min` from 0, 17.2 s and 34.4 s.
+    assert_eq!(starts((0, 0)), vec![12_000, 29_200, 46_400], "GoHome");
+    assert_eq!(ready((0, 0)), vec![12_000, 29_200, 46_400], "GoHome");
+    // `after 3s`: once per entry, although it finishes long before the state is left.
+    assert_eq!(starts((0, 1)), vec![3_000, 20_200, 37_400], "Beep");
+    assert_eq!(ready((0, 1)), vec![3_000, 20_200, 37_400], "Beep");
+    // `after 5s` from 12.1 s and 29.3 s.
+    assert_eq!(starts((1, 0)), vec![17_100, 34_300], "Back");
+    let changes: Vec<u32> = tr
+        .events
+        .iter()
+        .filter(|e| matches!(e.event, Event::StateChange { .. }))
+        .map(|e| e.t_ms)
+        .collect();
+    assert_eq!(changes, vec![12_000, 17_100, 29_200, 34_300, 46_400]);
+}
+
+/// D-3: with a tick that does not divide D, `after D` starts at the first tick boundary at
+/// or past entry + D (here 250 ms ticks and `after 1.1s`: 1250 ms), never earlier.
+#[test]
+fn d3_after_rounds_up_to_the_next_tick() {
+    let src = r#"import "mindart"
+program P on MinDART {
+    initial state S {
+        behavior Late priority 2 after 1.1s {
+            drive(0, 0)
+        }
+        behavior Idle priority 1 always {
+            wait 1s
+        }
+    }
+}
+"#;
+    let m = compile("late.mbl", src).expect("checks");
+    let script = Script::parse("seed = 1\n").unwrap();
+    let (_, _, tr) = run_scripted(&m, &script, 10_000, 250, 0).unwrap();
+    let starts: Vec<u32> = tr
+        .events
+        .iter()
+        .filter(|e| e.event == Event::Start { b: (0, 0) })
+        .map(|e| e.t_ms)
+        .collect();
+    assert_eq!(starts, vec![1_250]);
+}
+
 /// D-21: the same module and script give the same trace, twice.
 #[test]
 fn d21_forager_is_deterministic() {
