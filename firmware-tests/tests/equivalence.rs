@@ -192,3 +192,29 @@ fn f2_timers_fire_on_time_in_the_firmware() {
     let want = interp_trace(&module, script, &History::new(), 40_000);
     assert_eq!(first_difference(&want, &got), None);
 }
+
+/// D-3 and D-19 in the firmware: `examples/alarm.mbl`'s `after` behaviors start once per
+/// entry of their state, at the first tick at least D after it (`GoHome`, `after 0.2min`, at
+/// 12 s, 29.2 s and 46.4 s; `Beep`, `after 3s`, at 3 s, 20.2 s and 37.4 s), and the trace
+/// equals the interpreter's.
+#[test]
+fn f2_after_fires_once_per_entry_in_the_firmware() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/alarm.mbl");
+    let (module, _) = fixtures::load(&fixtures::Origin::File(path)).expect("alarm checks");
+    let script = "seed = 1\n";
+    let mut port = ScriptedPort::from_toml(&module, script).expect("binds");
+    let got = firmware_tests::ex_alarm::adapter::run(&mut port, 50_000, DT, 0, &mut |p, now| {
+        p.set_time(now)
+    });
+    let starts = |b: (usize, usize)| -> Vec<u32> {
+        got.iter()
+            .filter(|e| e.event == mindart_runtime::trace::Event::Start { b })
+            .map(|e| e.t_ms)
+            .collect()
+    };
+    assert_eq!(starts((0, 0)), vec![12_000, 29_200, 46_400], "GoHome");
+    assert_eq!(starts((0, 1)), vec![3_000, 20_200, 37_400], "Beep");
+    assert_eq!(starts((1, 0)), vec![17_100, 34_300], "Back");
+    let want = interp_trace(&module, script, &History::new(), 50_000);
+    assert_eq!(first_difference(&want, &got), None);
+}
