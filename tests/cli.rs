@@ -243,6 +243,36 @@ fn run_until_in_minutes_and_hours() {
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
 }
 
+/// Issue 12 item 6: a timer fires on time. `examples/alarm.mbl`'s `GoHome` (`after 0.2min`)
+/// starts once per entry of `Search`, 12 s after it (0, 17.2 s), and `--until 0.5min` ends
+/// the run in `Search` entered the second time.
+#[test]
+fn run_after_timer_fires_on_time() {
+    let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
+    let trace = dir.path().join("t.jsonl");
+    let o = mindartc(&[
+        "run",
+        "examples/alarm.mbl",
+        "--json",
+        "--until",
+        "0.5min",
+        "--trace",
+        &trace.to_string_lossy(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&trace).unwrap_or_default();
+    let starts = |b: serde_json::Value| -> Vec<u64> {
+        text.lines()
+            .filter_map(|l| serde_json::from_str::<serde_json::Value>(l).ok())
+            .filter(|e| e["event"] == "Start" && e["b"] == b)
+            .filter_map(|e| e["t_ms"].as_u64())
+            .collect()
+    };
+    assert_eq!(starts(serde_json::json!([0, 0])), vec![12_000, 29_200]);
+    assert_eq!(starts(serde_json::json!([0, 1])), vec![3_000, 20_200]);
+    assert_eq!(starts(serde_json::json!([1, 0])), vec![17_100]);
+}
+
 #[test]
 fn run_is_deterministic_and_writes_trace_and_svg() {
     let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));

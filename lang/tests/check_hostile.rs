@@ -42,6 +42,26 @@ fn t23_deadline_divided_by_zero_is_e0226() {
     insta::assert_snapshot!(render_all(&c));
 }
 
+/// T-15/T-23 for `after`: a length is not a duration (`5m` is metres, not minutes), and a
+/// literal delay out of range is E0226 like every other duration.
+#[test]
+fn after_takes_a_duration_not_a_length() {
+    let src = "import \"mindart\"\n\nprogram P on MinDART {\n    initial state S {\n        behavior B priority 1 after 5m {\n            wait 1s\n        }\n    }\n}\n";
+    let c = check_str("test.mbl", src);
+    insta::assert_snapshot!(render_all(&c));
+}
+
+#[test]
+fn after_delay_is_constant_and_in_range() {
+    let after = |d: &str| {
+        format!("import \"mindart\"\n\nprogram P on MinDART {{\n    var n: int = 0\n    initial state S {{\n        behavior B priority 1 after {d} {{\n            n = n + 1\n        }}\n    }}\n}}\n")
+    };
+    assert_eq!(codes(&after("-1s")), ["E0226"]);
+    assert_eq!(codes(&after("5000000s")), ["E0226"]);
+    assert_eq!(codes(&after("2min + 30s")), Vec::<&str>::new());
+    assert_eq!(codes(&after("n * 1s")), ["E0211"]);
+}
+
 #[test]
 fn t23_every_site_is_checked() {
     let deadline = |d: &str| {

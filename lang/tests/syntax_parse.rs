@@ -270,3 +270,40 @@ fn s2_grammar_reserved_words_match_the_list() {
         }
     }
 }
+
+/// S-12: `after E` is a trigger (with the other clauses in any order), `after` is reserved,
+/// and the formatter writes it back as it was (a fixed point).
+#[test]
+fn after_trigger_parses_and_formats() {
+    let src = "program P on X {\n    initial state S {\n        behavior GoHome priority 3 deadline 1s after 5min {\n            wait 1s\n        }\n    }\n}\n";
+    let f = parse_ok(src);
+    let Some(Item::Program(p)) = f.items.first() else {
+        panic!()
+    };
+    let Some(ProgramMember::State(s)) = p.members.first() else {
+        panic!()
+    };
+    assert!(matches!(
+        &s.behaviors[0].trigger,
+        Some(Trigger {
+            kind: TriggerKind::After(_),
+            ..
+        })
+    ));
+    let once = mindart_lang::syntax::format::format_source(src).unwrap();
+    assert!(
+        once.contains("behavior GoHome priority 3 after 5min deadline 1s {"),
+        "{once}"
+    );
+    assert_eq!(
+        mindart_lang::syntax::format::format_source(&once).unwrap(),
+        once
+    );
+    let mut id = 0;
+    let (_, errs) = parse_file(
+        "program P on X {\n    var after: int = 0\n}\n",
+        FileId(0),
+        &mut id,
+    );
+    assert!(!errs.is_empty(), "`after` is reserved");
+}

@@ -280,6 +280,7 @@ fn trigger() -> impl Strategy<Value = Trigger> {
         expr().prop_map(TriggerKind::When),
         (expr(), prop::option::of(expr()))
             .prop_map(|(period, when)| TriggerKind::Every { period, when }),
+        expr().prop_map(TriggerKind::After),
         Just(TriggerKind::Always),
     ]
     .prop_map(|kind| Trigger { kind, span: sp() })
