@@ -96,6 +96,7 @@ module.exports = grammar({
         seq('when', $._expr),
         // `every P when C` is one trigger (the PEG takes the `when` greedily).
         prec.right(seq('every', $._expr, optional(seq('when', $._expr)))),
+        seq('after', $._expr),
         'always',
       ),
     deadline: ($) => seq('deadline', $._expr),
