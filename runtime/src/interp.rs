@@ -85,9 +85,6 @@ struct Rt {
     restore_wake: Option<u32>,
     ready_since: u32,
     last_start: Option<u32>,
-    /// `now` of the first tick of the current state (`after`, rule D-3): set when its trigger
-    /// is first evaluated, which is in that tick since every behavior is idle at entry.
-    armed: Option<u32>,
     activation_blocking: u64,
     /// How many latched arguments of the `CommandFor` in progress are at
     /// `Interp::vals[BehShape::cmd_base ..]` (re-latched on resume).
@@ -182,6 +179,9 @@ pub struct Interp<'m> {
     /// The behavior that ran most recently and has not been paused since (D-6, D-7).
     current: Option<usize>,
     pending_goto: Option<StateId>,
+    /// `now` of the current state's first tick (`after`, rule D-3); `None` until that tick.
+    /// Kept once per robot rather than per behavior, to keep `Rt` within its cache budget.
+    entered: Option<u32>,
     deadlocks: u64,
     /// Where this tick's turn ended with its behavior still started: `(flat behavior, pc of
     /// the instruction that ended it)`.
@@ -243,7 +243,6 @@ impl<'m> Interp<'m> {
                     restore_wake: None,
                     ready_since: 0,
                     last_start: None,
-                    armed: None,
                     activation_blocking: 0,
                     cmd_len: 0,
                 });
@@ -319,6 +318,7 @@ impl<'m> Interp<'m> {
             held_total: 0,
             current: None,
             pending_goto: None,
+            entered: None,
             deadlocks: 0,
             stopped_at: None,
         };
@@ -482,7 +482,7 @@ impl<'m> Interp<'m> {
             if let Trigger::After { delay_ms } = self.behavior(bi).trigger {
                 // Started since entry: never due again. Otherwise the time since entry, capped
                 // at the delay (due either way beyond it) and alike while not due by the horizon.
-                let since = match (r.last_start, r.armed) {
+                let since = match (r.last_start, self.entered) {
                     (Some(_), _) => u32::MAX,
                     (None, None) => u32::MAX - 2,
                     (None, Some(t)) => {

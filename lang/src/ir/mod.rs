@@ -261,7 +261,9 @@ pub enum Trigger {
     },
     /// `after D`: ready once per state entry, from the first tick at least `delay_ms` after
     /// the entry (rule D-3); `D` is constant, folded with the module's param values.
-    After { delay_ms: u32 },
+    After {
+        delay_ms: u32,
+    },
     Always,
 }
 

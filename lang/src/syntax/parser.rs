@@ -1110,8 +1110,8 @@ fn describe(r: &str) -> Option<&'static str> {
         "let_stmt" | "if_let" | "if_stmt" | "loop_stmt" | "repeat_stmt" | "lock_stmt"
         | "goto_stmt" | "wait_until" | "wait_stmt" | "assign" | "expr_stmt" | "kw_let"
         | "kw_if" | "kw_loop" | "kw_repeat" | "kw_lock" | "kw_goto" | "kw_wait" => "a statement",
-        "trigger" | "when_trigger" | "every_trigger" | "after_trigger" | "kw_always" | "kw_when"
-        | "kw_every" | "kw_after" => "a trigger (`when`, `every`, `after` or `always`)",
+        "trigger" | "when_trigger" | "every_trigger" | "after_trigger" | "kw_always"
+        | "kw_when" | "kw_every" | "kw_after" => "a trigger (`when`, `every`, `after` or `always`)",
         "deadline" | "kw_deadline" => "`deadline`",
         "preserves" | "kw_preserves" => "`preserves`",
         "sensor" | "actuator" | "device" | "param" | "op" | "kw_sensor" | "kw_actuator"

@@ -16,6 +16,7 @@ impl<'m> Interp<'m> {
     ) {
         self.now = now_ms;
         self.stopped_at = None;
+        self.entered.get_or_insert(now_ms);
         // D-2 sample
         let n_sens = self.shape.n_sens;
         for (i, slot) in self.vals[..n_sens].iter_mut().enumerate() {
@@ -127,10 +128,8 @@ impl<'m> Interp<'m> {
                 }
             }
             Trigger::After { delay_ms } => {
-                let now = self.now;
-                let r = &mut self.rt[bi];
-                let entered = *r.armed.get_or_insert(now);
-                r.last_start.is_none() && now.saturating_sub(entered) >= *delay_ms
+                let entered = self.entered.unwrap_or(self.now);
+                self.rt[bi].last_start.is_none() && self.now.saturating_sub(entered) >= *delay_ms
             }
         }
     }
@@ -444,8 +443,8 @@ impl<'m> Interp<'m> {
         for r in &mut self.rt[lo..hi] {
             r.status = Status::Idle;
             r.last_start = None;
-            r.armed = None;
         }
+        self.entered = None;
         self.current = None;
     }
 
