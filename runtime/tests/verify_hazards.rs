@@ -189,3 +189,25 @@ fn v4_the_forager_has_no_violation_within_a_short_horizon() {
     assert!(r.violations.is_empty(), "{:?}", codes(&r));
     assert!(!r.truncated);
 }
+
+/// V-1/V-2 on `after`: verify explores the delay like the interpreter runs it. In
+/// `examples/alarm.mbl`, `Beep` (`after 3s`) and `GoHome` (`after 0.2min`) start in no
+/// schedule below their delay and in the schedules that reach it; the key's capped time
+/// since entry keeps the search finite.
+#[test]
+fn after_starts_no_earlier_than_its_delay() {
+    let m = example("examples/alarm.mbl");
+    let started = |r: &Report, b: &str| {
+        r.behaviors
+            .iter()
+            .find(|x| x.behavior == b)
+            .is_some_and(|x| x.started)
+    };
+    let r = run(&m, Some(3_000));
+    assert!(!started(&r, "Beep") && !started(&r, "GoHome"), "{r:?}");
+    let r = run(&m, Some(3_100));
+    assert!(started(&r, "Beep") && !started(&r, "GoHome"), "{r:?}");
+    let r = run(&m, Some(12_100));
+    assert!(started(&r, "Beep") && started(&r, "GoHome"), "{r:?}");
+    assert!(!r.truncated && r.violations.is_empty(), "{r:?}");
+}
