@@ -7,7 +7,7 @@
 use super::checker::{article, kind_word, Checker, Mode};
 use super::{Builtin, StackMethod, Symbol};
 use crate::diag::{Applicability, Diagnostic};
-use crate::syntax::ast::{self, BinOp, ExprKind, UnOp, Unit};
+use crate::syntax::ast::{self, BinOp, ExprKind, UnOp};
 use crate::types::{self, Type};
 
 /// Whether a value of type `found` may be used where `expected` is needed (rule T-3): equal
