@@ -821,6 +821,7 @@ pub const KEYWORDS: &[&str] = &[
     "priority",
     "when",
     "every",
+    "after",
     "always",
     "deadline",
     "preserves",
