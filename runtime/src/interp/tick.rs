@@ -16,6 +16,7 @@ impl<'m> Interp<'m> {
     ) {
         self.now = now_ms;
         self.stopped_at = None;
+        self.entered.get_or_insert(now_ms);
         // D-2 sample
         let n_sens = self.shape.n_sens;
         for (i, slot) in self.vals[..n_sens].iter_mut().enumerate() {
@@ -136,6 +137,10 @@ impl<'m> Interp<'m> {
                     Some(e) => self.eval(e, bi, port).as_bool(),
                     None => true,
                 }
+            }
+            Trigger::After { delay_ms } => {
+                let entered = self.entered.unwrap_or(self.now);
+                self.rt[bi].last_start.is_none() && self.now.saturating_sub(entered) >= *delay_ms
             }
         }
     }
@@ -451,6 +456,7 @@ impl<'m> Interp<'m> {
             r.status = Status::Idle;
             r.last_start = None;
         }
+        self.entered = None;
         self.current = None;
     }
 
