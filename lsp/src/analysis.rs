@@ -16,6 +16,7 @@ use mindart_lang::ir::{Module, ParamOrigin, Value};
 use mindart_lang::pipeline::{compile_str, Compiled};
 use mindart_lang::source::{FileId, Span};
 use mindart_lang::syntax::ast;
+use mindart_lang::syntax::parser::{CONTEXTUAL_KEYWORDS, KEYWORDS};
 use mindart_lang::types::Type;
 use std::collections::HashMap;
 use std::str::FromStr;
@@ -739,7 +740,7 @@ impl Snapshot {
         for t in &lexed.toks {
             let word = self.text.get(t.start..t.end).unwrap_or("");
             let kind = match t.kind {
-                TokKind::Word if KEYWORDS.contains(&word) => Some((TT_KEYWORD, 0)),
+                TokKind::Word if is_keyword(word) => Some((TT_KEYWORD, 0)),
                 TokKind::Word => match resolved.get(&(t.start as u32, t.end as u32)) {
                     Some(o) => Some(token_of(o)),
                     None => Some((TT_VARIABLE, 0)),
@@ -794,55 +795,12 @@ impl Snapshot {
     }
 }
 
-/// The keywords of `mbl.pest` (every `kw_*` rule); a test keeps the two equal.
-pub const KEYWORDS: &[&str] = &[
-    "import",
-    "platform",
-    "program",
-    "on",
-    "sensor",
-    "actuator",
-    "device",
-    "stateful",
-    "restore",
-    "param",
-    "op",
-    "uses",
-    "takes",
-    "atomic",
-    "var",
-    "resource",
-    "none",
-    "inherit",
-    "ceiling",
-    "initial",
-    "state",
-    "behavior",
-    "priority",
-    "when",
-    "every",
-    "after",
-    "always",
-    "deadline",
-    "preserves",
-    "let",
-    "if",
-    "else",
-    "loop",
-    "repeat",
-    "lock",
-    "goto",
-    "wait",
-    "until",
-    "for",
-    "true",
-    "false",
-    "not",
-    "and",
-    "or",
-    "option",
-    "stack",
-];
+/// Whether `word` is highlighted as a keyword: the parser's reserved words and the words it
+/// treats as keywords only in context (together every `kw_*` rule of `mbl.pest`; a test keeps
+/// them equal).
+fn is_keyword(word: &str) -> bool {
+    KEYWORDS.contains(&word) || CONTEXTUAL_KEYWORDS.contains(&word)
+}
 
 /// The semantic token legend, indexed by the `TT_*` constants.
 pub const TOKEN_TYPES: &[SemanticTokenType] = &[
@@ -981,7 +939,7 @@ mod tests {
             .collect();
         from_pest.sort_unstable();
         from_pest.dedup();
-        let mut ours = KEYWORDS.to_vec();
+        let mut ours = [KEYWORDS, CONTEXTUAL_KEYWORDS].concat();
         ours.sort_unstable();
         assert_eq!(ours, from_pest);
     }

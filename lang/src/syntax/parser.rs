@@ -20,6 +20,11 @@ struct MblParser;
 /// Expressions nested deeper than this are refused (E0110).
 pub const MAX_EXPR_DEPTH: usize = 128;
 
+/// Words the grammar spells as keywords (`kw_*` rules) without reserving them: `on` (only
+/// after `program NAME`) and the type constructors `option` and `stack` (only before `<`).
+/// An editor highlights them with [`KEYWORDS`].
+pub const CONTEXTUAL_KEYWORDS: &[&str] = &["on", "option", "stack"];
+
 /// Every reserved word (S-2). `on` is not among them: it is special only after
 /// `program NAME`, so the platform's `actuator beacon(on: bool)` keeps its natural name.
 pub const KEYWORDS: &[&str] = &[
