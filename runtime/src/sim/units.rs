@@ -19,7 +19,7 @@ impl Dim {
     fn units(self) -> &'static [(&'static str, f64)] {
         match self {
             Dim::Length => &[("m", 1.0), ("cm", 0.01), ("mm", 0.001), ("km", 1000.0)],
-            Dim::Duration => &[("s", 1.0), ("ms", 0.001), ("min", 60.0)],
+            Dim::Duration => &[("s", 1.0), ("ms", 0.001), ("min", 60.0), ("h", 3600.0)],
             Dim::Angle => &[("deg", std::f64::consts::PI / 180.0), ("rad", 1.0)],
             Dim::Speed => &[("m/s", 1.0), ("cm/s", 0.01), ("mm/s", 0.001)],
             Dim::AngularSpeed => &[("deg/s", std::f64::consts::PI / 180.0), ("rad/s", 1.0)],
@@ -131,6 +131,8 @@ mod tests {
         assert_eq!(parse_quantity("70cm", Dim::Length), Ok(0.7000000000000001));
         assert_eq!(parse_quantity("400ms", Dim::Duration), Ok(0.4));
         assert_eq!(parse_quantity("2 min", Dim::Duration), Ok(120.0));
+        // The duration units of MBL (S-4), so a scenario says `"1h"` as a program does.
+        assert_eq!(parse_quantity("1.5h", Dim::Duration), Ok(5400.0));
         let r = parse_quantity("90deg", Dim::Angle).unwrap_or(0.0);
         assert!((r - std::f64::consts::FRAC_PI_2).abs() < 1e-15);
         assert_eq!(parse_quantity("0.25m/s", Dim::Speed), Ok(0.25));
