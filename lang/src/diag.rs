@@ -2,9 +2,10 @@
 //! (human, through miette; JSON, one object per line for editors and scripts).
 //!
 //! A stage never prints. It returns `Vec<Diagnostic>`; the CLI decides how to show them.
-//! Codes are part of the contract: E01xx syntax, E02xx names/types/units/well-formedness,
-//! E03xx hazards, W04xx lints. Every code has an `explain` page in `lang/explain/CODE.md`.
+//! Codes are part of the contract; [`Code`] lists them all, with the stage that reports each
+//! and its `explain` page in `lang/explain/CODE.md`.
 
+pub use crate::codes::{Code, Stage};
 use crate::source::{SourceMap, Span};
 use serde::Serialize;
 
@@ -62,14 +63,15 @@ pub struct Diagnostic {
 }
 
 impl Diagnostic {
+    /// An error. `code` is a [`Code`] or, in stages not yet converted, its string.
     pub fn error(
-        code: &'static str,
+        code: impl Into<&'static str>,
         message: impl Into<String>,
         span: Span,
         label: impl Into<String>,
     ) -> Self {
         Diagnostic {
-            code,
+            code: code.into(),
             severity: Severity::Error,
             message: message.into(),
             primary: Label {
@@ -84,7 +86,7 @@ impl Diagnostic {
         }
     }
     pub fn warning(
-        code: &'static str,
+        code: impl Into<&'static str>,
         message: impl Into<String>,
         span: Span,
         label: impl Into<String>,

@@ -6,7 +6,7 @@
 //! It must agree with `mbl.pest` on what is a comment, a string and a bracket; it knows
 //! nothing of the grammar's productions.
 
-use crate::diag::Diagnostic;
+use crate::diag::{Code, Diagnostic};
 use crate::source::{FileId, Span};
 use crate::syntax::ast::Comment;
 
@@ -138,7 +138,7 @@ pub fn lex(src: &str, file: FileId) -> Lexed {
                     unterminated_comment = true;
                     diags.push(
                         Diagnostic::error(
-                            "E0111",
+                            Code::E0111,
                             "unterminated block comment",
                             sp(i, i + 2),
                             "this comment has no closing `*/`",
@@ -198,7 +198,7 @@ pub fn lex(src: &str, file: FileId) -> Lexed {
                     &mut diags,
                     &mut omitted,
                     Diagnostic::error(
-                        "E0105",
+                        Code::E0105,
                         "unterminated string literal",
                         sp(start, i),
                         "this string has no closing `\"`",
@@ -236,7 +236,7 @@ pub fn lex(src: &str, file: FileId) -> Lexed {
             i += len;
             let shown = &src[start..i];
             let d = Diagnostic::error(
-                "E0106",
+                Code::E0106,
                 format!("stray character `{}` in the program", shown.escape_debug()),
                 sp(start, i),
                 "not part of any MBL token",
@@ -251,7 +251,7 @@ pub fn lex(src: &str, file: FileId) -> Lexed {
             };
             // A run of stray characters is one error.
             if let Some(last) = diags.last_mut() {
-                if last.code == "E0106" && last.primary.span.end as usize == start {
+                if last.code == Code::E0106 && last.primary.span.end as usize == start {
                     last.primary.span.end = i as u32;
                     continue;
                 }
@@ -331,7 +331,7 @@ fn match_brackets(
                     }
                     diags.push(
                         Diagnostic::error(
-                            "E0110",
+                            Code::E0110,
                             "brackets nested too deeply",
                             Span::new(file, toks[k].start, toks[k].end),
                             format!("more than {MAX_NESTING} levels of nesting"),
@@ -352,7 +352,7 @@ fn match_brackets(
                             diags,
                             omitted,
                             Diagnostic::error(
-                                "E0108",
+                                Code::E0108,
                                 format!("unexpected closing `{}`", c as char),
                                 Span::new(file, toks[k].start, toks[k].end),
                                 "nothing is open here",
@@ -385,7 +385,7 @@ fn match_brackets(
                             diags,
                             omitted,
                             Diagnostic::error(
-                                "E0108",
+                                Code::E0108,
                                 format!("unexpected closing `{}`", c as char),
                                 Span::new(file, toks[k].start, toks[k].end),
                                 format!("expected `{}` here", closer_of(o) as char),
@@ -423,7 +423,7 @@ fn match_brackets(
 /// E0110 once when brackets, `else if` links and type arguments together nest deeper than
 /// [`MAX_RECURSION`].
 fn check_recursion(toks: &[Tok], src: &str, file: FileId, diags: &mut Vec<Diagnostic>) {
-    if diags.iter().any(|d| d.code == "E0110") {
+    if diags.iter().any(|d| d.code == Code::E0110) {
         return;
     }
     // Per open bracket: the `else if` links and open type arguments at that level.
@@ -469,7 +469,7 @@ fn check_recursion(toks: &[Tok], src: &str, file: FileId, diags: &mut Vec<Diagno
         if frames.len() - 1 + extra > MAX_RECURSION {
             diags.push(
                 Diagnostic::error(
-                    "E0110",
+                    Code::E0110,
                     "program nested too deeply",
                     Span::new(file, t.start, t.end),
                     format!(
@@ -497,7 +497,7 @@ fn unclosed(file: FileId, toks: &[Tok], run: &[usize], at: usize, at_end: usize)
     };
     let c = closer_of(o) as char;
     let d = Diagnostic::error(
-        "E0102",
+        Code::E0102,
         format!("unclosed `{}`", o as char),
         Span::new(file, at, at_end),
         format!("expected `{c}` before this"),

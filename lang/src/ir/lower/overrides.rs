@@ -3,6 +3,7 @@
 //! file; an unknown name gets the checker's did-you-mean (`check::suggest`).
 
 use super::*;
+use crate::diag::Code;
 
 impl Cx<'_> {
     pub(super) fn apply_overrides(
@@ -21,7 +22,7 @@ impl Cx<'_> {
             let Some((name, value)) = o.split_once('=') else {
                 errs.push(
                     Diagnostic::error(
-                        "E0603",
+                        Code::E0603,
                         format!("`--set {o}` is not `name=value`"),
                         whole,
                         "expected `name=value`",
@@ -38,7 +39,7 @@ impl Cx<'_> {
             let pid = self.params.iter().position(|p| p.name == name_t);
             if pid.is_none() && name_t != timing::TICK_PARAM {
                 let mut d = Diagnostic::error(
-                    "E0601",
+                    Code::E0601,
                     format!("`--set`: no param named `{name_t}`"),
                     name_span,
                     "unknown param",
@@ -68,7 +69,7 @@ impl Cx<'_> {
             match parsed {
                 Err(why) => errs.push(
                     Diagnostic::error(
-                        "E0603",
+                        Code::E0603,
                         format!("`--set {name_t}`: the value is not a literal constant ({why})"),
                         value_span,
                         format!("expected {} {ty} literal", article(&ty)),
@@ -80,7 +81,7 @@ impl Cx<'_> {
                     (Some(v), None) => self.tick_set = Some(v),
                     (None, _) => {
                         let mut d = Diagnostic::error(
-                            "E0602",
+                            Code::E0602,
                             format!("`--set {name_t}`: expected {ty}, found {found}"),
                             value_span,
                             format!("this is {} {found}", article(&found)),

@@ -3,7 +3,7 @@
 //! and a hint.
 
 use super::{is_keyword, Rule};
-use crate::diag::{Applicability, Diagnostic};
+use crate::diag::{Applicability, Code, Diagnostic};
 use crate::source::{FileId, Span};
 use crate::syntax::lexer::{Lexed, Tok, TokKind};
 
@@ -134,7 +134,7 @@ pub(super) fn error_diag(
         let only = |s: &str| at_loc.len() == 1 && at_loc[0] == s;
         if only("a priority number") {
             return Diagnostic::error(
-                "E0101",
+                Code::E0101,
                 "expected a priority number after `priority`",
                 span,
                 format!("found {found}"),
@@ -144,7 +144,7 @@ pub(super) fn error_diag(
         if let Some(kw) = found_kw {
             if only("a name") {
                 return Diagnostic::error(
-                    "E0104",
+                    Code::E0104,
                     format!("`{kw}` is a reserved word and cannot be used as a name"),
                     span,
                     "reserved word",
@@ -219,7 +219,7 @@ pub(super) fn error_diag(
     let here = src.get(span.range()).unwrap_or("");
     if here == "=" && expected.iter().any(|s| s == "`==`") {
         // `when x = 3`, `if x = 3`: an assignment where only an expression can continue.
-        return Diagnostic::error("E0101", message, span, label)
+        return Diagnostic::error(Code::E0101, message, span, label)
             .with_help("to compare, write `==`")
             .with_suggestion(span, "==", Applicability::MachineApplicable);
     }
@@ -236,7 +236,7 @@ pub(super) fn error_diag(
     } else {
         format!("write {} here", expected[0])
     };
-    Diagnostic::error("E0101", message, span, label).with_help(help)
+    Diagnostic::error(Code::E0101, message, span, label).with_help(help)
 }
 
 fn join_or(xs: &[String]) -> String {

@@ -18,7 +18,7 @@ use build::Builder;
 use describe::error_diag;
 use recover::Recovery;
 
-use crate::diag::Diagnostic;
+use crate::diag::{Code, Diagnostic};
 use crate::source::{FileId, Span};
 use crate::syntax::ast;
 use crate::syntax::lexer;
@@ -108,7 +108,7 @@ pub fn parse_file(src: &str, file: FileId, next_id: &mut u32) -> (ast::File, Vec
     // which re-parses the pieces with detail on.
     let lexed = lexer::lex(src, file);
     let whole = Span::new(file, 0, src.len());
-    let too_deep = lexed.diags.iter().any(|d| d.code == "E0110");
+    let too_deep = lexed.diags.iter().any(|d| d.code == Code::E0110);
     if !too_deep {
         if let Ok(mut pairs) = MblParser::parse(Rule::file, src) {
             let mut b = Builder::new(file, 0, next_id);

@@ -7,7 +7,7 @@ use super::{
     error_diag, is_keyword, MblParser, Rule, ITEM_STARTS, PLATFORM_MEMBER_STARTS,
     PROGRAM_MEMBER_STARTS, STATE_MEMBER_STARTS, STMT_KEYWORDS,
 };
-use crate::diag::Diagnostic;
+use crate::diag::{Code, Diagnostic};
 use crate::source::{FileId, Span};
 use crate::syntax::ast::*;
 use crate::syntax::lexer::{Lexed, Tok, TokKind};
@@ -157,7 +157,7 @@ impl Recovery<'_> {
             let text = self.src.get(s..e).unwrap_or("");
             self.diags.push(
                 Diagnostic::error(
-                    "E0101",
+                    Code::E0101,
                     format!("unexpected `{text}` after the end of this {what}"),
                     Span::new(self.file, s, e),
                     "unexpected here",

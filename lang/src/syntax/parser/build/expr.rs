@@ -2,7 +2,7 @@
 //! their units, and the nesting limit (E0110).
 
 use super::{first, kids, Builder};
-use crate::diag::Diagnostic;
+use crate::diag::{Code, Diagnostic};
 use crate::source::Span;
 use crate::syntax::ast::*;
 use crate::syntax::parser::{Rule, MAX_EXPR_DEPTH};
@@ -27,7 +27,7 @@ impl Builder<'_> {
             self.too_deep = true;
             self.diags.push(
                 Diagnostic::error(
-                    "E0110",
+                    Code::E0110,
                     "expression nested too deeply",
                     span,
                     format!("more than {MAX_EXPR_DEPTH} levels of nesting"),
@@ -185,7 +185,7 @@ impl Builder<'_> {
         let text = format!("{digits}{}", frac.unwrap_or(""));
         let too_large = |what: &str| {
             Diagnostic::error(
-                "E0107",
+                Code::E0107,
                 format!("{what} literal out of range"),
                 span,
                 "this number is too large",
@@ -215,7 +215,7 @@ impl Builder<'_> {
                     .push(too_large("quantity").with_help("write the quantity in a larger unit")),
                 None => self.diags.push(
                     Diagnostic::error(
-                        "E0103",
+                        Code::E0103,
                         format!("unknown unit suffix `{}`", suffix.as_str()),
                         ssp,
                         "not a unit",

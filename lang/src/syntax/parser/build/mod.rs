@@ -7,7 +7,7 @@ mod expr;
 mod stmt;
 
 use super::Rule;
-use crate::diag::Diagnostic;
+use crate::diag::{Code, Diagnostic};
 use crate::source::{FileId, Span};
 use crate::syntax::ast::*;
 use pest::iterators::Pair;
@@ -368,7 +368,7 @@ impl<'a> Builder<'a> {
                     Err(_) => {
                         self.diags.push(
                             Diagnostic::error(
-                                "E0107",
+                                Code::E0107,
                                 "priority number too large",
                                 sp,
                                 format!("must be at most {}", u32::MAX),
@@ -488,7 +488,7 @@ impl<'a> Builder<'a> {
                             Err(_) => {
                                 self.diags.push(
                                     Diagnostic::error(
-                                        "E0107",
+                                        Code::E0107,
                                         "stack capacity too large",
                                         sp,
                                         format!("must be at most {}", u32::MAX),
@@ -519,7 +519,7 @@ impl<'a> Builder<'a> {
 
 pub(crate) fn repeated_clause(what: &str, at: Span, first: Span) -> Diagnostic {
     Diagnostic::error(
-        "E0109",
+        Code::E0109,
         format!("a behavior has at most one {what} clause"),
         at,
         format!("second {what}"),

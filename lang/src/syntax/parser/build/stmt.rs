@@ -1,7 +1,7 @@
 //! Building statements and blocks.
 
 use super::{all, first, kids, Builder};
-use crate::diag::Diagnostic;
+use crate::diag::{Code, Diagnostic};
 use crate::source::Span;
 use crate::syntax::ast::*;
 use crate::syntax::parser::Rule;
@@ -80,7 +80,7 @@ impl Builder<'_> {
                 if !matches!(call.kind, ExprKind::Call { .. } | ExprKind::Method { .. }) {
                     self.diags.push(
                         Diagnostic::error(
-                            "E0101",
+                            Code::E0101,
                             "expected a statement, found an expression",
                             call.span,
                             "only a call can stand alone as a statement",
