@@ -1,5 +1,5 @@
 //! Per-tick cost of the forager: the interpreter vs the emitted firmware, on the same scripted
-//! port and sensor pattern (DESIGN §8: the interpreter within 3x of the firmware). Results in
+//! port and sensor pattern (the bar in `docs/benchmarks.md`: the interpreter within 3x). Results in
 //! `docs/benchmarks.md`.
 
 use criterion::{criterion_group, criterion_main, Criterion};

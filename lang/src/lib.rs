@@ -5,6 +5,8 @@
 //! interpreter in `mindart-runtime`, [`emit`] (firmware)}. Each stage returns plain data and
 //! [`diag::Diagnostic`]s; nothing here prints or exits.
 
+#![forbid(unsafe_code)]
+
 pub mod analysis;
 pub mod check;
 pub mod codes;

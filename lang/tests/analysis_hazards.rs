@@ -128,7 +128,7 @@ fn h_relock_e0306_example() {
     fail_case("E0306");
 }
 
-/// DESIGN §5: the faithful paper forager is rejected with E0302 (and the other hazards its
+/// H-deadline: the faithful paper forager is rejected with E0302 (and the other hazards its
 /// comment lists).
 #[test]
 fn h_deadline_paper_forager_is_rejected() {

@@ -1,4 +1,4 @@
-//! No input panics the parser (DESIGN §8): arbitrary strings, and mutations of the shipped
+//! No input panics the parser (the diagnostics contract of `docs/spec.md`): arbitrary strings, and mutations of the shipped
 //! programs; every diagnostic of a mutated program points inside it.
 
 use mindart_lang::source::FileId;

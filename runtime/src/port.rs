@@ -19,7 +19,7 @@ pub enum OpStatus {
 }
 
 pub trait RobotPort {
-    /// The sensor's value at the start of this tick (rule D-sample).
+    /// The sensor's value at the start of this tick (rule D-2).
     fn read_sensor(&mut self, sensor: SensorId) -> Value;
     /// The sensor's value, or `None` when the read failed (the driver reported an error;
     /// rule D-sensor-fault). A port whose reads cannot fail keeps this default.
@@ -32,7 +32,7 @@ pub trait RobotPort {
     fn op_start(&mut self, op: OpId, args: &[Value], now_ms: u32, bound_ms: u32);
     /// Poll the op started last; `Done` at or before `start + bound_ms`.
     fn op_poll(&mut self, op: OpId, now_ms: u32) -> OpStatus;
-    /// Abort the op in progress (its behavior was preempted; rule D-op).
+    /// Abort the op in progress (its behavior was preempted; rule D-7).
     fn op_abort(&mut self, op: OpId);
     /// Save a stateful device's state (its behavior is being preempted and `preserves` it).
     fn save_device(&mut self, device: DeviceId) -> DeviceState;

@@ -288,7 +288,7 @@ fn generated(seed: u64, size: usize) -> String {
     }
 }
 
-/// Soundness (DESIGN §8): for generated programs the checker accepts, under random sensor
+/// Soundness of the blocking bound (H-block): for generated programs the checker accepts, under random sensor
 /// histories for 60 s, each behavior's longest blocking within one activation never exceeds
 /// the analysis' B(H) (D-20: blocking is counted in whole ticks, and so is B(H), rule
 /// H-time: no allowance), no deadlock is observed, and no preserved device comes back
@@ -472,7 +472,7 @@ struct Observed {
     tightest: f64,
 }
 
-/// Soundness (DESIGN §8) of one accepted program `src` under the random history `history`:
+/// Soundness of the analysis (H-block, D-9, H-deadlock) for one accepted program `src` under the random history `history`:
 /// no deadlock; no preserved device comes back disturbed (D-9); each behavior's longest
 /// blocking episode is within B(H) (H-block, exact: rule H-time); and the
 /// highest-priority behavior of each state, which only lower-priority work can keep from

@@ -5,7 +5,7 @@
 //!
 //! Knows the IR only. The bound is the one the runtime's soundness tests compare with the
 //! blocked time they observe, so every term here must be an upper bound on what the scheduler
-//! of rule D-winner can do; tightness comes from counting each lower-priority behavior once.
+//! of rule D-6 (winner) can do; tightness comes from counting each lower-priority behavior once.
 
 use super::{BehaviorFacts, BlockingTerm, BlockingWhat, Inversion, StateFacts};
 use crate::ir::timing::Clock;

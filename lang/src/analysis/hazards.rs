@@ -1,4 +1,4 @@
-//! The hazards of DESIGN §5, per state: E0301 unbounded priority inversion, E0302 blocking
+//! The hazards of `docs/spec.md` Part 3, per state: E0301 unbounded priority inversion, E0302 blocking
 //! past a deadline, E0303 re-entrancy, E0304 deadlock, E0305 device race, E0306 re-entrant
 //! lock (rules H-inversion ... H-relock in `docs/spec.md`), and the lint W0415 (a lock-order
 //! cycle that no schedule can close).

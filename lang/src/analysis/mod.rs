@@ -6,10 +6,11 @@
 //! interpreter or the simulator: everything it needs is in the [`Module`].
 //!
 //! Sub-modules: [`blocking`] (ceilings, effective priorities, B(H)), [`hazards`] (E0301-E0306),
-//! [`lints`] (W0410-W0414), [`report`] (text, JSON and Graphviz views), [`gen`] (a program
+//! [`lints`] (W0410-W0414), [`report`] (text, JSON and Graphviz views), `gen` (a program
 //! generator for property tests, hidden from the docs).
 
 pub mod blocking;
+#[cfg(any(test, feature = "testing"))]
 #[doc(hidden)]
 pub mod gen;
 pub mod hazards;

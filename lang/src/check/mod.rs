@@ -1,6 +1,6 @@
 //! Name resolution, types with units, and well-formedness: AST in, [`CheckedProgram`] out.
 //!
-//! Owns rules T-n and W-n of `docs/spec.md` and codes E02xx, W0401-W0409. Knows the AST and
+//! Owns rules T-n and W-n of `docs/spec.md` and codes E02xx, W0401-W0403. Knows the AST and
 //! the stdlib; must not know the IR, the analysis or the runtime.
 //!
 //! The checked program is the AST plus side tables: the type of every expression (by

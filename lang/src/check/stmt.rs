@@ -288,7 +288,7 @@ impl<'a, 't> Checker<'a, 't> {
                     }
                 }
                 ast::TriggerKind::After(d) => {
-                    // A constant, so that the earliest start is known statically (rule T-after).
+                    // A constant, so that the earliest start is known statically (rule T-15).
                     self.const_expr(
                         d,
                         &Type::Duration,

@@ -254,7 +254,7 @@ pub struct StateIr {
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub enum Trigger {
     When(Expr),
-    /// `every period [when cond]`: ready at most once per period (rule D-ready).
+    /// `every period [when cond]`: ready at most once per period (rule D-3).
     Every {
         period: Expr,
         when: Option<Expr>,
@@ -332,7 +332,7 @@ pub enum Place {
 }
 
 /// One instruction. Those marked *yield point* may end the behavior's execution for the tick
-/// (rule D-yield); all others run to the next instruction in the same tick. Which ones do,
+/// (rules D-8 and H-time); all others run to the next instruction in the same tick. Which ones do,
 /// for how many ticks, and whether they are preemption points is decided in one place, the
 /// timing model ([`timing::Clock::instr`]), which every reader consults.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -357,7 +357,7 @@ pub enum Instr {
     /// Call an op — *yield point* while it runs (an op with `takes_ms == 0` completes in the
     /// same tick). The result, if any, goes to `dest`. An atomic op keeps its behavior the winner
     /// until it ends; a non-atomic op in progress is aborted when its behavior is preempted and
-    /// started again on resume (rule D-op).
+    /// started again on resume (rule D-15).
     Call {
         op: OpId,
         args: Vec<Expr>,
@@ -399,7 +399,7 @@ pub enum Instr {
         none: Pc,
     },
     /// Loop back-edge of `loop` or `repeat` — *yield point*: execution resumes at `target` on
-    /// the next tick (rule D-loop), so no loop can starve the tick.
+    /// the next tick (rule D-17), so no loop can starve the tick.
     Yield {
         target: Pc,
     },

@@ -2,8 +2,9 @@
 //!
 //! Every node has a `span`. Expressions also have an [`ExprId`], unique within one parse of one
 //! file set, so later stages keep side tables (types, resolutions) without a second tree.
-//! `PartialEq` on the AST ignores nothing: use [`crate::syntax::strip_spans`]-style helpers in
-//! tests that compare trees modulo spans.
+//! `PartialEq` on the AST ignores nothing, spans and ids included: a test that compares trees
+//! modulo spans compares a printed form (the formatter's text, or a test's own printer as in
+//! `lang/tests/syntax_parse.rs`) or clears the spans first (`lang/tests/syntax_roundtrip.rs`).
 
 use crate::source::Span;
 

@@ -1,6 +1,6 @@
 //! The simulated MinDART world: arena, targets, landmarks, robots, sensors, physics,
-//! localization and homing (DESIGN §6; every figure in the scenario TOML, documented in
-//! `docs/spec.md`).
+//! localization and homing (`docs/spec.md` Part 6, rules D-sim-n; every figure is a key of
+//! the scenario TOML).
 //!
 //! The team runner builds a [`World`] from a [`Scenario`], binds the platform once
 //! ([`World::bind`]), then each tick hands every live robot's program a [`SimPort`]

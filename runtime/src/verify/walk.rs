@@ -76,7 +76,7 @@ fn sensors_of_instr(ins: &Instr, set: &mut [bool]) {
 }
 
 /// The instructions a turn can go to after `code[pc]` within the same tick: none after a
-/// `Yield` (D-loop: the turn ends, it resumes at the target next tick), a `Goto` or `End`;
+/// `Yield` (D-17: the turn ends, it resumes at the target next tick), a `Goto` or `End`;
 /// every other instruction may continue (a timed step or op may be done, a lock free).
 fn turn_successors(ins: &Instr, pc: usize, out: &mut Vec<usize>) {
     match ins {
