@@ -262,9 +262,14 @@ impl Fn<'_, '_> {
                 els,
             } => {
                 let value = self.cx.expr(value);
+                // Invariant: lowering runs only on a program that checked without errors, and
+                // the checker declares the name of every `if let` as a local of its behavior.
                 let bind = match self.cx.c.symbol(name) {
                     Some(Symbol::Local(l)) => l,
-                    _ => 0,
+                    other => unreachable!(
+                        "`if let {}` of a checked program resolves to {other:?}, not a local",
+                        name.name
+                    ),
                 };
                 let at = self.pc();
                 self.emit(
@@ -415,9 +420,14 @@ impl Fn<'_, '_> {
                 w
             }
             S::Goto(id) => {
+                // Invariant: the checker resolves every `goto` target to a state of the
+                // program or reports E0219, and lowering runs only without errors.
                 let state = match self.cx.c.symbol(id) {
                     Some(Symbol::State(s)) => s,
-                    _ => 0,
+                    other => unreachable!(
+                        "`goto {}` of a checked program resolves to {other:?}, not a state",
+                        id.name
+                    ),
                 };
                 self.emit(Instr::Goto { state }, span);
                 W {

@@ -55,7 +55,12 @@ impl Cx<'_> {
             }
             K::Bool(b) => ExprKind::Const(Value::Bool(*b)),
             K::None => ExprKind::Const(Value::None),
-            K::Color(c) => ExprKind::Const(Value::Color(crate::types::color_index(c).unwrap_or(0))),
+            // Invariant: the checker refuses an unknown color name, and lowering runs only
+            // without errors.
+            K::Color(c) => match crate::types::color_index(c) {
+                Some(i) => ExprKind::Const(Value::Color(i)),
+                None => unreachable!("the color `#{c}` of a checked program is unknown"),
+            },
             K::Paren(x) => {
                 let mut inner = self.expr(x);
                 inner.ty = ty;
@@ -64,12 +69,20 @@ impl Cx<'_> {
             K::Tuple(es) => ExprKind::Tuple(es.iter().map(|x| self.expr(x)).collect()),
             K::Name(id) => match self.c.symbol(id) {
                 Some(Symbol::Sensor(s)) => ExprKind::Sensor(s),
-                Some(Symbol::PlatformParam(_) | Symbol::ProgramParam(_)) => {
-                    ExprKind::Param(self.param_of(id).unwrap_or(0))
-                }
+                Some(Symbol::PlatformParam(_) | Symbol::ProgramParam(_)) => match self.param_of(id)
+                {
+                    Some(p) => ExprKind::Param(p),
+                    None => unreachable!("`{}` resolved to a param just above", id.name),
+                },
                 Some(Symbol::Var(v)) => ExprKind::Var(v),
                 Some(Symbol::Local(l)) => ExprKind::Local(l),
-                _ => ExprKind::Const(Value::zero(&ty)),
+                // Invariant: in a program that checked without errors (the only kind lowered)
+                // a name used as a value is a sensor, a param, a var or a local (T-4, E0204,
+                // E0208 otherwise).
+                other => unreachable!(
+                    "the value `{}` of a checked program resolves to {other:?}",
+                    id.name
+                ),
             },
             K::Field { base, field } => {
                 let f = match field.name.as_str() {
