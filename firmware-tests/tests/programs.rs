@@ -44,30 +44,29 @@ fn f3_forager_state_fits_in_one_kib() {
     assert!(matches!(bytes, Some(b) if b <= 1024), "{bytes:?}");
 }
 
-/// Rule F-3: a `Task` keeps its `for` command's arguments as 32-bit words and a kind each
-/// (`Kept`), which give back the same trace values; the forager's actuators take scalars only,
-/// so one word each.
+/// Rule F-3: a `Task` keeps its `for` command as a typed `Command` (one variant per actuator,
+/// its arguments in their declared types) at no more than the size of its largest variant:
+/// the forager's `drive(left, right)` is two `f32`s and a tag, and `Option<Command>` costs
+/// nothing more (the tag's niche).
 #[test]
-fn f3_kept_for_arguments_round_trip() {
-    use firmware_tests::ex_forager::program::{Args, Kept, Value, ARG_WORDS};
-    assert_eq!(ARG_WORDS, 1);
-    for pair in [
-        [Value::Num(-0.6), Value::Num(f32::NAN)],
-        [Value::Int(-7), Value::Bool(true)],
-        [Value::Bool(false), Value::Color(3)],
-        [Value::None, Value::Unit],
+fn f3_a_kept_for_command_is_typed_and_small() {
+    use firmware_tests::ex_forager::program::{Actuator, Command, Device, Op, Slot, State};
+    assert_eq!(core::mem::size_of::<Command>(), 12);
+    assert_eq!(core::mem::size_of::<Option<Command>>(), 12);
+    for one_byte in [
+        core::mem::size_of::<Option<Device>>(),
+        core::mem::size_of::<Option<Op>>(),
+        core::mem::size_of::<Option<Slot>>(),
+        core::mem::size_of::<Option<State>>(),
     ] {
-        let args = Args::of(&pair);
-        let back = Kept::of(&args).args();
-        assert_eq!(back.len, 2);
-        for (a, b) in args.as_slice().iter().zip(back.as_slice()) {
-            match (a, b) {
-                (Value::Num(x), Value::Num(y)) => assert_eq!(x.to_bits(), y.to_bits()),
-                _ => assert_eq!(a, b),
-            }
-        }
+        assert_eq!(one_byte, 1);
     }
-    let one = Args::of(&[Value::Num(1.5)]);
-    assert_eq!(Kept::of(&one).args(), one);
-    assert!(core::mem::size_of::<Kept>() * 3 <= core::mem::size_of::<Args>());
+    let c = Command::Drive {
+        left: -0.6,
+        right: f32::NAN,
+    };
+    assert_eq!(c.actuator(), Actuator::Drive);
+    assert_eq!(Actuator::Drive.name(), "drive");
+    assert_eq!(Actuator::ALL[Actuator::Gripper.index()], Actuator::Gripper);
+    assert_eq!(State::ALL.len(), 3);
 }

@@ -73,7 +73,7 @@ fn host_run() -> (u32, u32, u32) {
     let mut states = 0u32;
     for i in 0..TICKS {
         program.tick(&mut hal, i * DT_MS);
-        states |= 1 << program.state();
+        states |= 1 << program.state().index();
     }
     let (hash, count) = det::hash();
     (hash, count, states)

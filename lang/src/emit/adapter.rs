@@ -28,6 +28,14 @@ fn from_ir(ty: &Type, v: &str) -> String {
     }
 }
 
+/// Value form of a stored field (an `Opt` for an option).
+fn load(v: String, ty: &Type) -> String {
+    match ty {
+        Type::Option(_) => format!("{v}.get()"),
+        _ => v,
+    }
+}
+
 fn to_ir(ty: &Type, v: &str) -> String {
     match ty {
         Type::Bool => format!("IrValue::Bool({v})"),
@@ -158,6 +166,25 @@ pub fn port_adapter(module: &Module) -> String {
     w.close("}");
     w.close("}");
     w.blank();
+    w.line("/// A command's arguments as the interpreter's trace values.");
+    w.open("fn args(c: fw::Command) -> Vec<IrValue> {");
+    w.open("match c {");
+    for (a, v) in p.actuators.iter().zip(&n.actuator_variants) {
+        let fields: Vec<String> = a.params.iter().map(|(pn, _)| snake(pn)).collect();
+        let vals: Vec<String> = a
+            .params
+            .iter()
+            .map(|(pn, t)| to_ir(t, &load(snake(pn), t)))
+            .collect();
+        w.line(format!(
+            "fw::Command::{v} {{ {} }} => vec![{}],",
+            fields.join(", "),
+            vals.join(", ")
+        ));
+    }
+    w.close("}");
+    w.close("}");
+    w.blank();
     w.line(ADAPTER_TAIL);
     w.finish()
 }
@@ -251,31 +278,18 @@ pub fn probe_board(module: &Module) -> String {
 }
 
 const ADAPTER_TAIL: &str = r#"fn b(x: fw::BehaviorRef) -> (usize, usize) {
-    (x.0 as usize, x.1 as usize)
-}
-
-fn value(v: fw::Value) -> IrValue {
-    match v {
-        fw::Value::Unit => IrValue::Unit,
-        fw::Value::Bool(x) => IrValue::Bool(x),
-        fw::Value::Int(x) => IrValue::Int(x),
-        fw::Value::Num(x) => IrValue::Num(x),
-        fw::Value::Pos(x, y) => IrValue::Pos(x, y),
-        fw::Value::Pose(x, y, t) => IrValue::Pose(x, y, t),
-        fw::Value::Color(c) => IrValue::Color(c),
-        fw::Value::None => IrValue::None,
-    }
+    (x.state.index(), x.slot.index())
 }
 
 fn devices(r: &fw::Resources) -> Vec<usize> {
-    r.as_slice().iter().map(|&d| d as usize).collect()
+    r.iter().map(fw::Device::index).collect()
 }
 
 /// The firmware's event as the interpreter's `trace::Event`.
 pub fn event(e: fw::Event) -> RtEvent {
     use fw::Event as E;
     match e {
-        E::StateChange { from, to } => RtEvent::StateChange { from: from as usize, to: to as usize },
+        E::StateChange { from, to } => RtEvent::StateChange { from: from.index(), to: to.index() },
         E::Ready { b: x } => RtEvent::Ready { b: b(x) },
         E::Unready { b: x } => RtEvent::Unready { b: b(x) },
         E::Start { b: x } => RtEvent::Start { b: b(x) },
@@ -283,23 +297,23 @@ pub fn event(e: fw::Event) -> RtEvent {
         E::Resume { b: x } => RtEvent::Resume { b: b(x) },
         E::Finish { b: x } => RtEvent::Finish { b: b(x) },
         E::Stop { b: x } => RtEvent::Stop { b: b(x) },
-        E::Block { b: x, resource } => RtEvent::Block { b: b(x), resource: resource as usize },
-        E::Unblock { b: x, resource } => RtEvent::Unblock { b: b(x), resource: resource as usize },
+        E::Block { b: x, resource } => RtEvent::Block { b: b(x), resource: resource.index() },
+        E::Unblock { b: x, resource } => RtEvent::Unblock { b: b(x), resource: resource.index() },
         E::Deadlock { b: x } => RtEvent::Deadlock { b: b(x) },
         E::LockTake { b: x, resources } => RtEvent::LockTake { b: b(x), resources: devices(&resources) },
         E::LockRelease { b: x, resources } => RtEvent::LockRelease { b: b(x), resources: devices(&resources) },
-        E::OpStart { b: x, op } => RtEvent::OpStart { b: b(x), op: op as usize },
-        E::OpEnd { b: x, op } => RtEvent::OpEnd { b: b(x), op: op as usize },
-        E::OpAbort { b: x, op } => RtEvent::OpAbort { b: b(x), op: op as usize },
-        E::SensorFault { sensor } => RtEvent::SensorFault { sensor: sensor as usize },
-        E::OpFault { b: x, op } => RtEvent::OpFault { b: b(x), op: op as usize },
-        E::Command { b: x, actuator, args } => RtEvent::Command {
+        E::OpStart { b: x, op } => RtEvent::OpStart { b: b(x), op: op.index() },
+        E::OpEnd { b: x, op } => RtEvent::OpEnd { b: b(x), op: op.index() },
+        E::OpAbort { b: x, op } => RtEvent::OpAbort { b: b(x), op: op.index() },
+        E::SensorFault { sensor } => RtEvent::SensorFault { sensor: sensor.index() },
+        E::OpFault { b: x, op } => RtEvent::OpFault { b: b(x), op: op.index() },
+        E::Command { b: x, command } => RtEvent::Command {
             b: b(x),
-            actuator: actuator as usize,
-            args: args.as_slice().iter().map(|&v| value(v)).collect(),
+            actuator: command.actuator().index(),
+            args: args(command),
         },
-        E::Save { b: x, device } => RtEvent::Save { b: b(x), device: device as usize },
-        E::Restore { b: x, device } => RtEvent::Restore { b: b(x), device: device as usize },
+        E::Save { b: x, device } => RtEvent::Save { b: b(x), device: device.index() },
+        E::Restore { b: x, device } => RtEvent::Restore { b: b(x), device: device.index() },
     }
 }
 

@@ -6,7 +6,7 @@
 //! Knows the platform part of the IR and the stored-type mapping; must not know the scheduler.
 
 use super::layout::value_ty;
-use super::names::snake;
+use super::names::{snake, variants};
 use super::writer::Writer;
 use crate::ir::{Module, OpIr};
 
@@ -18,6 +18,8 @@ pub struct HalNames {
     pub ops: Vec<(String, String, String)>,
     /// `(save, restore)` per device; `None` unless the device is stateful and preserved.
     pub devices: Vec<Option<(String, String)>>,
+    /// The `Actuator` (and `Command`) variant of each actuator.
+    pub actuator_variants: Vec<String>,
 }
 
 pub fn names(module: &Module) -> HalNames {
@@ -32,6 +34,7 @@ pub fn names(module: &Module) -> HalNames {
     HalNames {
         sensors: p.sensors.iter().map(|s| snake(&s.name)).collect(),
         actuators: p.actuators.iter().map(|a| snake(&a.name)).collect(),
+        actuator_variants: variants(p.actuators.iter().map(|a| a.name.as_str())),
         ops: p
             .ops
             .iter()

@@ -107,6 +107,12 @@ impl Namespace {
     }
 }
 
+/// CamelCase variant names for an enum of `names`, unique within it.
+pub fn variants<'a>(names: impl Iterator<Item = &'a str>) -> Vec<String> {
+    let mut ns = Namespace::default();
+    names.map(|n| ns.fresh(camel(n))).collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -4,14 +4,14 @@
 //!
 //! This file owns the generator's context (`Gen`: the names chosen for params, vars, behaviors
 //! and their locals) and the order of the emitted file. The parts, in the manner of RTIC's
-//! `codegen/`: `tables` (constants and priority tables), `state` (the storage structs and
+//! `codegen/`: `ids` (typed ids of the platform's and program's members), `tables` (priority tables), `state` (the storage structs and
 //! constructor), `dispatch` (the glue the kernel calls), `behaviors` (one state machine per
 //! behavior) and `expr` (expressions, literals, loads and stores).
 //!
 //! Knows the IR and Rust syntax; must not know the AST, the checker or the interpreter's code.
 
 use super::hal::{self, HalNames};
-use super::layout::{self, array, stored, value_ty, StructDef, U16, U32, U8};
+use super::layout::{self, array, stored, value_ty, Layout, StructDef, U16, U32, U8};
 use super::names::{camel, snake, Namespace};
 use super::writer::Writer;
 use crate::analysis::Analysis;
@@ -25,6 +25,7 @@ use crate::types::Type;
 mod behaviors;
 mod dispatch;
 mod expr;
+mod ids;
 mod state;
 mod tables;
 
@@ -54,21 +55,8 @@ struct Gen<'a> {
     params: Vec<String>,
     vars: Vec<String>,
     behaviors: Vec<Vec<BehaviorNames>>,
+    ids: ids::Ids,
     max_behaviors: usize,
-    max_args: usize,
-    /// 32-bit words a kept `for` argument needs: 3 when some actuator takes a `pos` or `pose`
-    /// (which may be passed a pose), else 1.
-    arg_words: usize,
-}
-
-/// 32-bit words of a kept command argument of declared type `ty` (the value passed may be
-/// wider: a pose for a `pos`).
-fn arg_words(ty: &Type) -> usize {
-    match ty {
-        Type::Pos | Type::Pose => 3,
-        Type::Option(inner) => arg_words(inner),
-        _ => 1,
-    }
 }
 
 pub fn generate(m: &Module, analysis: Option<&Analysis>, sources: &SourceMap) -> Generated {
@@ -106,22 +94,6 @@ pub fn generate(m: &Module, analysis: Option<&Analysis>, sources: &SourceMap) ->
         .max()
         .unwrap_or(0)
         .max(1);
-    let max_args = m
-        .platform
-        .actuators
-        .iter()
-        .map(|a| a.params.len())
-        .max()
-        .unwrap_or(0)
-        .max(1);
-    let arg_words = m
-        .platform
-        .actuators
-        .iter()
-        .flat_map(|a| &a.params)
-        .map(|(_, t)| arg_words(t))
-        .max()
-        .unwrap_or(1);
     let g = Gen {
         m,
         analysis,
@@ -130,9 +102,8 @@ pub fn generate(m: &Module, analysis: Option<&Analysis>, sources: &SourceMap) ->
         params,
         vars,
         behaviors,
+        ids: ids::ids(m),
         max_behaviors,
-        max_args,
-        arg_words,
     };
     g.program()
 }
@@ -200,6 +171,7 @@ impl Gen<'_> {
         w.raw(PRELUDE);
         w.blank();
 
+        self.id_enums(&mut w);
         self.tables(&mut w);
         self.events(&mut w);
         w.blank();
@@ -214,7 +186,7 @@ impl Gen<'_> {
             w.blank();
             total = d.layout().size;
         }
-        w.line("/// Size of [`Program`] in bytes: all of the program's RAM (no heap, no stack growth).");
+        w.line("/// Size of [`Program`] in bytes: all of the program's static RAM (no heap; `tick` needs stack on top).");
         w.line(format!("pub const STATE_BYTES: usize = {total};"));
         w.blank();
         self.params_default(&mut w);

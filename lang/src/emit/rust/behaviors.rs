@@ -21,9 +21,10 @@ impl Gen<'_> {
             "fn {}(&mut self, hal: &mut impl Hal, now_ms: u32) {{",
             self.behaviors[s][b].run_fn
         ));
-        w.line(format!("const S: usize = {s};\nconst B: usize = {b};"));
-        w.line("let me = (S as u8, B as u8);");
-        w.line("let _ = me;");
+        w.line(format!(
+            "const I: usize = {b};\nconst B: Slot = Slot::S{b};\n#[allow(dead_code)]\nconst ME: BehaviorRef = {};",
+            self.behavior_ref(s, b)
+        ));
         // The turn budget is the timing model's (`ir::timing::turn_fuel`), shared with the
         // interpreter.
         let fuel = grouped(crate::ir::timing::turn_fuel(beh));
@@ -32,7 +33,7 @@ impl Gen<'_> {
             fuel.replace('_', " ")
         ));
         w.open(format!("for _ in 0..{fuel} {{"));
-        w.open("match self.tasks[B].pc {");
+        w.open("match self.tasks[I].pc {");
         // Where a turn ends, and whether an op keeps its behavior the winner, is the timing
         // model's classification, the table the interpreter keeps too.
         let timing = crate::ir::timing::Clock::of(self.m).body(beh);
@@ -46,7 +47,7 @@ impl Gen<'_> {
         }
         w.open("_ => {");
         w.line("// past the end of the body: finish (lowering always ends a body with `End`)");
-        w.line("self.finish(hal, now_ms, S, B);");
+        w.line("self.finish(hal, now_ms, B);");
         w.line("return;");
         w.close("}");
         w.close("}");
@@ -56,11 +57,11 @@ impl Gen<'_> {
     }
 
     pub(super) fn set_pc(&self, pc: usize) -> String {
-        format!("self.tasks[B].pc = {pc};")
+        format!("self.tasks[I].pc = {pc};")
     }
 
-    /// Evaluate an actuator's arguments into `a0, a1, ...` (left to right); returns the hal call
-    /// arguments and the trace values.
+    /// Evaluate an actuator's arguments into `a0, a1, ...` (left to right) and the
+    /// `Command` they make; returns the hal call's arguments.
     pub(super) fn command_args(
         &self,
         w: &mut Writer,
@@ -68,22 +69,35 @@ impl Gen<'_> {
         args: &[Expr],
         s: usize,
         b: usize,
-    ) -> (Vec<String>, Vec<String>) {
+    ) -> Vec<String> {
         // Lowering converted each argument to its parameter's declared type (D-11), so the
-        // value is passed, and traced, as it is.
-        let _ = actuator;
+        // value is passed, kept and traced as it is.
+        let a = &self.m.platform.actuators[actuator];
         let mut call = Vec::new();
-        let mut vals = Vec::new();
-        for (i, a) in args.iter().enumerate() {
+        let mut fields = Vec::new();
+        for (i, (e, (pn, t))) in args.iter().zip(&a.params).enumerate() {
             w.line(format!(
                 "let a{i}: {} = {};",
-                value_ty(&a.ty),
-                bare(&self.expr(a, s, b))
+                value_ty(&e.ty),
+                bare(&self.expr(e, s, b))
             ));
             call.push(format!("a{i}"));
-            vals.push(to_value(&format!("a{i}"), &a.ty));
+            fields.push(format!(
+                "{}: {}",
+                snake(pn),
+                bare(&store(format!("a{i}"), t))
+            ));
         }
-        (call, vals)
+        let v = &self.ids.actuators[actuator];
+        if fields.is_empty() {
+            w.line(format!("let command = Command::{v};"));
+        } else {
+            w.line(format!(
+                "let command = Command::{v} {{ {} }};",
+                fields.join(", ")
+            ));
+        }
+        call
     }
 
     pub(super) fn instr(
@@ -108,16 +122,13 @@ impl Gen<'_> {
                 w.line(next);
             }
             Instr::Command { actuator, args } => {
-                let (call, vals) = self.command_args(w, *actuator, args, s, b);
+                let call = self.command_args(w, *actuator, args, s, b);
                 w.line(format!(
                     "hal.{}({});",
                     self.hal.actuators[*actuator],
                     call.join(", ")
                 ));
-                w.line(format!(
-                    "hal.event(now_ms, Event::Command {{ b: me, actuator: {actuator}, args: Args::of(&[{}]) }});",
-                    vals.join(", ")
-                ));
+                w.line("hal.event(now_ms, Event::Command { b: ME, command });");
                 w.line(next);
             }
             Instr::CommandFor {
@@ -125,8 +136,8 @@ impl Gen<'_> {
                 args,
                 duration,
             } => {
-                w.open("if self.tasks[B].flags & STEP == 0 {");
-                let (call, vals) = self.command_args(w, *actuator, args, s, b);
+                w.open("if !self.tasks[I].flags.has(Flags::STEP) {");
+                let call = self.command_args(w, *actuator, args, s, b);
                 w.line(format!(
                     "let ms = secs_to_ms({});",
                     bare(&self.expr(duration, s, b))
@@ -136,12 +147,8 @@ impl Gen<'_> {
                     self.hal.actuators[*actuator],
                     call.join(", ")
                 ));
-                w.line(format!("let args = Args::of(&[{}]);", vals.join(", ")));
-                w.line(format!(
-                    "hal.event(now_ms, Event::Command {{ b: me, actuator: {actuator}, args }});"
-                ));
-                w.line(format!("self.tasks[B].for_actuator = {actuator};"));
-                w.line("self.tasks[B].for_args = Kept::of(&args);");
+                w.line("hal.event(now_ms, Event::Command { b: ME, command });");
+                w.line("self.tasks[I].for_command = Some(command);");
                 w.line("self.begin_step(B, now_ms, ms);");
                 w.close("}");
                 w.open("if !self.step_done(B, now_ms) {");
@@ -152,7 +159,8 @@ impl Gen<'_> {
             Instr::Call { op, args, dest } => {
                 let o = &self.m.platform.ops[*op];
                 let (start, poll, _) = &self.hal.ops[*op];
-                w.open("if self.tasks[B].flags & OP == 0 {");
+                let op_id = format!("Op::{}", self.ids.ops[*op]);
+                w.open("if self.tasks[I].op.is_none() {");
                 let mut call = Vec::new();
                 for (i, a) in args.iter().enumerate() {
                     w.line(format!(
@@ -166,8 +174,7 @@ impl Gen<'_> {
                 call.push(o.takes_ms.to_string());
                 w.line(format!("hal.{start}({});", call.join(", ")));
                 w.line(format!(
-                    "self.op_started(hal, now_ms, S, B, {op}, {}, {});",
-                    t.keeps_winner,
+                    "self.op_started(hal, now_ms, B, {op_id}, {});",
                     crate::ir::timing::Clock::of(self.m).op_due_ms(*op)
                 ));
                 if t.ends_turn {
@@ -185,13 +192,13 @@ impl Gen<'_> {
                 w.line("Poll::Pending if !self.op_overdue(B, now_ms) => return,");
                 w.open("Poll::Pending => {");
                 w.line(format!("hal.{abort}();"));
-                w.line("self.op_faulted(hal, now_ms, S, B);");
+                w.line(format!("self.op_faulted(hal, now_ms, B, {op_id});"));
                 if let Some(r) = ret {
                     w.line(value_lit(&Value::zero(r), r));
                 }
                 w.close("}");
                 w.open(format!("Poll::Ready({bind}) => {{"));
-                w.line("self.op_ended(hal, now_ms, S, B);");
+                w.line(format!("self.op_ended(hal, now_ms, B, {op_id});"));
                 if ret.is_some() {
                     w.line("v");
                 }
@@ -237,7 +244,7 @@ impl Gen<'_> {
                 w.line(next);
             }
             Instr::Wait { duration } => {
-                w.open("if self.tasks[B].flags & STEP == 0 {");
+                w.open("if !self.tasks[I].flags.has(Flags::STEP) {");
                 w.line(format!(
                     "let ms = secs_to_ms({});",
                     bare(&self.expr(duration, s, b))
@@ -258,7 +265,7 @@ impl Gen<'_> {
             Instr::Jump { target } => w.line(self.set_pc(*target)),
             Instr::Branch { cond, then, els } => {
                 w.line(format!(
-                    "self.tasks[B].pc = if {} {{ {then} }} else {{ {els} }};",
+                    "self.tasks[I].pc = if {} {{ {then} }} else {{ {els} }};",
                     bare(&self.expr(cond, s, b))
                 ));
             }
@@ -302,8 +309,8 @@ impl Gen<'_> {
             }
             Instr::Lock { resources } => {
                 w.open(format!(
-                    "if !self.lock(hal, now_ms, S, B, &{}) {{",
-                    u8_list(resources)
+                    "if !self.lock(hal, now_ms, B, &{}) {{",
+                    self.devices_list(resources)
                 ));
                 w.line("return; // blocked (rule D-13)");
                 w.close("}");
@@ -311,25 +318,23 @@ impl Gen<'_> {
             }
             Instr::Unlock { resources } => {
                 w.line(format!(
-                    "self.unlock(hal, now_ms, S, B, &{});",
-                    u8_list(resources)
+                    "self.unlock(hal, now_ms, B, &{});",
+                    self.devices_list(resources)
                 ));
                 w.line(next);
             }
             Instr::Goto { state } => {
-                w.line("self.finish(hal, now_ms, S, B);");
-                w.line(format!(
-                    "self.goto = {state}; // {}",
-                    self.m
-                        .states
-                        .get(*state)
-                        .map(|s| s.name.as_str())
-                        .unwrap_or("?")
-                ));
+                w.line("self.finish(hal, now_ms, B);");
+                // A state out of range (only hand-built IR) restarts the current one, as the
+                // interpreter does.
+                match self.ids.states.get(*state) {
+                    Some(v) => w.line(format!("self.goto = Some(State::{v});")),
+                    None => w.line("self.goto = Some(self.state);"),
+                }
                 w.line("return;");
             }
             Instr::End => {
-                w.line("self.finish(hal, now_ms, S, B);");
+                w.line("self.finish(hal, now_ms, B);");
                 w.line("return;");
             }
         }

@@ -87,26 +87,6 @@ pub(super) fn load(code: String, ty: &Type) -> String {
     }
 }
 
-/// The trace `Value` of value-typed code.
-pub(super) fn to_value(code: &str, ty: &Type) -> String {
-    match ty {
-        Type::Bool => format!("Value::Bool({code})"),
-        Type::Int => format!("Value::Int({code})"),
-        t if is_f32(t) => format!("Value::Num({code})"),
-        Type::Pos => format!("Value::Pos({code}.x, {code}.y)"),
-        Type::Pose => format!("Value::Pose({code}.x, {code}.y, {code}.theta)"),
-        Type::Color => format!("Value::Color({code})"),
-        Type::Option(inner) => {
-            format!(
-                "match {code} {{ Some(v) => {}, None => Value::None }}",
-                to_value("v", inner)
-            )
-        }
-        Type::NoneLit => "Value::None".into(),
-        _ => "Value::Unit".into(),
-    }
-}
-
 impl Gen<'_> {
     pub(super) fn place_code(&self, p: Place, s: usize, b: usize) -> String {
         match p {
@@ -336,11 +316,6 @@ pub(super) fn bare(code: &str) -> &str {
         c = &c[1..c.len() - 1];
     }
     c
-}
-
-pub(super) fn u8_list(items: &[usize]) -> String {
-    let v: Vec<String> = items.iter().map(|d| d.to_string()).collect();
-    format!("[{}]", v.join(", "))
 }
 
 pub(super) fn zero_stored(ty: &Type) -> String {

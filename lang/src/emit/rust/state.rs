@@ -7,15 +7,6 @@ use super::*;
 impl Gen<'_> {
     pub(super) fn task_def(&self) -> StructDef {
         let n_dev = self.m.platform.devices.len();
-        let mut kept = StructDef::new("Kept");
-        kept.field(
-            "words",
-            "",
-            array(array(U32, self.arg_words), self.max_args),
-            "",
-        );
-        kept.field("tags", "", array(U8, self.max_args), "");
-        kept.field("len", "", U8, "");
         let mut t = StructDef::new("Task");
         t.field(
             "wake_ms",
@@ -41,32 +32,34 @@ impl Gen<'_> {
             array(layout::F32, n_dev),
             "Saved state of each preserved device (rule D-7).",
         );
+        let command = self.command_def().layout();
         t.field(
-            "for_args",
-            "Kept",
-            kept.layout(),
+            "for_command",
+            "Option<Command>",
+            // The niche: `Option<Command>` is the size of `Command`, its tag has spare values
+            // (none for a platform without actuators: then both are empty).
+            command,
             "The command of the `for` in progress, re-latched on resume (rule D-12).",
         );
         t.field("pc", "u16", U16, "Next instruction (rule D-8).");
-        t.field("status", "u8", U8, "IDLE, READY or STARTED.");
+        t.field("status", "Status", U8, "Idle, ready or started (rule D-3).");
         t.field(
             "flags",
-            "u8",
+            "Flags",
             U8,
-            "PAUSED, BLOCKED, STEP, OP, ATOMIC, RESTORING, EVER_STARTED, ARMED.",
+            "What it is in the middle of: paused, a timed step, its restore step; started or armed since its state was entered.",
         );
         t.field(
             "blocked_on",
-            "u8",
-            U8,
-            "The resource it is blocked on (NONE if not blocked, rule D-13).",
+            "Option<Device>",
+            self.opt_id(self.m.platform.devices.len()),
+            "The resource it is blocked on, if it is (rule D-13).",
         );
-        t.field("op", "u8", U8, "The op in progress (rule D-15).");
         t.field(
-            "for_actuator",
-            "u8",
-            U8,
-            "The actuator of the `for` in progress, NONE otherwise.",
+            "op",
+            "Option<Op>",
+            self.opt_id(self.m.platform.ops.len()),
+            "The op in progress, if one is (rules D-15, D-takes).",
         );
         t
     }
@@ -150,20 +143,20 @@ impl Gen<'_> {
         );
         program.field(
             "holder",
-            "[u8; N_DEVICES]",
+            "[Option<Slot>; N_DEVICES]",
             array(U8, m.platform.devices.len()),
-            "The behavior holding each resource, NONE if free.",
+            "The behavior holding each resource, if one does.",
         );
-        program.field("state", "u8", U8, "The current state.");
+        program.field("state", "State", U8, "The current state.");
         program.field(
             "goto",
-            "u8",
+            "Option<State>",
             U8,
-            "The state a `goto` of this tick switches to, NONE if none (rule D-19).",
+            "The state a `goto` of this tick switches to, if one did (rule D-19).",
         );
         program.field(
             "last",
-            "u8",
+            "Option<Slot>",
             U8,
             "The behavior that ran most recently (rules D-6, D-7).",
         );
@@ -209,22 +202,17 @@ impl Gen<'_> {
         w.close("}");
         if d.name == "Task" {
             w.blank();
-            w.line("pub const IDLE: u8 = 0;\npub const READY: u8 = 1;\npub const STARTED: u8 = 2;");
-            w.line("/// Paused by a preemption since it last ran (rule D-7).\npub const PAUSED: u8 = 1;");
-            w.line("/// Waiting in a `Lock` (rule D-13).\npub const BLOCKED: u8 = 2;");
-            w.line("/// A timed step at `pc` has begun (rule D-10).\npub const STEP: u8 = 4;");
-            w.line("/// An op is in progress (rule D-15).\npub const OP: u8 = 8;");
-            w.line("/// ... and it keeps its behavior the winner: atomic and timed (rule D-6).\npub const ATOMIC: u8 = 16;");
-            w.line("/// In its restore step (rule D-9).\npub const RESTORING: u8 = 32;");
-            w.line("/// Started since its state was entered (`every`, `after`, rule D-3).\npub const EVER_STARTED: u8 = 64;");
-            w.line("/// `last_start_ms` holds the state's entry time, until the first start (`after`, rule D-3).\npub const ARMED: u8 = 128;");
-            w.blank();
-            w.open("impl Task {");
-            w.open("pub const IDLE: Task = Task {");
-            w.line("wake_ms: 0,\nrestore_until_ms: 0,\nlast_start_ms: 0,\nsaved: [0.0; N_DEVICES],\nfor_args: Kept::EMPTY,");
-            w.line("pc: 0,\nstatus: IDLE,\nflags: 0,\nblocked_on: NONE,\nop: NONE,\nfor_actuator: NONE,");
-            w.close("};");
-            w.close("}");
+            w.line(TASK_TYPES);
+        }
+    }
+
+    /// Layout of `Option<E>` for an id enum of `n` members: one byte (the niche), none for an
+    /// empty enum.
+    pub(super) fn opt_id(&self, n: usize) -> layout::Layout {
+        if n == 0 {
+            layout::Layout::new(0, 1)
+        } else {
+            U8
         }
     }
 
@@ -273,17 +261,79 @@ impl Gen<'_> {
             w.line(format!("{name}: {},", zero_stored(&sn.ty)));
         }
         w.close("},");
-        w.line("holder: [NONE; N_DEVICES],");
-        w.line(format!("state: {},", m.initial));
-        w.line("goto: NONE,");
-        w.line("last: NONE,");
+        w.line("holder: [None; N_DEVICES],");
+        w.line(format!("state: {},", self.state_id(m.initial)));
+        w.line("goto: None,");
+        w.line("last: None,");
         w.close("}");
         w.close("}");
         w.blank();
-        w.line("/// The current state (see the state constants).");
-        w.open("pub fn state(&self) -> u8 {");
+        w.line("/// The current state.");
+        w.open("pub fn state(&self) -> State {");
         w.line("self.state");
         w.close("}");
         w.close("}");
     }
 }
+
+/// `Status`, `Flags` and `Task::IDLE`, the same for every program.
+const TASK_TYPES: &str = r#"/// Where a behavior is in its life (rule D-3).
+#[repr(u8)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Status {
+    /// Its trigger does not hold (or it has not been evaluated).
+    Idle,
+    /// Its trigger holds; it has not started.
+    Ready,
+    /// It has started and not finished: it may be running, paused or blocked.
+    Started,
+}
+
+/// What a started behavior is in the middle of, one bit each (a `Task` keeps them in one
+/// byte; the op in progress and the resource it is blocked on are `Task::op` and
+/// `Task::blocked_on`).
+#[repr(transparent)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub struct Flags(u8);
+
+impl Flags {
+    pub const NONE: Flags = Flags(0);
+    /// Paused by a preemption since it last ran (rule D-7).
+    pub const PAUSED: Flags = Flags(1);
+    /// A timed step at `pc` has begun (rule D-10): `wake_ms` is its end.
+    pub const STEP: Flags = Flags(2);
+    /// In its restore step (rule D-9): `restore_until_ms` is its end.
+    pub const RESTORING: Flags = Flags(4);
+    /// Started since its state was entered (`every`, `after`, rule D-3).
+    pub const EVER_STARTED: Flags = Flags(8);
+    /// `last_start_ms` holds the state's entry time, until the first start (`after`, rule D-3).
+    pub const ARMED: Flags = Flags(16);
+    pub const fn has(self, f: Flags) -> bool {
+        self.0 & f.0 != 0
+    }
+    pub fn set(&mut self, f: Flags) {
+        self.0 |= f.0;
+    }
+    pub fn clear(&mut self, f: Flags) {
+        self.0 &= !f.0;
+    }
+    /// Only those of `f` that are set.
+    pub const fn only(self, f: Flags) -> Flags {
+        Flags(self.0 & f.0)
+    }
+}
+
+impl Task {
+    pub const IDLE: Task = Task {
+        wake_ms: 0,
+        restore_until_ms: 0,
+        last_start_ms: 0,
+        saved: [0.0; N_DEVICES],
+        for_command: None,
+        pc: 0,
+        status: Status::Idle,
+        flags: Flags::NONE,
+        blocked_on: None,
+        op: None,
+    };
+}"#;
