@@ -89,6 +89,15 @@ impl<T: Opaque> Opaque for Option<T> {
         }
     }
 }
+impl<T: Opaque> Opaque for Result<T, ()> {
+    fn opaque() -> Result<T, ()> {
+        if !word().is_multiple_of(7) {
+            Ok(T::opaque())
+        } else {
+            Err(())
+        }
+    }
+}
 impl<T: Opaque> Opaque for Poll<T> {
     fn opaque() -> Poll<T> {
         if word().is_multiple_of(3) {

@@ -64,6 +64,8 @@ pub enum PortCall {
     Command(usize, Vec<mindart_lang::ir::Value>),
     OpStart(usize, Vec<mindart_lang::ir::Value>, u32, u32),
     OpPoll(usize, u32, Option<mindart_lang::ir::Value>),
+    /// The poll found the op failed (rule D-op-fault).
+    OpFailed(usize, u32),
     OpAbort(usize),
     Save(usize, f32),
     Restore(usize, f32),
@@ -102,6 +104,7 @@ impl PortCall {
                 "op_poll {o} {now} {}",
                 r.as_ref().map_or("running".into(), value_key)
             ),
+            PortCall::OpFailed(o, now) => format!("op_poll {o} {now} failed"),
             PortCall::OpAbort(o) => format!("op_abort {o}"),
             PortCall::Save(d, s) => format!("save {d} {:08x}", s.to_bits()),
             PortCall::Restore(d, s) => format!("restore {d} {:08x}", s.to_bits()),
@@ -152,11 +155,11 @@ impl<P: mindart_runtime::port::RobotPort> mindart_runtime::port::RobotPort for L
     }
     fn op_poll(&mut self, op: usize, now: u32) -> mindart_runtime::port::OpStatus {
         let r = self.inner.op_poll(op, now);
-        let v = match r {
-            mindart_runtime::port::OpStatus::Done(v) => Some(v),
-            mindart_runtime::port::OpStatus::Running => None,
-        };
-        self.log.push(PortCall::OpPoll(op, now, v));
+        self.log.push(match r {
+            mindart_runtime::port::OpStatus::Done(v) => PortCall::OpPoll(op, now, Some(v)),
+            mindart_runtime::port::OpStatus::Running => PortCall::OpPoll(op, now, None),
+            mindart_runtime::port::OpStatus::Failed => PortCall::OpFailed(op, now),
+        });
         r
     }
     fn op_abort(&mut self, op: usize) {
@@ -196,4 +199,46 @@ pub fn first_log_difference(interp: &[PortCall], firmware: &[PortCall]) -> Optio
             firmware.get(i).map(PortCall::key)
         )
     })
+}
+
+/// A port whose op `op` fails instead of finishing: each poll that would answer `Done` answers
+/// `Failed` (rule D-op-fault), the driver of a camera that reports an error, say.
+pub struct FailingOp<P> {
+    pub inner: P,
+    pub op: usize,
+}
+
+impl<P: mindart_runtime::port::RobotPort> mindart_runtime::port::RobotPort for FailingOp<P> {
+    fn read_sensor(&mut self, s: usize) -> mindart_lang::ir::Value {
+        self.inner.read_sensor(s)
+    }
+    fn try_read_sensor(&mut self, s: usize) -> Option<mindart_lang::ir::Value> {
+        self.inner.try_read_sensor(s)
+    }
+    fn command(&mut self, a: usize, args: &[mindart_lang::ir::Value]) {
+        self.inner.command(a, args)
+    }
+    fn op_start(&mut self, op: usize, args: &[mindart_lang::ir::Value], now: u32, bound: u32) {
+        self.inner.op_start(op, args, now, bound)
+    }
+    fn op_poll(&mut self, op: usize, now: u32) -> mindart_runtime::port::OpStatus {
+        match self.inner.op_poll(op, now) {
+            mindart_runtime::port::OpStatus::Done(_) if op == self.op => {
+                mindart_runtime::port::OpStatus::Failed
+            }
+            r => r,
+        }
+    }
+    fn op_abort(&mut self, op: usize) {
+        self.inner.op_abort(op)
+    }
+    fn save_device(&mut self, d: usize) -> mindart_runtime::port::DeviceState {
+        self.inner.save_device(d)
+    }
+    fn restore_device(&mut self, d: usize, s: mindart_runtime::port::DeviceState) {
+        self.inner.restore_device(d, s)
+    }
+    fn random_unit(&mut self) -> f32 {
+        self.inner.random_unit()
+    }
 }

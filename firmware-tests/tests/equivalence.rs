@@ -255,6 +255,66 @@ fn f2_a_stuck_op_faults_in_the_firmware_as_in_the_interpreter() {
     assert_eq!(calls.iter().filter(|c| *c == "op_abort 0").count(), 1);
 }
 
+/// D-op-fault in both runtimes: on a port whose `localize` reports failure when it is done
+/// (5 s, its duration in the script), the interpreter and the firmware record `OpFault` at
+/// 5 s, do not abort the op (it is over), take the failure value's `else` arm
+/// (`drive(0, 0)`), and make the same port calls.
+#[test]
+fn f2_a_failed_op_faults_in_the_firmware_as_in_the_interpreter() {
+    use firmware_tests::{first_log_difference, FailingOp, LogPort, PortCall};
+    use mindart_runtime::trace::Event;
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/stuck_op.mbl");
+    let (module, _) = fixtures::load(&fixtures::Origin::File(path)).expect("stuck_op checks");
+    let script = "seed = 1\n[[op]]\nname = \"localize\"\nresults = [[1.0, 2.0, 0.5]]\n";
+    let until = 8_000;
+    let new_port = || {
+        LogPort::new(FailingOp {
+            inner: ScriptedPort::from_toml(&module, script).expect("binds"),
+            op: 0,
+        })
+    };
+    let mut port = new_port();
+    let mut interp = Interp::new(&module);
+    let mut trace = VecTrace::default();
+    let mut now = 0;
+    while now < until {
+        port.log.push(PortCall::Tick(now));
+        port.inner.inner.set_time(now);
+        interp.tick(&mut port, now, DT, &mut trace);
+        now += DT;
+    }
+    let want = trace.events;
+    let want_calls = port.log;
+    let mut port = new_port();
+    let got = firmware_tests::ex_stuck_op::adapter::run(&mut port, until, DT, 0, &mut |p, now| {
+        p.log.push(PortCall::Tick(now));
+        p.inner.inner.set_time(now)
+    });
+    assert_eq!(first_difference(&want, &got), None);
+    if let Some(d) = first_log_difference(&want_calls, &port.log) {
+        panic!("{d}");
+    }
+    let faults: Vec<u32> = want
+        .iter()
+        .filter(|e| e.event == Event::OpFault { b: (0, 1), op: 0 })
+        .map(|e| e.t_ms)
+        .collect();
+    assert_eq!(faults, vec![5_000]);
+    assert!(!want.iter().any(|e| matches!(e.event, Event::OpEnd { .. })));
+    let keys: Vec<String> = port.log.iter().map(PortCall::key).collect();
+    assert_eq!(keys.iter().filter(|c| *c == "op_abort 0").count(), 0);
+    assert_eq!(keys.iter().filter(|c| c.ends_with(" failed")).count(), 1);
+    let stop = want.iter().find(|e| {
+        matches!(&e.event, Event::Command { b: (0, 1), actuator: 0, args }
+            if args == &[Value::Num(0.0), Value::Num(0.0)])
+    });
+    assert_eq!(
+        stop.map(|e| e.t_ms),
+        Some(5_000),
+        "the else arm runs at once"
+    );
+}
+
 /// D-sensor-fault in the firmware: `bump_front` fails from 1 s to 3 s; the HAL's `Err` is
 /// recorded as `SensorFault` each tick and the zero stands in, as in the interpreter (same
 /// trace, same port calls).

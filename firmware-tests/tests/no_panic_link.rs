@@ -24,8 +24,8 @@ use std::path::PathBuf;
 /// bytes), the figures `docs/firmware.md` quotes; the test fails when a measurement is more
 /// than a quarter off, so they stay current.
 const FORAGER_MEASURED: [(&str, u32, u32); 2] = [
-    ("thumbv7em-none-eabihf", 22378, 288),
-    ("thumbv6m-none-eabi", 22504, 476),
+    ("thumbv7em-none-eabihf", 23930, 280),
+    ("thumbv6m-none-eabi", 23872, 484),
 ];
 
 fn linked(name: &str) -> Linked {

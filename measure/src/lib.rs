@@ -126,6 +126,11 @@ impl<T: Opaque> Opaque for Option<T> {
         if word() & 1 != 0 { Some(T::opaque()) } else { None }
     }
 }
+impl<T: Opaque> Opaque for Result<T, ()> {
+    fn opaque() -> Result<T, ()> {
+        if word() & 4 != 0 { Ok(T::opaque()) } else { Err(()) }
+    }
+}
 impl<T: Opaque> Opaque for Poll<T> {
     fn opaque() -> Poll<T> {
         if word() & 1 != 0 { Poll::Ready(T::opaque()) } else { Poll::Pending }

@@ -16,6 +16,9 @@ pub struct DeviceState(pub f32);
 pub enum OpStatus {
     Running,
     Done(Value),
+    /// The driver reports that the op failed: it is over and yields its failure value, with
+    /// an `OpFault` event (rule D-op-fault; the firmware's `Poll::Ready(Err(_))`).
+    Failed,
 }
 
 pub trait RobotPort {
@@ -30,7 +33,7 @@ pub trait RobotPort {
     fn command(&mut self, actuator: ActuatorId, args: &[Value]);
     /// Start an op at `now_ms`; `bound_ms` is its `takes` bound (the op must end by then).
     fn op_start(&mut self, op: OpId, args: &[Value], now_ms: u32, bound_ms: u32);
-    /// Poll the op started last; `Done` at or before `start + bound_ms`.
+    /// Poll the op started last; `Done` (or `Failed`) at or before `start + bound_ms`.
     fn op_poll(&mut self, op: OpId, now_ms: u32) -> OpStatus;
     /// Abort the op in progress (its behavior was preempted; rule D-op).
     fn op_abort(&mut self, op: OpId);

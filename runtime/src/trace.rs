@@ -89,7 +89,7 @@ pub enum Event {
         sensor: SensorId,
     },
     /// D-takes: the op was still running at its bound; it was aborted and gave its failure
-    /// value.
+    /// value. D-op-fault: the driver reported that it failed; it gave its failure value.
     OpFault {
         b: BehaviorRef,
         op: OpId,

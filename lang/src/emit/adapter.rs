@@ -127,15 +127,16 @@ pub fn port_adapter(module: &Module) -> String {
         ));
         w.close("}");
         w.open(format!(
-            "fn {poll}(&mut self, now_ms: u32) -> Poll<{}> {{",
+            "fn {poll}(&mut self, now_ms: u32) -> Poll<Result<{}, ()>> {{",
             hal::op_result_ty(o)
         ));
         w.open(format!("match self.port.op_poll({i}, now_ms) {{"));
         w.line("OpStatus::Running => Poll::Pending,");
+        w.line("OpStatus::Failed => Poll::Ready(Err(())),");
         let ret = o.ret.clone().unwrap_or(Type::Unit);
         let bind = if o.ret.is_some() { "v" } else { "_" };
         w.line(format!(
-            "OpStatus::Done({bind}) => Poll::Ready({}),",
+            "OpStatus::Done({bind}) => Poll::Ready(Ok({})),",
             from_ir(&ret, "v")
         ));
         w.close("}");
@@ -217,13 +218,14 @@ pub fn probe_board(module: &Module) -> String {
     w.line("pub struct Board;");
     w.blank();
     w.open("impl fw::Hal for Board {");
-    w.line("type Error = core::convert::Infallible;");
+    // Reads and ops may fail too, so the failure paths are in the link (F-7).
+    w.line("type Error = ();");
     for (s, name) in p.sensors.iter().zip(&n.sensors) {
         w.open(format!(
             "fn {name}(&mut self) -> Result<{}, Self::Error> {{",
             value_ty(&s.ty)
         ));
-        w.line("Ok(Opaque::opaque())");
+        w.line("Opaque::opaque()");
         w.close("}");
     }
     let sig = |params: &[(String, Type)]| -> (Vec<String>, Vec<String>) {
@@ -249,7 +251,7 @@ pub fn probe_board(module: &Module) -> String {
         w.line(format!("sink(({},));", vals.join(", ")));
         w.close("}");
         w.open(format!(
-            "fn {poll}(&mut self, now_ms: u32) -> Poll<{}> {{",
+            "fn {poll}(&mut self, now_ms: u32) -> Poll<Result<{}, Self::Error>> {{",
             hal::op_result_ty(o)
         ));
         w.line("sink(now_ms);");

@@ -88,7 +88,10 @@ pub fn write_trait(w: &mut Writer, module: &Module, n: &HalNames) {
     w.line("/// caller of `tick`.");
     w.open("pub trait Hal {");
     w.line("/// A driver's error. A failed sensor read is recorded (`Event::SensorFault`) and the");
-    w.line("/// program sees the sensor type's zero for that tick (rule D-sensor-fault).");
+    w.line(
+        "/// program sees the sensor type's zero for that tick (rule D-sensor-fault); a failed op",
+    );
+    w.line("/// is recorded (`Event::OpFault`) and yields its failure value (rule D-op-fault).");
     w.line("type Error;");
     for (s, name) in p.sensors.iter().zip(&n.sensors) {
         w.line(format!(
@@ -127,9 +130,12 @@ pub fn write_trait(w: &mut Writer, module: &Module, n: &HalNames) {
             o.name, o.takes_ms
         ));
         w.line(format!("fn {start}(&mut self, {});", params.join(", ")));
-        w.line(format!("/// op `{}`: `Ready` once it is done.", o.name));
         w.line(format!(
-            "fn {poll}(&mut self, now_ms: u32) -> Poll<{}>;",
+            "/// op `{}`: `Ready(Ok(_))` once it is done, `Ready(Err(_))` if it failed (rule D-op-fault).",
+            o.name
+        ));
+        w.line(format!(
+            "fn {poll}(&mut self, now_ms: u32) -> Poll<Result<{}, Self::Error>>;",
             op_result_ty(o)
         ));
         w.line(format!(

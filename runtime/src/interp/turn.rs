@@ -124,6 +124,12 @@ impl<'m> Interp<'m> {
                             trace_ev(trace, now, || Event::OpEnd { b, op: *op });
                             v
                         }
+                        OpStatus::Failed => {
+                            // D-op-fault: the driver says it failed; the op is over (nothing
+                            // to abort) and yields the same failure value as a cut-off one.
+                            trace_ev(trace, now, || Event::OpFault { b, op: *op });
+                            ret.map_or(Value::Unit, Value::zero)
+                        }
                     };
                     self.rt[bi].op_active = false;
                     self.rt[bi].wake = None;

@@ -197,7 +197,14 @@ impl Gen<'_> {
                     w.line(value_lit(&Value::zero(r), r));
                 }
                 w.close("}");
-                w.open(format!("Poll::Ready({bind}) => {{"));
+                // D-op-fault: the driver says it failed: over, nothing to abort, the same value.
+                w.open("Poll::Ready(Err(_)) => {");
+                w.line(format!("self.op_faulted(hal, now_ms, B, {op_id});"));
+                if let Some(r) = ret {
+                    w.line(value_lit(&Value::zero(r), r));
+                }
+                w.close("}");
+                w.open(format!("Poll::Ready(Ok({bind})) => {{"));
                 w.line(format!("self.op_ended(hal, now_ms, B, {op_id});"));
                 if ret.is_some() {
                     w.line("v");
