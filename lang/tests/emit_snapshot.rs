@@ -64,7 +64,9 @@ fn f1_comments_name_the_source_lines() {
         "no source-line comments"
     );
     assert!(program.contains("fn localize_start(&mut self, now_ms: u32, bound_ms: u32);"));
-    assert!(program.contains("fn localize_poll(&mut self, now_ms: u32) -> Poll<Option<Pose>>;"));
+    assert!(program.contains(
+        "fn localize_poll(&mut self, now_ms: u32) -> Poll<Result<Option<Pose>, Self::Error>>;"
+    ));
     assert!(program.contains("fn drive(&mut self, left: f32, right: f32);"));
     assert!(program.contains("fn save_turret(&mut self) -> f32;"));
     assert!(
