@@ -53,6 +53,7 @@ fn main() {
             ("mathf.rs", "src/mathf.rs"),
             ("sem.rs", "src/sem.rs"),
             ("program.rs", "src/program.rs"),
+            ("mock.rs", "src/mock.rs"),
         ] {
             write(&dir.join(file), krate.file(rel).unwrap_or_default());
         }
@@ -64,7 +65,7 @@ fn main() {
         let d = dir.display();
         let _ = writeln!(
             index,
-            "/// Firmware of test program `{name}`.\npub mod {name} {{\n    #[path = \"{d}/mathf.rs\"]\n    #[allow(clippy::all)]\n    pub mod mathf;\n    #[path = \"{d}/sem.rs\"]\n    #[allow(clippy::all)]\n    pub mod sem;\n    #[path = \"{d}/program.rs\"]\n    #[deny(warnings)]\n    #[allow(clippy::all)]\n    pub mod program;\n    #[path = \"{d}/adapter.rs\"]\n    #[allow(clippy::all)]\n    pub mod adapter;\n    /// The link test's board over the deterministic stream of `crate::det` (qemu comparison).\n    pub mod det {{\n        pub use super::program as fw;\n        pub use crate::det::{{sink, Opaque}};\n        #[path = \"{d}/board.rs\"]\n        #[allow(clippy::all)]\n        pub mod board;\n    }}\n}}\n"
+            "/// Firmware of test program `{name}`.\npub mod {name} {{\n    #[path = \"{d}/mathf.rs\"]\n    #[allow(clippy::all)]\n    pub mod mathf;\n    #[path = \"{d}/sem.rs\"]\n    #[allow(clippy::all)]\n    pub mod sem;\n    #[path = \"{d}/program.rs\"]\n    #[deny(warnings)]\n    #[allow(clippy::all)]\n    pub mod program;\n    #[path = \"{d}/mock.rs\"]\n    #[deny(warnings)]\n    #[allow(clippy::all)]\n    pub mod mock;\n    #[path = \"{d}/adapter.rs\"]\n    #[allow(clippy::all)]\n    pub mod adapter;\n    /// The link test's board over the deterministic stream of `crate::det` (qemu comparison).\n    pub mod det {{\n        pub use super::program as fw;\n        pub use crate::det::{{sink, Opaque}};\n        #[path = \"{d}/board.rs\"]\n        #[allow(clippy::all)]\n        pub mod board;\n    }}\n}}\n"
         );
         let _ = writeln!(table, "    ({name:?}, {}),", krate.state_bytes);
         let _ = writeln!(

@@ -1,6 +1,7 @@
 //! Rule F-1/F-3 on the real thing: the forager's emitted crate, written by `write_crate` as
 //! `mindartc build` writes it, builds on its own as a `no_std` library with zero warnings
-//! (`-D warnings`), and its own test (`size_of::<Program>() == STATE_BYTES`) passes.
+//! (`-D warnings`), and its own tests (`size_of::<Program>() == STATE_BYTES`, and the two of
+//! its mock board, rule F-8) pass.
 
 use std::process::Command;
 
@@ -32,7 +33,7 @@ fn f1_f3_forager_crate_builds_warning_free_and_its_size_test_passes() {
         "emitted crate failed to build or test:\n{text}"
     );
     assert!(
-        text.contains("1 passed"),
-        "the size test did not run:\n{text}"
+        text.contains("3 passed"),
+        "the size test and the mock board's two tests (F-8) did not all run:\n{text}"
     );
 }

@@ -9,6 +9,7 @@
 pub mod adapter;
 mod hal;
 pub mod layout;
+pub mod mock;
 mod names;
 mod rust;
 mod writer;
@@ -94,11 +95,11 @@ pub fn emit_rust(
     let g = rust::generate(module, Some(analysis), sources);
     let lib_name = crate_name.replace('-', "_");
     let cargo = format!(
-        "[package]\nname = \"{crate_name}\"\nversion = \"0.1.0\"\nedition = \"2021\"\ndescription = \"Firmware for MBL program {}, emitted by mindartc\"\npublish = false\n\n[lib]\nname = \"{lib_name}\"\npath = \"src/lib.rs\"\n\n[dependencies]\n\n# A stand-alone crate, not a member of an enclosing workspace.\n[workspace]\n",
+        "[package]\nname = \"{crate_name}\"\nversion = \"0.1.0\"\nedition = \"2021\"\ndescription = \"Firmware for MBL program {}, emitted by mindartc\"\npublish = false\n\n[lib]\nname = \"{lib_name}\"\npath = \"src/lib.rs\"\n\n[dependencies]\n\n[features]\n# `mock`: the mock board of `src/mock.rs` for host tests (uses `std`).\nmock = []\n\n# A stand-alone crate, not a member of an enclosing workspace.\n[workspace]\n",
         module.name
     );
     let lib = format!(
-        "//! Firmware for MBL program `{}`, emitted by mindartc. No heap, no unsafe, no dependencies.\n//! Static RAM: {} bytes (`STATE_BYTES`).\n#![no_std]\n#![forbid(unsafe_code)]\n\npub mod mathf;\npub mod sem;\nmod program;\n\npub use program::*;\n",
+        "//! Firmware for MBL program `{}`, emitted by mindartc. No heap, no unsafe, no dependencies.\n//! Static RAM: {} bytes (`STATE_BYTES`).\n#![no_std]\n#![forbid(unsafe_code)]\n\npub mod mathf;\npub mod sem;\nmod program;\n/// A mock board for host tests (rule F-8): the crate's own tests and feature `mock`.\n#[cfg(any(test, feature = \"mock\"))]\npub mod mock;\n\npub use program::*;\n",
         module.name, g.state_bytes
     );
     EmittedCrate {
@@ -113,6 +114,7 @@ pub fn emit_rust(
             ("src/mathf.rs".to_string(), MATHF.to_string()),
             ("src/sem.rs".to_string(), SEM.to_string()),
             ("src/program.rs".to_string(), g.source),
+            ("src/mock.rs".to_string(), mock::mock_board(module)),
         ],
         state_bytes: g.state_bytes,
     }
