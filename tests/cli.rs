@@ -342,6 +342,13 @@ fn build_writes_a_crate_and_protects_foreign_directories() {
     ]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     assert!(stdout(&o).contains("static RAM: "), "{}", stdout(&o));
+    // F-3: without `--measure`, the flash is an estimate and says so.
+    assert!(
+        stdout(&o).contains("thumbv7em-none-eabihf: .text about ")
+            && stdout(&o).contains("(estimated from its 154 instructions; not measured)"),
+        "{}",
+        stdout(&o)
+    );
     let lib = std::fs::read_to_string(out.join("src/lib.rs")).unwrap_or_default();
     assert!(lib.contains("#![no_std]"));
     assert!(lib.contains("#![forbid(unsafe_code)]"));

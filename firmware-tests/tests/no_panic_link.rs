@@ -89,6 +89,15 @@ fn f7_firmware_links_with_a_panic_handler_that_must_not_be_reachable() {
         );
         assert!(*text < 64 * 1024, "{target}: .text {text}");
         assert!(stack.unwrap_or(0) < 4096, "{target}: stack {stack:?}");
+        // F-3: the estimate `mindartc build` prints without `--measure` is within a quarter.
+        if *target == "thumbv7em-none-eabihf" {
+            let instructions = forager_instructions();
+            let est = mindart_measure::text_estimate(instructions);
+            assert!(
+                est * 4 >= *text as u64 * 3 && est * 4 <= *text as u64 * 5,
+                "estimate {est} for {instructions} instructions, measured {text}"
+            );
+        }
         // The figures docs/firmware.md quotes must still be about right.
         let &(_, text_bytes, tick_stack_bytes) = FORAGER_MEASURED
             .iter()
@@ -140,4 +149,17 @@ fn f7_the_link_test_catches_a_reachable_panic() {
         "failed for another reason:\n{}",
         out.output
     );
+}
+
+/// IR instructions of the forager, the estimate's input.
+fn forager_instructions() -> usize {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/forager.mbl");
+    let (module, _) = firmware_tests::fixtures::load(&firmware_tests::fixtures::Origin::File(path))
+        .expect("the forager checks clean");
+    module
+        .states
+        .iter()
+        .flat_map(|s| &s.behaviors)
+        .map(|b| b.code.len())
+        .sum()
 }

@@ -17,6 +17,16 @@ use std::process::Command;
 /// The targets the firmware is linked for: Cortex-M4F and Cortex-M0.
 pub const TARGETS: [&str; 2] = ["thumbv7em-none-eabihf", "thumbv6m-none-eabi"];
 
+/// An estimate of the `.text` of a program linked as [`binary`] links it for
+/// `thumbv7em-none-eabihf` (release), from the number of its IR instructions, for when it is
+/// not measured: the kernel and the board's stubs (about 3.6 KiB) plus about 132 B per
+/// instruction (one `match` arm each). Calibrated on the examples on the MinDART platform
+/// (10 to 154 instructions: within 7 % of the measured figures); a platform with many more
+/// members, or another target, moves it.
+pub fn text_estimate(instructions: usize) -> u64 {
+    3_650 + 132 * instructions as u64
+}
+
 /// The symbol the panic handler calls; nothing defines it.
 pub const TRAP: &str = "mindartc_firmware_reached_a_panic";
 

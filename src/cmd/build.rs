@@ -1,6 +1,7 @@
 //! `mindartc build FILE --emit rust -o DIR [--name CRATE] [--force] [--measure]`: a
 //! `#![no_std]` firmware crate for a program that checks clean, and the sizes of that
-//! program: its static RAM always (the emitted state layout), and with `--measure` the
+//! program: its static RAM always (the emitted state layout) and an estimate of its `.text`,
+//! and with `--measure` the
 //! `.text` and the tick's stack bound of the crate linked for `thumbv7em-none-eabihf`
 //! (`mindart-measure`, the code the no-panic link test runs).
 
@@ -81,8 +82,18 @@ pub fn run(a: BuildArgs) -> u8 {
         krate.state_bytes
     );
     if !a.measure {
+        let instructions: usize = module
+            .states
+            .iter()
+            .flat_map(|s| &s.behaviors)
+            .map(|b| b.code.len())
+            .sum();
         println!(
-            "(`--measure` links it for {MEASURE_TARGET} and reports .text and the tick's stack)"
+            "{MEASURE_TARGET}: .text about {} bytes (estimated from its {instructions} instructions; not measured)",
+            mindart_measure::text_estimate(instructions)
+        );
+        println!(
+            "tick stack: not measured (`--measure` links it for {MEASURE_TARGET} and reports the measured .text and the tick's stack bound)"
         );
         return 0;
     }
