@@ -6,7 +6,7 @@
 //! Knows the platform part of the IR and the stored-type mapping; must not know the scheduler.
 
 use super::layout::value_ty;
-use super::names::snake;
+use super::names::{snake, variants};
 use super::writer::Writer;
 use crate::ir::{Module, OpIr};
 
@@ -18,6 +18,8 @@ pub struct HalNames {
     pub ops: Vec<(String, String, String)>,
     /// `(save, restore)` per device; `None` unless the device is stateful and preserved.
     pub devices: Vec<Option<(String, String)>>,
+    /// The `Actuator` (and `Command`) variant of each actuator.
+    pub actuator_variants: Vec<String>,
 }
 
 pub fn names(module: &Module) -> HalNames {
@@ -32,6 +34,7 @@ pub fn names(module: &Module) -> HalNames {
     HalNames {
         sensors: p.sensors.iter().map(|s| snake(&s.name)).collect(),
         actuators: p.actuators.iter().map(|a| snake(&a.name)).collect(),
+        actuator_variants: variants(p.actuators.iter().map(|a| a.name.as_str())),
         ops: p
             .ops
             .iter()
@@ -85,7 +88,10 @@ pub fn write_trait(w: &mut Writer, module: &Module, n: &HalNames) {
     w.line("/// caller of `tick`.");
     w.open("pub trait Hal {");
     w.line("/// A driver's error. A failed sensor read is recorded (`Event::SensorFault`) and the");
-    w.line("/// program sees the sensor type's zero for that tick (rule D-sensor-fault).");
+    w.line(
+        "/// program sees the sensor type's zero for that tick (rule D-sensor-fault); a failed op",
+    );
+    w.line("/// is recorded (`Event::OpFault`) and yields its failure value (rule D-op-fault).");
     w.line("type Error;");
     for (s, name) in p.sensors.iter().zip(&n.sensors) {
         w.line(format!(
@@ -124,9 +130,12 @@ pub fn write_trait(w: &mut Writer, module: &Module, n: &HalNames) {
             o.name, o.takes_ms
         ));
         w.line(format!("fn {start}(&mut self, {});", params.join(", ")));
-        w.line(format!("/// op `{}`: `Ready` once it is done.", o.name));
         w.line(format!(
-            "fn {poll}(&mut self, now_ms: u32) -> Poll<{}>;",
+            "/// op `{}`: `Ready(Ok(_))` once it is done, `Ready(Err(_))` if it failed (rule D-op-fault).",
+            o.name
+        ));
+        w.line(format!(
+            "fn {poll}(&mut self, now_ms: u32) -> Poll<Result<{}, Self::Error>>;",
             op_result_ty(o)
         ));
         w.line(format!(
