@@ -42,6 +42,9 @@ enum Command {
     Graph(cmd::graph::GraphArgs),
     /// Run a program on a simulated MinDART team and print what the team did
     Run(cmd::run::RunArgs),
+    /// Turn a run's trace into one self-contained HTML page that replays it: the arena, and
+    /// per robot its state, running behavior, locks, misses and vars over time
+    Replay(cmd::replay::ReplayArgs),
     /// Run an experiment plan (factors or named conditions, any program), or the paper's grid
     /// with Tables 1 and 2 beside the paper's
     Experiment(cmd::experiment::ExperimentArgs),
@@ -75,6 +78,7 @@ fn main() -> ExitCode {
         Command::Explain(a) => cmd::explain::run(a),
         Command::Graph(a) => cmd::graph::run(a),
         Command::Run(a) => cmd::run::run(a),
+        Command::Replay(a) => cmd::replay::run(a),
         Command::Experiment(a) => cmd::experiment::run(a),
         Command::Merge(a) => cmd::experiment::merge(a),
         Command::Build(a) => cmd::build::run(a),

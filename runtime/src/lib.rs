@@ -6,9 +6,11 @@
 
 pub mod experiment;
 pub mod interp;
+pub mod observe;
 pub mod port;
 mod prefetch;
 pub mod provenance;
+pub mod replay;
 pub mod scripted;
 pub mod sim;
 pub mod summary;

@@ -8,9 +8,10 @@
 //! their public APIs, and the analysis only through its plain data (bounds to print).
 
 use crate::interp::Interp;
+use crate::observe::ProgramObserver;
 use crate::sim::{BindError, Binding, Layout, Scenario, World, WorldEvent};
 use crate::summary::{summarize, Dist, RobotSummary, RunFacts, StateTime, VarFinal};
-use crate::trace::{rounded_pose, Event, TraceSink, TRACE_FORMAT_VERSION};
+use crate::trace::{header_tables, rounded_pose, Event, TraceSink};
 use mindart_lang::analysis::Analysis;
 use mindart_lang::ir::{Bound, Module};
 use serde::Serialize;
@@ -163,6 +164,8 @@ pub struct Team<'m> {
     /// `state_ms[r * states + s]`: robot r's time in state s, ms (one add per robot-tick).
     state_ms: Vec<u32>,
     nstates: usize,
+    /// TEAM-5b: what the trace has been told of the programs, when its sink observes them.
+    observer: Option<ProgramObserver>,
 }
 
 impl<'m> Team<'m> {
@@ -207,6 +210,7 @@ impl<'m> Team<'m> {
             nstates: module.states.len().max(1),
             deaths,
             next_death: 0,
+            observer: None,
         })
     }
 
@@ -222,8 +226,6 @@ impl<'m> Team<'m> {
     /// path and content hash.
     pub fn trace_header(&self) -> serde_json::Value {
         let m = self.module;
-        let p = &m.platform;
-        let names = |v: Vec<&str>| serde_json::json!(v);
         let sc = self.world.scenario();
         let xy = |q: (f64, f64)| [q.0, q.1];
         let landmarks: Vec<serde_json::Value> = self
@@ -238,25 +240,12 @@ impl<'m> Team<'m> {
                 })
             })
             .collect();
-        serde_json::json!({
-            "record": "header",
-            "format": "mindartc-trace",
-            "version": TRACE_FORMAT_VERSION,
-            "program": { "name": m.name },
-            "platform": p.name,
-            "robots": self.world.robots(),
+        let mut h = header_tables(m, self.dt_ms, self.world.robots());
+        let run = serde_json::json!({
             "layout": self.cfg.layout.name(),
             "seed": self.cfg.seed,
-            "dt_ms": self.dt_ms,
             "until_ms": self.cfg.until_ms,
             "trace_every": self.trace_every,
-            "states": names(m.states.iter().map(|s| s.name.as_str()).collect()),
-            "behaviors": m.states.iter().map(|s| s.behaviors.iter().map(|b| b.name.as_str()).collect::<Vec<_>>()).collect::<Vec<_>>(),
-            "sensors": names(p.sensors.iter().map(|s| s.name.as_str()).collect()),
-            "actuators": names(p.actuators.iter().map(|a| a.name.as_str()).collect()),
-            "ops": names(p.ops.iter().map(|o| o.name.as_str()).collect()),
-            "devices": names(p.devices.iter().map(|d| d.name.as_str()).collect()),
-            "vars": names(m.vars.iter().map(|v| v.name.as_str()).collect()),
             "scenario": {
                 "name": sc.name,
                 "arena": {
@@ -268,10 +257,16 @@ impl<'m> Team<'m> {
                 "home": { "position": xy(sc.home.position), "radius": sc.home.radius },
                 "landmarks": landmarks,
                 "robot_radius": sc.robots.radius,
+                "ir_range": sc.ir.range,
+                "camera": { "fov": sc.camera.fov, "max_view_distance": sc.camera.max_view_distance },
                 "targets": self.world.targets().len(),
                 "deaths": self.deaths.iter().map(|&(at, r)| serde_json::json!({"robot": r, "at_ms": at})).collect::<Vec<_>>(),
             },
-        })
+        });
+        if let (Some(h), serde_json::Value::Object(run)) = (h.as_object_mut(), run) {
+            h.extend(run);
+        }
+        h
     }
 
     /// Whether the run is over (TEAM-6): every target home, or the cap reached.
@@ -283,6 +278,7 @@ impl<'m> Team<'m> {
     /// on its own port, then the world steps, then the step's world events join the trace.
     pub fn tick(&mut self, trace: &mut impl TraceSink) {
         let now = self.now_ms;
+        let mut sampled = false;
         // Team events, before the programs tick: where the targets start (first tick), who
         // died since the last tick, and every pose each `trace_every`-th tick. Nothing is
         // built when the sink is off.
@@ -304,7 +300,15 @@ impl<'m> Team<'m> {
                     trace.record(now, Event::TargetAppear { target, x, y });
                 }
             }
+            if self.ticks == 0 && trace.observes() {
+                let mut o = ProgramObserver::new(self.module, self.programs.len());
+                for (r, p) in self.programs.iter().enumerate() {
+                    o.start(now, r, p, trace);
+                }
+                self.observer = Some(o);
+            }
             if self.ticks >= self.next_poses_tick {
+                sampled = true;
                 self.next_poses_tick = self.ticks + self.trace_every;
                 let poses: Vec<[f64; 3]> = (0..self.world.robots())
                     .map(|r| rounded_pose(self.world.robot_pose(r)))
@@ -333,10 +337,20 @@ impl<'m> Team<'m> {
             let state = program.state();
             let mut port = self.world.port(&self.binding, r, now);
             program.tick(&mut port, now, self.dt_ms, trace);
+            if let Some(o) = self.observer.as_mut().filter(|_| trace.observes()) {
+                o.after_tick(now, r, program, trace);
+            }
             self.robot_ticks += 1;
             if let Some(t) = self.state_ms.get_mut(r * self.nstates + state) {
                 *t = t.saturating_add(self.dt_ms);
             }
+        }
+        if let Some(o) = self
+            .observer
+            .as_mut()
+            .filter(|_| sampled && trace.observes())
+        {
+            o.programs(now, self.programs.iter(), trace);
         }
         self.world.step(now, self.dt_ms);
         let events = self.world.drain_events();

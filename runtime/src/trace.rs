@@ -5,7 +5,8 @@
 //!
 //! Owns the event vocabulary and its JSON form; must not know how events are produced.
 
-use mindart_lang::ir::{ActuatorId, BehaviorId, DeviceId, OpId, SensorId, StateId, Value};
+use crate::observe::Observation;
+use mindart_lang::ir::{ActuatorId, BehaviorId, DeviceId, Module, OpId, SensorId, StateId, Value};
 use serde::Serialize;
 use std::io::Write;
 
@@ -152,6 +153,43 @@ pub enum Event {
 /// record's meaning or shape changes, so a viewer can refuse what it does not know.
 pub const TRACE_FORMAT_VERSION: u32 = 1;
 
+/// The minor version within [`TRACE_FORMAT_VERSION`]: bumped when records or fields are
+/// added that a reader of an older minor may ignore (1: program observations, TEAM-5b).
+pub const TRACE_FORMAT_MINOR: u32 = 1;
+
+/// The header record's fields every trace has, team run or scripted (TEAM-5a): the format and
+/// its version, the program's and platform's names, the team size and tick, and the tables
+/// that name the indices events carry, with each behavior's priority and deadline (TEAM-5b).
+pub fn header_tables(m: &Module, dt_ms: u32, robots: usize) -> serde_json::Value {
+    let p = &m.platform;
+    let names = |v: Vec<&str>| serde_json::json!(v);
+    let per_behavior = |f: &dyn Fn(&mindart_lang::ir::BehaviorIr) -> serde_json::Value| {
+        m.states
+            .iter()
+            .map(|s| s.behaviors.iter().map(f).collect::<Vec<_>>())
+            .collect::<Vec<_>>()
+    };
+    serde_json::json!({
+        "record": "header",
+        "format": "mindartc-trace",
+        "version": TRACE_FORMAT_VERSION,
+        "minor": TRACE_FORMAT_MINOR,
+        "program": { "name": m.name },
+        "platform": p.name,
+        "robots": robots,
+        "dt_ms": dt_ms,
+        "states": names(m.states.iter().map(|s| s.name.as_str()).collect()),
+        "behaviors": per_behavior(&|b| b.name.as_str().into()),
+        "sensors": names(p.sensors.iter().map(|s| s.name.as_str()).collect()),
+        "actuators": names(p.actuators.iter().map(|a| a.name.as_str()).collect()),
+        "ops": names(p.ops.iter().map(|o| o.name.as_str()).collect()),
+        "devices": names(p.devices.iter().map(|d| d.name.as_str()).collect()),
+        "vars": names(m.vars.iter().map(|v| v.name.as_str()).collect()),
+        "priorities": per_behavior(&|b| b.priority.into()),
+        "deadlines_ms": per_behavior(&|b| b.deadline_ms.into()),
+    })
+}
+
 /// A pose rounded for the trace: millimetres and milliradians are finer than the simulator's
 /// noise, and keep a long trace small.
 pub fn rounded_pose(p: (f64, f64, f64)) -> [f64; 3] {
@@ -187,6 +225,13 @@ pub trait TraceSink {
     /// Every robot's pose at `t_ms` (`[x, y, heading]` by robot index), when the team runner
     /// samples them (`--trace-every`). Sinks that keep only program events ignore it.
     fn poses(&mut self, _t_ms: u32, _poses: &[[f64; 3]]) {}
+    /// Whether the runner should observe the programs for this sink (TEAM-5b: pcs, var
+    /// changes, deadline misses); the runner keeps nothing for it otherwise.
+    fn observes(&self) -> bool {
+        false
+    }
+    /// What the runner observed of the programs at `t_ms` (only called when [`Self::observes`]).
+    fn observe(&mut self, _t_ms: u32, _what: Observation<'_>) {}
 }
 
 /// Discards everything; the interpreter builds no events for it.
@@ -301,5 +346,35 @@ impl<W: Write> TraceSink for JsonlTrace<W> {
     fn poses(&mut self, t_ms: u32, poses: &[[f64; 3]]) {
         let record = serde_json::json!({ "t_ms": t_ms, "event": "Poses", "poses": poses });
         self.write_record(&record);
+    }
+    fn observes(&self) -> bool {
+        self.error.is_none()
+    }
+    fn observe(&mut self, t_ms: u32, what: Observation<'_>) {
+        self.write_record(&observation_record(t_ms, what));
+    }
+}
+
+/// The trace record of an observation (TEAM-5b).
+pub fn observation_record(t_ms: u32, what: Observation<'_>) -> serde_json::Value {
+    use serde_json::json;
+    match what {
+        Observation::Programs(points) => {
+            let programs: Vec<_> = points
+                .iter()
+                .map(|p| json!([p.state, p.behavior, p.pc]))
+                .collect();
+            json!({ "t_ms": t_ms, "event": "Programs", "programs": programs })
+        }
+        Observation::Vars { robot, changed } => {
+            let vars: Vec<_> = changed.iter().map(|(v, x)| json!([v, x])).collect();
+            json!({ "t_ms": t_ms, "robot": robot, "event": "Vars", "vars": vars })
+        }
+        Observation::DeadlineMiss { robot, b } => {
+            json!({ "t_ms": t_ms, "robot": robot, "event": "DeadlineMiss", "b": b })
+        }
+        Observation::Inversion { robot, b } => {
+            json!({ "t_ms": t_ms, "robot": robot, "event": "Inversion", "b": b })
+        }
     }
 }

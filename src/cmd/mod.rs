@@ -8,6 +8,7 @@ pub mod explain;
 pub mod fmt;
 pub mod graph;
 pub mod lsp;
+pub mod replay;
 pub mod run;
 mod run_script;
 mod study;

@@ -47,9 +47,14 @@ pub struct RunArgs {
     /// robot poses, program and world events (docs/spec.md, "The trace file")
     #[arg(long, value_name = "FILE.jsonl")]
     trace: Option<PathBuf>,
-    /// With `--trace`: record the robots' poses every K-th tick (1 = every tick)
-    #[arg(long, value_name = "K", default_value_t = 1, requires = "trace", value_parser = clap::value_parser!(u64).range(1..))]
+    /// With `--trace` or `--html`: record the robots' poses and program points every K-th
+    /// tick (1 = every tick)
+    #[arg(long, value_name = "K", default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
     trace_every: u64,
+    /// Also write the run as one self-contained HTML page that replays it (what `mindartc
+    /// replay` makes of the trace; docs/replay.md); works with `--script` too
+    #[arg(long, value_name = "FILE.html")]
+    html: Option<PathBuf>,
     /// Draw the arena, landmarks, home, targets and each robot's path
     #[arg(long, value_name = "FILE.svg")]
     svg: Option<PathBuf>,
@@ -113,7 +118,18 @@ pub fn run(a: RunArgs) -> u8 {
         // A scripted replay runs programs with hazards (E03xx): replaying `verify`'s
         // counterexamples of them is what it is for.
         return match super::run_script::runnable(&c) {
-            Some(m) => super::run_script::run(m, script, a.until, a.trace.as_deref(), a.json),
+            Some(m) => super::run_script::run(
+                &c,
+                m,
+                script,
+                a.until,
+                super::run_script::Outputs {
+                    trace: a.trace.as_deref(),
+                    html: a.html.as_deref(),
+                    program: &a.file,
+                    json: a.json,
+                },
+            ),
             None => {
                 eprintln!(
                     "error: {}: not run: the program does not compile",
@@ -163,8 +179,8 @@ pub fn run(a: RunArgs) -> u8 {
     if let Err(e) = scenario.check_team(robots) {
         return usage_error(e);
     }
-    // A trace that cannot be written is refused before the run, not after it.
-    if let Some(path) = &a.trace {
+    // A trace or page that cannot be written is refused before the run, not after it.
+    for path in a.trace.iter().chain(&a.html) {
         if let Err(e) = super::check_writable(path) {
             return usage_error(format!("cannot write {}: {e}", path.display()));
         }
@@ -177,9 +193,9 @@ pub fn run(a: RunArgs) -> u8 {
         dt_ms: None,
         record_paths: a.svg.is_some(),
     };
-    let result = match &a.trace {
-        None => run_team(module, &scenario, &cfg, &mut NoTrace),
-        Some(path) => {
+    let result = match (&a.trace, &a.html) {
+        (None, None) => run_team(module, &scenario, &cfg, &mut NoTrace),
+        (trace, html) => {
             let header = |mut h: serde_json::Value| {
                 h["program"]["path"] = serde_json::json!(a.file.display().to_string());
                 h["program"]["hash"] = serde_json::json!(super::program_hash(&c));
@@ -189,6 +205,7 @@ pub fn run(a: RunArgs) -> u8 {
                     serde_json::json!(scenario_text.as_deref().map(|t| content_hash(t.as_bytes())));
                 h["scenario"]["set"] = serde_json::json!(scenario_sets);
                 h["params_set"] = serde_json::json!(param_sets);
+                h["source"] = super::replay::source_header(&c, module);
                 h
             };
             let mut buf = JsonlTrace::new(0, Vec::new());
@@ -201,13 +218,25 @@ pub fn run(a: RunArgs) -> u8 {
                 team.finish()
             });
             if r.is_ok() {
-                match buf.finish() {
-                    Ok(bytes) => {
-                        if let Err(e) = write_atomic(path, &bytes) {
-                            return usage_error(format!("cannot write {}: {e}", path.display()));
-                        }
-                    }
+                let bytes = match buf.finish() {
+                    Ok(bytes) => bytes,
                     Err(e) => return usage_error(format!("trace: {e}")),
+                };
+                if let Some(path) = trace {
+                    if let Err(e) = write_atomic(path, &bytes) {
+                        return usage_error(format!("cannot write {}: {e}", path.display()));
+                    }
+                }
+                if let Some(path) = html {
+                    let code = super::replay::write_page(
+                        &String::from_utf8_lossy(&bytes),
+                        path,
+                        mindart_runtime::replay::DEFAULT_MAX_POSES,
+                        "the run's trace",
+                    );
+                    if code != 0 {
+                        return code;
+                    }
                 }
             }
             r

@@ -4,10 +4,46 @@
 use super::{usage_error, write_atomic};
 use mindart_lang::ir::Module;
 use mindart_runtime::interp::Interp;
+use mindart_runtime::observe::{Observation, ProgramObserver};
+use mindart_runtime::provenance::content_hash;
 use mindart_runtime::scripted::{Script, ScriptedPort};
-use mindart_runtime::trace::VecTrace;
-use std::fmt::Write as _;
+use mindart_runtime::trace::{header_tables, Event, JsonlTrace, TraceSink, VecTrace};
 use std::path::Path;
+
+/// Where a scripted run's results go.
+pub struct Outputs<'a> {
+    pub trace: Option<&'a Path>,
+    pub html: Option<&'a Path>,
+    pub program: &'a Path,
+    pub json: bool,
+}
+
+/// The events in memory (for the summary) and, when a trace or page is wanted, the trace file's
+/// records with the program observations of TEAM-5b.
+struct ScriptSink {
+    events: VecTrace,
+    file: Option<JsonlTrace<Vec<u8>>>,
+}
+
+impl TraceSink for ScriptSink {
+    fn record(&mut self, t_ms: u32, event: Event) {
+        if let Some(f) = &mut self.file {
+            f.record(t_ms, event.clone());
+        }
+        self.events.record(t_ms, event);
+    }
+    fn enabled(&self) -> bool {
+        true
+    }
+    fn observes(&self) -> bool {
+        self.file.as_ref().is_some_and(TraceSink::observes)
+    }
+    fn observe(&mut self, t_ms: u32, what: Observation<'_>) {
+        if let Some(f) = &mut self.file {
+            f.observe(t_ms, what);
+        }
+    }
+}
 
 /// The module, unless an error other than a hazard (E03xx) stops it.
 pub fn runnable(c: &mindart_lang::pipeline::Compiled) -> Option<&Module> {
@@ -18,7 +54,14 @@ pub fn runnable(c: &mindart_lang::pipeline::Compiled) -> Option<&Module> {
     c.module.as_ref().filter(|_| !stop)
 }
 
-pub fn run(m: &Module, script: &Path, until: u32, trace: Option<&Path>, json: bool) -> u8 {
+pub fn run(
+    c: &mindart_lang::pipeline::Compiled,
+    m: &Module,
+    script: &Path,
+    until: u32,
+    out: Outputs<'_>,
+) -> u8 {
+    let json = out.json;
     let text = match std::fs::read_to_string(script) {
         Ok(t) => t,
         Err(e) => return usage_error(format!("cannot read {}: {e}", script.display())),
@@ -48,23 +91,52 @@ pub fn run(m: &Module, script: &Path, until: u32, trace: Option<&Path>, json: bo
     };
     port.record = false;
     let mut interp = Interp::new(m);
-    let mut events = VecTrace::new(0);
+    let mut sink = ScriptSink {
+        events: VecTrace::new(0),
+        file: (out.trace.is_some() || out.html.is_some()).then(|| {
+            let mut f = JsonlTrace::new(0, Vec::new());
+            f.write_record(&script_header(c, m, script, &text, until, dt, out.program));
+            f
+        }),
+    };
+    let mut observer = ProgramObserver::new(m, 1);
+    if sink.observes() {
+        observer.start(0, 0, &interp, &mut sink);
+    }
     let mut now = 0u32;
     while now < until {
         port.set_time(now);
-        interp.tick(&mut port, now, dt, &mut events);
+        interp.tick(&mut port, now, dt, &mut sink);
+        if sink.observes() {
+            observer.after_tick(now, 0, &interp, &mut sink);
+            observer.programs(now, std::iter::once(&interp), &mut sink);
+        }
         now = match now.checked_add(dt) {
             Some(n) => n,
             None => break,
         };
     }
-    if let Some(path) = trace {
-        let mut buf = String::new();
-        for e in &events.events {
-            let _ = writeln!(buf, "{}", e.to_json_line());
+    let events = sink.events;
+    if let Some(f) = sink.file {
+        let bytes = match f.finish() {
+            Ok(b) => b,
+            Err(e) => return usage_error(format!("trace: {e}")),
+        };
+        if let Some(path) = out.trace {
+            if let Err(e) = write_atomic(path, &bytes) {
+                return usage_error(format!("cannot write {}: {e}", path.display()));
+            }
         }
-        if let Err(e) = write_atomic(path, buf.as_bytes()) {
-            return usage_error(format!("cannot write {}: {e}", path.display()));
+        if let Some(path) = out.html {
+            let code = super::replay::write_page(
+                &String::from_utf8_lossy(&bytes),
+                path,
+                mindart_runtime::replay::DEFAULT_MAX_POSES,
+                "the run's trace",
+            );
+            if code != 0 {
+                return code;
+            }
         }
     }
     let name = |st: usize, b: usize| {
@@ -133,4 +205,29 @@ pub fn run(m: &Module, script: &Path, until: u32, trace: Option<&Path>, json: bo
         }
     }
     0
+}
+
+/// The header of a scripted run's trace (TEAM-5b): the tables of every trace, one robot, no
+/// scenario (no arena), and the script that drove the port.
+fn script_header(
+    c: &mindart_lang::pipeline::Compiled,
+    m: &Module,
+    script: &Path,
+    script_text: &str,
+    until: u32,
+    dt: u32,
+    program: &Path,
+) -> serde_json::Value {
+    let mut h = header_tables(m, dt, 1);
+    h["program"]["path"] = serde_json::json!(program.display().to_string());
+    h["program"]["hash"] = serde_json::json!(super::program_hash(c));
+    h["script"] = serde_json::json!({
+        "path": script.display().to_string(),
+        "hash": content_hash(script_text.as_bytes()),
+    });
+    h["until_ms"] = until.into();
+    h["trace_every"] = 1.into();
+    h["scenario"] = serde_json::Value::Null;
+    h["source"] = super::replay::source_header(c, m);
+    h
 }
