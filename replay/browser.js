@@ -108,6 +108,9 @@ async function forager(ctx) {
     await page2.screenshot({ path: "docs/replay-forager.png" });
     ok("screenshot written to docs/replay-forager.png");
   }
+  await page2.close();
+  await page.bringToFront();
+  await R(() => window.__replay.seek(0));
   await R(() => window.__replay.play(8));
   await page.waitForTimeout(1500);
   const fps = await R(() => window.__replay.fps());

@@ -44,9 +44,9 @@ trap 'rm -rf "$WORK"' EXIT
 cmp -s "$WORK/forager.html" "$WORK/forager2.html" ||
     { echo "FAIL replay: \`run --html\` and \`replay\` of its trace differ"; exit 1; }
 # A verify counterexample, replayed on the scripted port, in the same viewer.
-"$BIN" verify examples/hazards/e0302_fail.mbl --horizon 3s --out "$WORK/cex" >/dev/null
+"$BIN" verify examples/hazards/e0302_fail.mbl --horizon 3s --out "$WORK/cex" >/dev/null 2>&1
 "$BIN" run examples/hazards/e0302_fail.mbl --script "$WORK/cex/E0302-1.toml" \
-    --trace "$WORK/cex.jsonl" --html "$WORK/cex.html" >/dev/null ||
+    --trace "$WORK/cex.jsonl" --html "$WORK/cex.html" >/dev/null 2>&1 ||
     { echo "FAIL replay: run --script --html"; exit 1; }
 # Scale: 100 robots for one simulated hour (no targets, so the run goes to the cap).
 if [ "${REPLAY_SCALE:-1}" != 0 ]; then

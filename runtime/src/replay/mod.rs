@@ -82,6 +82,19 @@ pub const EVENT_KINDS: [&str; 24] = [
     "Dropout",
 ];
 
+/// The kinds also listed for the whole team in time order (`marks`), which the page reads at
+/// once: what one can jump to, and what moves targets or ends a robot. A robot's full event
+/// list is decoded only when its lane or panel is shown.
+pub const MARK_KINDS: [&str; 7] = [
+    "DeadlineMiss",
+    "Collision",
+    "Grab",
+    "Drop",
+    "Returned",
+    "Death",
+    "Deadlock",
+];
+
 /// Options of one replay.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct ReplayOptions {
@@ -360,7 +373,8 @@ pub fn encode_trace(text: &str, opts: ReplayOptions) -> Result<Json, ReplayError
     }
 
     let mut point_stream = Vec::new();
-    let mut event_stream = Vec::new();
+    let mut event_streams = Vec::with_capacity(robots);
+    let mut marks: Vec<(u64, usize, usize, &[u64])> = Vec::new();
     let mut vars = Vec::with_capacity(robots);
     let mut counts = Vec::with_capacity(robots);
     for d in &mut per {
@@ -370,14 +384,31 @@ pub fn encode_trace(text: &str, opts: ReplayOptions) -> Result<Json, ReplayError
             last_t = p[0];
         }
         d.events.sort_by_key(|e| e.0);
+        let mut stream = Vec::with_capacity(d.events.len() * 4);
         let mut last_t = 0;
         for (t, kind, args) in &d.events {
-            event_stream.extend([t - last_t, *kind as u64, args.len() as u64]);
-            event_stream.extend(args.iter().copied());
+            stream.extend([t - last_t, *kind as u64, args.len() as u64]);
+            stream.extend(args.iter().copied());
             last_t = *t;
         }
+        event_streams.push(to_base64(&encode_varints(&stream)));
         counts.push(json!([d.points.len(), d.events.len()]));
         vars.push(Json::Array(std::mem::take(&mut d.vars)));
+    }
+    for (r, d) in per.iter().enumerate() {
+        for (t, kind, args) in &d.events {
+            if MARK_KINDS.contains(&EVENT_KINDS[*kind]) {
+                marks.push((*t, r, *kind, args));
+            }
+        }
+    }
+    marks.sort_by_key(|m| (m.0, m.1));
+    let mut mark_stream = Vec::new();
+    let mut last_t = 0;
+    for (t, r, kind, args) in &marks {
+        mark_stream.extend([t - last_t, *r as u64, *kind as u64, args.len() as u64]);
+        mark_stream.extend(args.iter().copied());
+        last_t = *t;
     }
     let dt = header["dt_ms"].as_u64().unwrap_or(100).max(1);
     let end_ms = end_ms.max(header["until_ms"].as_u64().unwrap_or(0).min(end_ms + dt));
@@ -413,7 +444,8 @@ pub fn encode_trace(text: &str, opts: ReplayOptions) -> Result<Json, ReplayError
         },
         "counts": counts,
         "points": to_base64(&encode_varints(&point_stream)),
-        "events": to_base64(&encode_varints(&event_stream)),
+        "events": event_streams,
+        "marks": to_base64(&encode_varints(&mark_stream)),
         "var_changes": vars,
     }))
 }

@@ -7,7 +7,9 @@
   const $ = (id) => document.getElementById(id);
   const t0 = performance.now();
   const data = JSON.parse($("replay-data").textContent);
+  const tParsed = performance.now();
   const M = buildModel(data);
+  const tModel = performance.now();
   const S = { t: 0, sel: -1, playing: false, speed: 1, show: { ir: false, fov: false, trails: true } };
   const hasArena = !!(data.scenario && data.scenario.arena) && M.frames > 0;
   const SPEEDS = [0.25, 0.5, 1, 2, 4, 8, 16, 32, 64];
@@ -39,21 +41,21 @@
   const sw = (c, round) => '<span class="sw' + (round ? " round" : "") + '" style="background:' + c + '"></span>';
   let lg = M.states.map((s, i) => sw(stateColor(i), true) + s).join("<br>");
   if (hasArena) {
-    lg += "<br>" + sw("#ff7f0e", true) + "target" + "<br>" + sw("rgba(44,160,44,0.3)", true) + "home";
+    lg += "<br>" + sw(TARGET_COLOR, true) + "target" + "<br>" + sw("rgba(44,160,44,0.3)", true) + "home";
     lg += "<br>" + (data.scenario.landmarks || []).map((l) => sw(CSS_COLORS[l.color] || "#000") + l.color + " landmark").join("<br>");
     $("legend").innerHTML = lg;
   }
   $("lanes-legend").innerHTML = "lane: " + sw(stateColor(0)) + "state (top) · behavior holding the robot · " +
     M.devices.map((d, i) => sw(DEV_COLORS[i % DEV_COLORS.length]) + d + " held").join(" ") +
     " · " + sw("rgba(214,39,40,0.55)") + "waits for a lock · ▼ preempted · " + sw("#d62728") + "deadline miss (◆) / priority inversion · × collision · " +
-    sw("#ff7f0e", true) + "grab " + sw("#2ca02c", true) + "drop · wheel: scroll robots, shift+wheel: zoom time";
+    sw(TARGET_COLOR, true) + "grab " + sw("#2ca02c", true) + "drop · wheel: scroll robots, shift+wheel: zoom time";
 
   // Controls.
   for (const s of SPEEDS) { const o = document.createElement("option"); o.value = s; o.textContent = s + "×"; if (s === 1) o.selected = true; $("speed").appendChild(o); }
   $("scrub").max = String(M.end); $("scrub").step = String(M.dt);
   $("scrub").addEventListener("input", () => seek(Number($("scrub").value)));
   $("speed").addEventListener("change", () => { S.speed = Number($("speed").value); });
-  const play = (on) => { S.playing = on; $("play").textContent = on ? "⏸" : "▶"; S.last = performance.now(); S.acc = 0; if (!on) { S.t = snap(S.t); writeHash(); panel(); } redraw(); };
+  const play = (on) => { S.playing = on; $("play").textContent = on ? "❚❚" : "▶"; S.last = performance.now(); S.acc = 0; if (!on) { S.t = snap(S.t); writeHash(); panel(); } redraw(); };
   $("play").addEventListener("click", () => play(!S.playing));
   const step = (n) => { play(false); seek(Math.floor(S.t / M.dt) * M.dt + n * M.dt); };
   $("back").addEventListener("click", () => step(-1));
@@ -69,7 +71,7 @@
   $("next-collision").addEventListener("click", () => nextEvent("Collision"));
   $("next-grab").addEventListener("click", () => nextEvent("Grab"));
   for (const k of ["ir", "fov", "trails"]) $("show-" + k).addEventListener("change", (e) => { S.show[k] = e.target.checked; redraw(); });
-  $("fit").addEventListener("click", () => { if (arena) { arena.fit(); redraw(); } });
+  $("fit").addEventListener("click", () => { if (arena) { arena.userMoved = false; arena.fit(); redraw(); } });
   window.addEventListener("keydown", (e) => {
     if (e.target && e.target.tagName === "SELECT") return;
     if (e.key === " ") { e.preventDefault(); play(!S.playing); }
@@ -97,8 +99,9 @@
     const p = M.pointAt(r, t), lb = lanes.label(r, t);
     const src = p.behavior >= 0 ? sourceLine(M, p.state, p.behavior, p.pc) : null;
     let f = 0; for (let s = 0; s < p.state; s++) f += (M.behaviors[s] || []).length;
-    const held = M.holds[r].filter((h) => h.t0 <= t && t < h.t1).map((h) => ({ device: M.devices[h.dev], by: M.behName(h.b) }));
-    const waits = M.waits[r].filter((w) => w.t0 <= t && t < w.t1).map((w) => ({ device: M.devices[w.dev], by: M.behName(w.b) }));
+    const E = M.robotEvents(r);
+    const held = E.holds.filter((h) => h.t0 <= t && t < h.t1).map((h) => ({ device: M.devices[h.dev], by: M.behName(h.b) }));
+    const waits = E.waits.filter((w) => w.t0 <= t && t < w.t1).map((w) => ({ device: M.devices[w.dev], by: M.behName(w.b) }));
     const vals = M.varsAt(r, t);
     return { robot: r, state: lb.state, behavior: lb.behavior, pc: p.pc, source: src, held: held, waits: waits,
       vars: M.varNames.map((n, i) => ({ name: n, value: vals[i] })), flat: p.behavior >= 0 ? f + p.behavior : -1 };
@@ -116,7 +119,7 @@
     h += "<tr><td>locks held</td><td>" + (d.held.map((x) => esc(x.device) + " by " + esc(x.by)).join("<br>") || "none") + "</td></tr>";
     h += "<tr><td>waits for</td><td>" + (d.waits.map((x) => esc(x.device) + " (" + esc(x.by) + ")").join("<br>") || "nothing") + "</td></tr>";
     h += "</table><h3>vars</h3><table>" + d.vars.map((v) => "<tr><td>" + esc(v.name) + "</td><td>" + esc(v.value) + "</td></tr>").join("") + "</table>";
-    const ev = M.events[S.sel], i = lastAtOrBefore(M.eventTimes[S.sel], S.t);
+    const E = M.robotEvents(S.sel), ev = E.list, i = lastAtOrBefore(E.times, S.t);
     const recent = ev.slice(Math.max(0, i - 9), i + 1).reverse();
     h += "<h3>events up to now</h3><table>" + recent.map((e) => "<tr><td>" + fmtT(e.t) + "</td><td>" + esc(eventText(e)) + "</td></tr>").join("") + "</table>";
     el.innerHTML = h;
@@ -189,6 +192,7 @@
       fps: () => (frames.length > 1 ? (frames.length - 1) / ((frames[frames.length - 1] - frames[0]) / 1000) : 0),
       decimation: () => data.poses.decimation,
       loadMs: Math.round(performance.now() - t0),
+      loadParts: { phases: M.phases, parse: Math.round(tParsed - t0), model: Math.round(tModel - tParsed), navigationToReady: Math.round(performance.now()) },
       cost: () => Object.assign({}, cost),
     };
     window.__replayReady = true;

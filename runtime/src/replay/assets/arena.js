@@ -6,6 +6,8 @@ const CSS_COLORS = { red: "#d62728", green: "#2ca02c", blue: "#1f77b4", yellow: 
   orange: "#ff7f0e", purple: "#9467bd", white: "#f4f4f4" };
 const STATE_COLORS = ["#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd", "#8c564b", "#e377c2", "#17becf", "#bcbd22"];
 
+const TARGET_COLOR = "#ffd400";
+
 function stateColor(s) { return STATE_COLORS[s % STATE_COLORS.length]; }
 
 function Arena(canvas, M, opts) {
@@ -16,11 +18,12 @@ function Arena(canvas, M, opts) {
   this.fit();
   const self = this;
   let drag = null;
+  this.userMoved = false;
   canvas.addEventListener("mousedown", (e) => { drag = { x: e.clientX, y: e.clientY, moved: false }; });
   window.addEventListener("mousemove", (e) => {
     if (!drag) return;
     const dx = e.clientX - drag.x, dy = e.clientY - drag.y;
-    if (Math.abs(dx) + Math.abs(dy) > 2) drag.moved = true;
+    if (Math.abs(dx) + Math.abs(dy) > 2) { drag.moved = true; self.userMoved = true; }
     self.view.cx -= dx / self.view.scale; self.view.cy += dy / self.view.scale;
     drag.x = e.clientX; drag.y = e.clientY;
     opts.redraw();
@@ -31,6 +34,7 @@ function Arena(canvas, M, opts) {
   });
   canvas.addEventListener("wheel", (e) => {
     e.preventDefault();
+    self.userMoved = true;
     const w = self.toWorld(e.offsetX, e.offsetY);
     const k = Math.exp(-e.deltaY * 0.0015);
     self.view.scale = Math.min(2000, Math.max(2, self.view.scale * k));
@@ -82,6 +86,8 @@ Arena.prototype.draw = function (t, sel, show) {
   const W = c.clientWidth, H = c.clientHeight;
   if (c.width !== Math.round(W * dpr) || c.height !== Math.round(H * dpr)) {
     c.width = Math.round(W * dpr); c.height = Math.round(H * dpr);
+    // Until the user pans or zooms, the arena keeps fitting the window.
+    if (!this.userMoved) this.fit();
   }
   const g = c.getContext("2d");
   g.setTransform(dpr, 0, 0, dpr, 0, 0);
@@ -130,8 +136,9 @@ Arena.prototype.draw = function (t, sel, show) {
     const tg = M.targets[i];
     const h = tg.hist[Math.max(0, lastAtOrBefore(tg.times, t))];
     if (h.by >= 0) { carried[h.by] = i; continue; }
-    g.fillStyle = h.home ? "rgba(255,127,14,0.35)" : "#ff7f0e";
-    g.beginPath(); g.arc(h.x, h.y, Math.max(0.05, 3 * px), 0, 2 * Math.PI); g.fill();
+    g.fillStyle = TARGET_COLOR; g.globalAlpha = h.home ? 0.4 : 1; g.strokeStyle = "#000"; g.lineWidth = px;
+    g.beginPath(); g.arc(h.x, h.y, Math.max(0.05, 3 * px), 0, 2 * Math.PI); g.fill(); g.stroke();
+    g.globalAlpha = 1;
   }
   // Robots.
   const rad = sc.robot_radius || 0.1;
@@ -157,8 +164,8 @@ Arena.prototype.draw = function (t, sel, show) {
     g.strokeStyle = "#fff"; g.lineWidth = 2 * px;
     g.beginPath(); g.moveTo(p.x, p.y); g.lineTo(p.x + Math.cos(p.heading) * rad, p.y + Math.sin(p.heading) * rad); g.stroke();
     if (carried[r] !== undefined) {
-      g.fillStyle = "#ff7f0e";
-      g.beginPath(); g.arc(p.x + Math.cos(p.heading) * rad * 1.3, p.y + Math.sin(p.heading) * rad * 1.3, Math.max(0.04, 2.5 * px), 0, 2 * Math.PI); g.fill();
+      g.fillStyle = TARGET_COLOR; g.strokeStyle = "#000"; g.lineWidth = px;
+      g.beginPath(); g.arc(p.x + Math.cos(p.heading) * rad * 1.3, p.y + Math.sin(p.heading) * rad * 1.3, Math.max(0.04, 2.5 * px), 0, 2 * Math.PI); g.fill(); g.stroke();
     }
   }
   g.restore();

@@ -93,19 +93,20 @@ Lanes.prototype.draw = function (t, sel) {
     }
     // Locks: holds per device as thin bars, waits in red.
     const nd = Math.max(1, M.devices.length), lh = Math.max(2, Math.floor(10 / nd));
-    for (const h of M.holds[r]) {
+    const E = M.robotEvents(r);
+    for (const h of E.holds) {
       if (h.t1 < rg.t0 || h.t0 > rg.t1) continue;
       g.fillStyle = DEV_COLORS[h.dev % DEV_COLORS.length];
       const a = Math.max(GUTTER, X(h.t0)), b = Math.min(W, X(Math.min(h.t1, M.end + M.dt)));
       g.fillRect(a, y + 27 + (h.dev % nd) * lh, Math.max(1, b - a), lh - 1);
     }
-    for (const w of M.waits[r]) {
+    for (const w of E.waits) {
       if (w.t1 < rg.t0 || w.t0 > rg.t1) continue;
       const a = Math.max(GUTTER, X(w.t0)), b = Math.min(W, X(Math.min(w.t1, M.end + M.dt)));
       g.fillStyle = "rgba(214,39,40,0.55)"; g.fillRect(a, y + 10, Math.max(2, b - a), 26);
     }
     // Event marks.
-    const et = M.eventTimes[r], ev = M.events[r];
+    const et = E.times, ev = E.list;
     for (let e = Math.max(0, lastAtOrBefore(et, rg.t0)); e < ev.length && ev[e].t <= rg.t1; e++) {
       const x = X(ev[e].t), k2 = ev[e].k;
       if (x < GUTTER) continue;
@@ -113,7 +114,7 @@ Lanes.prototype.draw = function (t, sel) {
       else if (k2 === "DeadlineMiss") { g.fillStyle = "#d62728"; g.beginPath(); g.moveTo(x, y + 1); g.lineTo(x + 6, y + 18); g.lineTo(x, y + 36); g.lineTo(x - 6, y + 18); g.fill(); }
       else if (k2 === "Inversion") { g.fillStyle = "#d62728"; g.fillRect(x, y + 2, Math.max(2, M.dt / span * LW), 8); }
       else if (k2 === "Collision") { g.strokeStyle = "#000"; g.lineWidth = 1.5; g.beginPath(); g.moveTo(x - 4, y + 29); g.lineTo(x + 4, y + 37); g.moveTo(x + 4, y + 29); g.lineTo(x - 4, y + 37); g.stroke(); }
-      else if (k2 === "Grab" || k2 === "Drop" || k2 === "Returned") { g.fillStyle = k2 === "Grab" ? "#ff7f0e" : "#2ca02c"; g.beginPath(); g.arc(x, y + 33, 3.5, 0, 2 * Math.PI); g.fill(); }
+      else if (k2 === "Grab" || k2 === "Drop" || k2 === "Returned") { g.fillStyle = k2 === "Grab" ? TARGET_COLOR : "#2ca02c"; g.beginPath(); g.arc(x, y + 33, 3.5, 0, 2 * Math.PI); g.fill(); }
       else if (k2 === "Death" || k2 === "Deadlock") { g.fillStyle = "#000"; g.fillRect(x - 1, y + 2, 3, ROW - 4); }
     }
     // Gutter: robot and what it runs now.

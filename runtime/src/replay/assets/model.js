@@ -4,6 +4,7 @@
 
 function buildModel(d) {
   const M = { d: d, robots: d.robots, dt: d.dt_ms, end: d.end_ms };
+  const T = [performance.now()];
   M.states = d.states || [];
   M.behaviors = d.behaviors || [];
   M.devices = d.devices || [];
@@ -31,61 +32,44 @@ function buildModel(d) {
       M.pose[o] = x; M.pose[o + 1] = y; M.pose[o + 2] = h;
     }
   }
+  T.push(performance.now());
   M.poseEveryMs = M.frames > 1 ? (M.times[M.frames - 1] - M.times[0]) / (M.frames - 1) : M.dt;
 
-  // Program points and events, per robot.
+  // Program points, per robot (every frame colors every robot by its state).
   const counts = d.counts || [];
-  const pts = decodeStream(d.points), evs = decodeStream(d.events);
-  M.points = []; M.events = [];
-  M.byKind = {};
-  (d.kinds || []).forEach((k) => { M.byKind[k] = []; });
-  let pi = 0, ei = 0;
+  const pts = decodeStream(d.points);
+  const kinds = d.kinds || [];
+  M.points = [];
+  let pi = 0;
   for (let r = 0; r < M.robots; r++) {
-    const c = counts[r] || [0, 0];
-    const p = { t: [], s: [], b: [], pc: [] };
+    const n0 = (counts[r] || [0])[0];
+    const p = { t: new Float64Array(n0), s: new Int32Array(n0), b: new Int32Array(n0), pc: new Int32Array(n0) };
     let t = 0;
-    for (let j = 0; j < c[0]; j++, pi += 4) {
+    for (let j = 0; j < n0; j++, pi += 4) {
       t += pts[pi];
-      p.t.push(t); p.s.push(pts[pi + 1]); p.b.push(pts[pi + 2] - 1); p.pc.push(pts[pi + 3] - 1);
+      p.t[j] = t; p.s[j] = pts[pi + 1]; p.b[j] = pts[pi + 2] - 1; p.pc[j] = pts[pi + 3] - 1;
     }
     M.points.push(p);
-    const list = [];
-    t = 0;
-    for (let j = 0; j < c[1]; j++) {
-      t += evs[ei];
-      const kind = d.kinds[evs[ei + 1]];
-      const n = evs[ei + 2];
-      const args = Array.from(evs.subarray(ei + 3, ei + 3 + n));
-      ei += 3 + n;
-      const e = { t: t, k: kind, a: args, r: r };
-      list.push(e);
-      if (M.byKind[kind]) M.byKind[kind].push(e);
-    }
-    M.events.push(list);
   }
-  for (const k in M.byKind) M.byKind[k].sort((a, b) => a.t - b.t || a.r - b.r);
-  M.eventTimes = M.events.map((l) => l.map((e) => e.t));
-
-  // Intervals per robot: lock holds and waits per device, from the events.
-  M.holds = []; M.waits = [];
-  for (let r = 0; r < M.robots; r++) {
-    const holds = [], waits = [], openH = {}, openW = {};
-    for (const e of M.events[r]) {
-      if (e.k === "LockTake") for (const dv of e.a.slice(1)) openH[dv] = { dev: dv, b: e.a[0], t0: e.t, t1: Infinity };
-      else if (e.k === "LockRelease") for (const dv of e.a.slice(1)) { if (openH[dv]) { openH[dv].t1 = e.t; holds.push(openH[dv]); delete openH[dv]; } }
-      else if (e.k === "Block") openW[e.a[0]] = { dev: e.a[1], b: e.a[0], t0: e.t, t1: Infinity };
-      else if (e.k === "Unblock") { if (openW[e.a[0]]) { openW[e.a[0]].t1 = e.t; waits.push(openW[e.a[0]]); delete openW[e.a[0]]; } }
-      else if (e.k === "StateChange" || e.k === "Death") {
-        // A state change stops every behavior (D-19) and so ends their holds and waits.
-        for (const k in openH) { openH[k].t1 = e.t; holds.push(openH[k]); delete openH[k]; }
-        for (const k in openW) { openW[k].t1 = e.t; waits.push(openW[k]); delete openW[k]; }
-      }
-    }
-    for (const k in openH) holds.push(openH[k]);
-    for (const k in openW) waits.push(openW[k]);
-    M.holds.push(holds); M.waits.push(waits);
+  T.push(performance.now());
+  // The team's marks (what one jumps to, what moves targets), in time order.
+  M.byKind = {};
+  const mk = decodeStream(d.marks);
+  for (let i = 0, t = 0; i < mk.length;) {
+    t += mk[i];
+    const n = mk[i + 3];
+    const e = { t: t, r: mk[i + 1], k: kinds[mk[i + 2]], a: Array.prototype.slice.call(mk, i + 4, i + 4 + n) };
+    (M.byKind[e.k] = M.byKind[e.k] || []).push(e);
+    i += 4 + n;
   }
-
+  // A robot's events, lock holds and waits: decoded when its lane or panel first needs them.
+  const cache = new Map();
+  M.robotEvents = (r) => {
+    let c = cache.get(r);
+    if (!c) { c = decodeRobot(M, r, (d.events || [])[r], kinds); cache.set(r, c); }
+    return c;
+  };
+  T.push(performance.now());
   // Vars: per robot, the changes in time order.
   M.vars = (d.var_changes || []).map((l) => l.slice().sort((a, b) => a[0] - b[0]));
 
@@ -110,9 +94,41 @@ function buildModel(d) {
   }
   M.targets.forEach((tg) => { tg.times = tg.hist.map((h) => h.t); });
 
+  T.push(performance.now());
+  M.phases = T.map((x, i) => (i ? Math.round(x - T[i - 1]) : 0));
   M.deaths = {};
+  M.byKind.DeadlineMiss = M.byKind.DeadlineMiss || [];
   for (const e of M.byKind.Death || []) M.deaths[e.r] = e.t;
   return M;
+}
+
+function decodeRobot(M, r, text, kinds) {
+  const evs = decodeStream(text);
+  const list = [], times = [];
+  for (let i = 0, t = 0; i < evs.length;) {
+    t += evs[i];
+    const n = evs[i + 2];
+    list.push({ t: t, k: kinds[evs[i + 1]], a: Array.prototype.slice.call(evs, i + 3, i + 3 + n), r: r });
+    times.push(t);
+    i += 3 + n;
+  }
+  const holds = [], waits = [], openH = {}, openW = {};
+  const closeAll = (t) => {
+    // A state change stops every behavior (D-19) and so ends their holds and waits.
+    for (const k in openH) { openH[k].t1 = t; holds.push(openH[k]); delete openH[k]; }
+    for (const k in openW) { openW[k].t1 = t; waits.push(openW[k]); delete openW[k]; }
+  };
+  for (const e of list) {
+    if (e.k === "LockTake") for (const dv of e.a.slice(1)) openH[dv] = { dev: dv, b: e.a[0], t0: e.t, t1: Infinity };
+    else if (e.k === "LockRelease") for (const dv of e.a.slice(1)) { if (openH[dv]) { openH[dv].t1 = e.t; holds.push(openH[dv]); delete openH[dv]; } }
+    else if (e.k === "Block") openW[e.a[0]] = { dev: e.a[1], b: e.a[0], t0: e.t, t1: Infinity };
+    else if (e.k === "Unblock") { if (openW[e.a[0]]) { openW[e.a[0]].t1 = e.t; waits.push(openW[e.a[0]]); delete openW[e.a[0]]; } }
+    else if (e.k === "StateChange" || e.k === "Death") closeAll(e.t);
+  }
+  for (const k in openH) holds.push(openH[k]);
+  for (const k in openW) waits.push(openW[k]);
+  holds.sort((a, b) => a.t0 - b.t0); waits.sort((a, b) => a.t0 - b.t0);
+  return { list: list, times: times, holds: holds, waits: waits };
 }
 
 // Robot r's pose at t (m, rad): the sampled pose, linear between samples (heading the short
