@@ -56,6 +56,8 @@ async function forager(ctx) {
   const { page, url, requests, errors, loadMs } = await open(ctx, path.join(work, "forager.html"));
   const R = (expr, arg) => page.evaluate(expr, arg);
   check((await R(() => window.__replay.robots())) === h.robots && h.robots === 4, "forager: robot count " + h.robots);
+  const info = await page.textContent("#info");
+  check(info.includes("poses every 0.10 s") && !info.includes("decimated"), "forager: the header states the pose rate: " + info);
   const times = [...tr.poses.keys()];
   const chosen = [0.1, 0.45, 0.85].map((f) => times[Math.floor(f * (times.length - 1))]);
   for (const t of chosen) {
@@ -152,6 +154,8 @@ async function scale(ctx) {
   await R(() => window.__replay.pause());
   console.log(`scale: ${robots} robots × 3600 s: ${(size / 1048576).toFixed(1)} MiB page, poses decimated ×${dec}, ready in ${loadMs} ms, ${fps.toFixed(1)} frames/s at 64×`);
   check(robots === 100, "scale: 100 robots");
+  const info = await page.textContent("#info");
+  check(info.includes("poses every 0.20 s (decimated: every 2nd of 36000 pose records)"), "scale: the header states the decimation: " + info);
   check(loadMs < 3000, "scale: opens in " + loadMs + " ms (< 3000)");
   check(fps >= 30, "scale: plays at " + fps.toFixed(1) + " frames/s (>= 30)");
   check(errors.length === 0, "scale: no script error " + errors.join("; "));

@@ -95,6 +95,11 @@ pub const MARK_KINDS: [&str; 7] = [
     "Deadlock",
 ];
 
+/// A crowded team collides all the time (1,000 robots in the forager's arena: millions of
+/// contact episodes an hour); above this many, collisions stay in the robots' own event lists
+/// only, and the page's *next collision* looks there (REPLAY-1).
+pub const MAX_COLLISION_MARKS: usize = 100_000;
+
 /// Options of one replay.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct ReplayOptions {
@@ -395,12 +400,20 @@ pub fn encode_trace(text: &str, opts: ReplayOptions) -> Result<Json, ReplayError
         counts.push(json!([d.points.len(), d.events.len()]));
         vars.push(Json::Array(std::mem::take(&mut d.vars)));
     }
+    let collision = EVENT_KINDS.iter().position(|k| *k == "Collision");
     for (r, d) in per.iter().enumerate() {
         for (t, kind, args) in &d.events {
-            if MARK_KINDS.contains(&EVENT_KINDS[*kind]) {
+            // A collision is marked once per pair, for the lower robot (as the trace has it).
+            let mirrored = Some(*kind) == collision && args.first().is_some_and(|&w| w < r as u64);
+            if MARK_KINDS.contains(&EVENT_KINDS[*kind]) && !mirrored {
                 marks.push((*t, r, *kind, args));
             }
         }
+    }
+    let collisions = marks.iter().filter(|m| Some(m.2) == collision).count();
+    let collision_marks = collisions <= MAX_COLLISION_MARKS;
+    if !collision_marks {
+        marks.retain(|m| Some(m.2) != collision);
     }
     marks.sort_by_key(|m| (m.0, m.1));
     let mut mark_stream = Vec::new();
@@ -446,6 +459,7 @@ pub fn encode_trace(text: &str, opts: ReplayOptions) -> Result<Json, ReplayError
         "points": to_base64(&encode_varints(&point_stream)),
         "events": event_streams,
         "marks": to_base64(&encode_varints(&mark_stream)),
+        "collision_marks": collision_marks,
         "var_changes": vars,
     }))
 }

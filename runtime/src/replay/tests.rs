@@ -145,3 +145,25 @@ fn replay1_bad_traces_are_located_errors() {
     let e = encode_trace(&t, ReplayOptions::default()).err();
     assert!(e.is_some_and(|e| e.line == 2 && !e.hint.is_empty()));
 }
+
+/// REPLAY-1: a collision is in both robots' event lists and once in the team's marks.
+#[test]
+fn replay1_a_collision_is_marked_once_and_listed_for_both_robots() {
+    let mut t = String::from(HEADER2);
+    t.push_str("{\"t_ms\":300,\"robot\":0,\"event\":\"Collision\",\"with\":1}\n");
+    let d = encode_trace(&t, ReplayOptions::default()).unwrap_or_default();
+    let stream = |v: &Json| {
+        decode_varints(&from_base64(v.as_str().unwrap_or("")).unwrap_or_default())
+            .unwrap_or_default()
+    };
+    let kind = EVENT_KINDS
+        .iter()
+        .position(|k| *k == "Collision")
+        .unwrap_or(0) as u64;
+    // (dt, robot, kind, 1 arg, with)
+    assert_eq!(stream(&d["marks"]), vec![300, 0, kind, 1, 1]);
+    assert_eq!(d["collision_marks"], true);
+    // (dt, kind, 1 arg, the other robot)
+    assert_eq!(stream(&d["events"][0]), vec![300, kind, 1, 1]);
+    assert_eq!(stream(&d["events"][1]), vec![300, kind, 1, 0]);
+}

@@ -14,13 +14,14 @@
   const hasArena = !!(data.scenario && data.scenario.arena) && M.frames > 0;
   const SPEEDS = [0.25, 0.5, 1, 2, 4, 8, 16, 32, 64];
   const fmtT = (ms) => (ms / 1000).toFixed(1) + " s";
+  const ordinal = (k) => k + (k % 10 === 1 && k % 100 !== 11 ? "st" : k % 10 === 2 && k % 100 !== 12 ? "nd" : k % 10 === 3 && k % 100 !== 13 ? "rd" : "th");
   const snap = (ms) => Math.max(0, Math.min(M.end, Math.round(ms / M.dt) * M.dt));
 
   // Header: what ran, and at what pose rate it is shown.
   $("title").textContent = (data.program || "program") + " on " + (data.platform || "?");
   const rate = M.frames > 0
     ? "poses every " + (M.poseEveryMs / 1000).toFixed(2) + " s" +
-      (data.poses.decimation > 1 ? " (decimated: every " + data.poses.decimation + "th of " + data.poses.pose_records + " pose records)" : "")
+      (data.poses.decimation > 1 ? " (decimated: every " + ordinal(data.poses.decimation) + " of " + data.poses.pose_records + " pose records)" : "")
     : "no poses";
   $("info").textContent = M.robots + " robot" + (M.robots === 1 ? "" : "s") +
     (data.seed !== null && data.seed !== undefined ? ", seed " + data.seed : "") +
@@ -60,9 +61,28 @@
   const step = (n) => { play(false); seek(Math.floor(S.t / M.dt) * M.dt + n * M.dt); };
   $("back").addEventListener("click", () => step(-1));
   $("fwd").addEventListener("click", () => step(1));
+  // The first event of a kind after the clock: the selected robot's, else any robot's.
+  // Collisions of a crowded team are not in the team's marks: then each robot's own list is
+  // searched (decoding it if needed), the selected robot first.
+  const nextInRobots = (kind) => {
+    const order = S.sel >= 0 ? [S.sel] : [];
+    for (let r = 0; r < M.robots; r++) if (r !== S.sel) order.push(r);
+    let best = null;
+    for (const r of order) {
+      const E = M.robotEvents(r);
+      for (let i = Math.max(0, lastAtOrBefore(E.times, S.t)); i < E.list.length; i++) {
+        const x = E.list[i];
+        if (x.t > S.t && x.k === kind) { if (!best || x.t < best.t) best = x; break; }
+      }
+      if (best && r === S.sel) break;
+    }
+    return best;
+  };
   const nextEvent = (kind) => {
     const list = M.byKind[kind] || [];
-    const e = list.find((x) => x.t > S.t && (S.sel < 0 || S.sel === x.r || kind === "Collision")) || list.find((x) => x.t > S.t);
+    const e = kind === "Collision" && data.collision_marks === false
+      ? nextInRobots(kind)
+      : list.find((x) => x.t > S.t && (S.sel < 0 || S.sel === x.r || (kind === "Collision" && x.a[0] === S.sel))) || list.find((x) => x.t > S.t);
     if (!e) return null;
     play(false); S.sel = e.r; lanes.scrollTo(e.r); seek(e.t);
     return { t: e.t, robot: e.r };

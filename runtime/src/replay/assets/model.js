@@ -58,7 +58,9 @@ function buildModel(d) {
   for (let i = 0, t = 0; i < mk.length;) {
     t += mk[i];
     const n = mk[i + 3];
-    const e = { t: t, r: mk[i + 1], k: kinds[mk[i + 2]], a: Array.prototype.slice.call(mk, i + 4, i + 4 + n) };
+    const a = new Array(n);
+    for (let q = 0; q < n; q++) a[q] = mk[i + 4 + q];
+    const e = { t: t, r: mk[i + 1], k: kinds[mk[i + 2]], a: a };
     (M.byKind[e.k] = M.byKind[e.k] || []).push(e);
     i += 4 + n;
   }
@@ -108,7 +110,9 @@ function decodeRobot(M, r, text, kinds) {
   for (let i = 0, t = 0; i < evs.length;) {
     t += evs[i];
     const n = evs[i + 2];
-    list.push({ t: t, k: kinds[evs[i + 1]], a: Array.prototype.slice.call(evs, i + 3, i + 3 + n), r: r });
+    const a = new Array(n);
+    for (let q = 0; q < n; q++) a[q] = evs[i + 3 + q];
+    list.push({ t: t, k: kinds[evs[i + 1]], a: a, r: r });
     times.push(t);
     i += 3 + n;
   }
