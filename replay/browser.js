@@ -90,7 +90,8 @@ async function forager(ctx) {
   // Clicking a robot selects it and the fragment keeps time and robot.
   await R(() => window.__replay.seek(60000));
   await clickRobot(page, 2);
-  check(new URL(page.url()).hash === "#t=60000&r=2", "forager: the fragment is " + new URL(page.url()).hash);
+  const where = await page.evaluate(() => [window.__replay.screen(2), window.__replay.selected()]);
+  check(new URL(page.url()).hash === "#t=60000&r=2", "forager: a click on robot 2 selects it; the fragment is " + new URL(page.url()).hash + " (robot 2 drawn at " + JSON.stringify(where[0]) + ", selected " + where[1] + ")");
   const desc = await R(() => window.__replay.describe(2));
   check(desc.vars.length === h.vars.length && desc.state.length > 0, "forager: the panel has state " + desc.state + " and " + desc.vars.length + " vars");
   if (desc.pc >= 0) check(desc.source && desc.source.line > 0 && desc.source.text.length > 0, "forager: pc " + desc.pc + " is line " + (desc.source && desc.source.line) + ": " + (desc.source && desc.source.text));

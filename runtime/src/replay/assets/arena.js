@@ -28,10 +28,9 @@ function Arena(canvas, M, opts) {
     drag.x = e.clientX; drag.y = e.clientY;
     opts.redraw();
   });
-  window.addEventListener("mouseup", (e) => {
-    if (drag && !drag.moved) self.click(e);
-    drag = null;
-  });
+  let dragged = false;
+  window.addEventListener("mouseup", () => { dragged = !!(drag && drag.moved); drag = null; });
+  canvas.addEventListener("click", (e) => { if (!dragged) self.click(e); dragged = false; });
   canvas.addEventListener("wheel", (e) => {
     e.preventDefault();
     self.userMoved = true;
@@ -144,29 +143,42 @@ Arena.prototype.draw = function (t, sel, show) {
   const rad = sc.robot_radius || 0.1;
   const fov = (sc.camera && sc.camera.fov) || 0, view = (sc.camera && sc.camera.max_view_distance) || 0;
   this.drawn = new Array(M.robots);
+  // One path per fill color and one per stroke: a thousand robots are a handful of draw
+  // calls, which keeps software-rendered frames fast.
+  const bodies = {}, ir = new Path2D(), fovs = new Path2D(), heads = new Path2D(), outlines = new Path2D();
+  const loads = [];
   for (let r = 0; r < M.robots; r++) {
     const p = M.poseAt(r, t);
     if (!p) continue;
     this.drawn[r] = p;
-    const pt = M.pointAt(r, t);
     const dead = M.deaths[r] !== undefined && M.deaths[r] <= t;
-    if (show.ir && sc.ir_range) {
-      g.strokeStyle = "rgba(31,119,180,0.35)"; g.lineWidth = px;
-      g.beginPath(); g.arc(p.x, p.y, rad + sc.ir_range, 0, 2 * Math.PI); g.stroke();
+    const color = dead ? "#999" : stateColor(M.pointAt(r, t).state);
+    const body = bodies[color] || (bodies[color] = new Path2D());
+    body.moveTo(p.x + rad, p.y); body.arc(p.x, p.y, rad, 0, 2 * Math.PI);
+    outlines.moveTo(p.x + rad, p.y); outlines.arc(p.x, p.y, rad, 0, 2 * Math.PI);
+    heads.moveTo(p.x, p.y); heads.lineTo(p.x + Math.cos(p.heading) * rad, p.y + Math.sin(p.heading) * rad);
+    if (show.ir && sc.ir_range) { ir.moveTo(p.x + rad + sc.ir_range, p.y); ir.arc(p.x, p.y, rad + sc.ir_range, 0, 2 * Math.PI); }
+    if (show.fov && fov > 0 && view > 0) { fovs.moveTo(p.x, p.y); fovs.arc(p.x, p.y, view, p.heading - fov / 2, p.heading + fov / 2); fovs.closePath(); }
+    if (carried[r] !== undefined) loads.push(p);
+  }
+  if (show.fov) { g.fillStyle = "rgba(148,103,189,0.12)"; g.fill(fovs); }
+  if (show.ir) { g.strokeStyle = "rgba(31,119,180,0.35)"; g.lineWidth = px; g.stroke(ir); }
+  for (const color in bodies) { g.fillStyle = color; g.fill(bodies[color]); }
+  g.strokeStyle = "#222"; g.lineWidth = px; g.stroke(outlines);
+  g.strokeStyle = "#fff"; g.lineWidth = 2 * px; g.stroke(heads);
+  if (loads.length) {
+    const tg = new Path2D();
+    const tr = Math.max(0.04, 2.5 * px);
+    for (const p of loads) {
+      const x = p.x + Math.cos(p.heading) * rad * 1.3, y = p.y + Math.sin(p.heading) * rad * 1.3;
+      tg.moveTo(x + tr, y); tg.arc(x, y, tr, 0, 2 * Math.PI);
     }
-    if (show.fov && fov > 0 && view > 0) {
-      g.fillStyle = "rgba(148,103,189,0.12)";
-      g.beginPath(); g.moveTo(p.x, p.y); g.arc(p.x, p.y, view, p.heading - fov / 2, p.heading + fov / 2); g.closePath(); g.fill();
-    }
-    g.fillStyle = dead ? "#999" : stateColor(pt.state);
-    g.strokeStyle = r === sel ? "#d62728" : "#222"; g.lineWidth = (r === sel ? 3 : 1) * px;
-    g.beginPath(); g.arc(p.x, p.y, rad, 0, 2 * Math.PI); g.fill(); g.stroke();
-    g.strokeStyle = "#fff"; g.lineWidth = 2 * px;
-    g.beginPath(); g.moveTo(p.x, p.y); g.lineTo(p.x + Math.cos(p.heading) * rad, p.y + Math.sin(p.heading) * rad); g.stroke();
-    if (carried[r] !== undefined) {
-      g.fillStyle = TARGET_COLOR; g.strokeStyle = "#000"; g.lineWidth = px;
-      g.beginPath(); g.arc(p.x + Math.cos(p.heading) * rad * 1.3, p.y + Math.sin(p.heading) * rad * 1.3, Math.max(0.04, 2.5 * px), 0, 2 * Math.PI); g.fill(); g.stroke();
-    }
+    g.fillStyle = TARGET_COLOR; g.fill(tg); g.strokeStyle = "#000"; g.lineWidth = px; g.stroke(tg);
+  }
+  if (sel >= 0 && this.drawn[sel]) {
+    const p = this.drawn[sel];
+    g.strokeStyle = "#d62728"; g.lineWidth = 3 * px;
+    g.beginPath(); g.arc(p.x, p.y, rad + 1.5 * px, 0, 2 * Math.PI); g.stroke();
   }
   g.restore();
   // Robot numbers when they are large enough to read.
