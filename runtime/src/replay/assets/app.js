@@ -13,6 +13,7 @@
   const S = { t: 0, sel: -1, playing: false, speed: 1, show: { ir: false, fov: false, trails: true } };
   const hasArena = !!(data.scenario && data.scenario.arena) && M.frames > 0;
   const SPEEDS = [0.25, 0.5, 1, 2, 4, 8, 16, 32, 64];
+  const esc = (s) => String(s).replace(/[&<>"]/g, (c) => ({ "&": "&amp;", "<": "&lt;", ">": "&gt;", '"': "&quot;" })[c]);
   const fmtT = (ms) => (ms / 1000).toFixed(1) + " s";
   const ordinal = (k) => k + (k % 10 === 1 && k % 100 !== 11 ? "st" : k % 10 === 2 && k % 100 !== 12 ? "nd" : k % 10 === 3 && k % 100 !== 13 ? "rd" : "th");
   const snap = (ms) => Math.max(0, Math.min(M.end, Math.round(ms / M.dt) * M.dt));
@@ -40,14 +41,14 @@
 
   // Legend.
   const sw = (c, round) => '<span class="sw' + (round ? " round" : "") + '" style="background:' + c + '"></span>';
-  let lg = M.states.map((s, i) => sw(stateColor(i), true) + s).join("<br>");
+  let lg = M.states.map((s, i) => sw(stateColor(i), true) + esc(s)).join("<br>");
   if (hasArena) {
     lg += "<br>" + sw(TARGET_COLOR, true) + "target" + "<br>" + sw("rgba(44,160,44,0.3)", true) + "home";
-    lg += "<br>" + (data.scenario.landmarks || []).map((l) => sw(CSS_COLORS[l.color] || "#000") + l.color + " landmark").join("<br>");
+    lg += "<br>" + (data.scenario.landmarks || []).map((l) => sw(CSS_COLORS[l.color] || "#000") + esc(l.color) + " landmark").join("<br>");
     $("legend").innerHTML = lg;
   }
   $("lanes-legend").innerHTML = "lane: " + sw(stateColor(0)) + "state (top) · behavior holding the robot · " +
-    M.devices.map((d, i) => sw(DEV_COLORS[i % DEV_COLORS.length]) + d + " held").join(" ") +
+    M.devices.map((d, i) => sw(DEV_COLORS[i % DEV_COLORS.length]) + esc(d) + " held").join(" ") +
     " · " + sw("rgba(214,39,40,0.55)") + "waits for a lock · ▼ preempted · " + sw("#d62728") + "deadline miss (◆) / priority inversion · × collision · " +
     sw(TARGET_COLOR, true) + "grab " + sw("#2ca02c", true) + "drop · wheel: scroll robots, shift+wheel: zoom time";
 
@@ -113,7 +114,6 @@
   readHash();
   window.addEventListener("hashchange", () => { readHash(); panel(); redraw(); });
 
-  const esc = (s) => String(s).replace(/[&<>"]/g, (c) => ({ "&": "&amp;", "<": "&lt;", ">": "&gt;", '"': "&quot;" })[c]);
   // What the selected robot is doing at the current time.
   function describe(r, t) {
     const p = M.pointAt(r, t), lb = lanes.label(r, t);
