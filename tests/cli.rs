@@ -507,3 +507,59 @@ fn experiment_small_plan_and_shards_merge_to_the_same_tables() {
     assert!(!a.is_empty());
     assert_eq!(a, b, "merged shards equal the unsharded run");
 }
+
+/// EXP-15, EXP-16: `--synthesize` prints and writes the synthesized rows beside the
+/// simulated ones with their difference, and every output has the contacts by place.
+#[test]
+fn exp15_experiment_synthesize_prints_and_writes_the_papers_rows() {
+    let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
+    let plan = temp_file(
+        dir.path(),
+        "plan.toml",
+        "robots = [1]\nlayouts = [\"clumped\"]\nlocalization = [\"none\", \"18s\", \"instant\"]\nruns = 2\ncap_s = 400\n",
+    );
+    let out = dir.path().join("out");
+    let o = mindartc(&[
+        "experiment",
+        &plan.to_string_lossy(),
+        "--synthesize",
+        "--quiet",
+        "--out",
+        &out.to_string_lossy(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let text = stdout(&o);
+    assert!(text.contains("synthesized from the 18s runs"), "{text}");
+    assert!(text.contains("Synthesized minus simulated"), "{text}");
+    assert!(text.contains("contacts per run, by place"), "{text}");
+    for f in [
+        "synthesized/table1.txt",
+        "synthesized/table2.txt",
+        "synthesis.csv",
+        "collisions.txt",
+    ] {
+        assert!(out.join(f).exists(), "{f}");
+    }
+    let csv = std::fs::read_to_string(out.join("synthesis.csv")).unwrap_or_default();
+    // Header, then one row per table for the one synthesized cell (instant, clumped, 1 robot).
+    assert_eq!(csv.lines().count(), 3, "{csv}");
+    assert!(std::fs::read_to_string(out.join("plan.toml"))
+        .unwrap_or_default()
+        .contains("synthesize = true"));
+    // Without the 18 s row there is nothing to synthesize from: a usage error before any run.
+    let bad = temp_file(
+        dir.path(),
+        "bad.toml",
+        "localization = [\"none\", \"5s\"]\n",
+    );
+    let o = mindartc(&[
+        "experiment",
+        &bad.to_string_lossy(),
+        "--synthesize",
+        "--quiet",
+        "--out",
+        &dir.path().join("bad").to_string_lossy(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("18s"), "{}", stderr(&o));
+}

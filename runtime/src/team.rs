@@ -163,6 +163,9 @@ pub struct Team<'m> {
     /// `state_ms[r * states + s]`: robot r's time in state s, ms (one add per robot-tick).
     state_ms: Vec<u32>,
     nstates: usize,
+    /// The world's events since the last [`Team::take_events`], when kept (`keep_events`):
+    /// the experiment's runner reads grabs, returns, localizations and contacts from them.
+    kept_events: Option<Vec<WorldEvent>>,
 }
 
 impl<'m> Team<'m> {
@@ -207,7 +210,23 @@ impl<'m> Team<'m> {
             nstates: module.states.len().max(1),
             deaths,
             next_death: 0,
+            kept_events: None,
         })
+    }
+
+    /// Keep each tick's world events for [`Team::take_events`] (off by default: a run that
+    /// nobody reads them from keeps nothing).
+    pub fn keep_events(&mut self, on: bool) {
+        self.kept_events = on.then(Vec::new);
+    }
+
+    /// The world events kept since the last call, in the order they happened; empty unless
+    /// [`Team::keep_events`] is on. Read them after each tick to see the world as they left it.
+    pub fn take_events(&mut self) -> Vec<WorldEvent> {
+        self.kept_events
+            .as_mut()
+            .map(std::mem::take)
+            .unwrap_or_default()
     }
 
     /// Record the robots' poses in the trace every `k`-th tick (`--trace-every`; 0 is 1).
@@ -340,6 +359,9 @@ impl<'m> Team<'m> {
         }
         self.world.step(now, self.dt_ms);
         let events = self.world.drain_events();
+        if let Some(kept) = self.kept_events.as_mut() {
+            kept.extend_from_slice(&events);
+        }
         if trace.enabled() {
             for ev in events {
                 record_world_event(trace, ev);

@@ -63,8 +63,37 @@ impl Runner for FakeRunner {
             drop_to_grab_s,
             collisions: rng.random_range(0..50) * u64::from(c.robots),
             sim_time_s,
+            collisions_at: experiment::Places::default(),
+            timeline: fake_timeline(returned, c.robots, sim_time_s),
         }
     }
+}
+
+/// Grabs and returns spread evenly over the run, round robin over the robots, with one more
+/// localization before each.
+fn fake_timeline(returned: u32, robots: u32, end_s: f64) -> Vec<experiment::Milestone> {
+    use experiment::{Milestone, MilestoneKind};
+    let step = end_s / f64::from(2 * returned.max(1));
+    (0..returned)
+        .flat_map(|i| {
+            let robot = i % robots.max(1);
+            let locs = i / robots.max(1);
+            [
+                Milestone {
+                    robot,
+                    kind: MilestoneKind::Grab,
+                    t_s: step * f64::from(2 * i + 1) - step / 2.0,
+                    localizations: 2 * locs,
+                },
+                Milestone {
+                    robot,
+                    kind: MilestoneKind::Return,
+                    t_s: step * f64::from(2 * i + 2),
+                    localizations: 2 * locs + 1,
+                },
+            ]
+        })
+        .collect()
 }
 
 fn small_plan() -> Plan {
@@ -317,6 +346,8 @@ fn exp5_job_is_the_authority_on_condition_run_and_seed() {
                 drop_to_grab_s: vec![],
                 collisions: 0,
                 sim_time_s: 1.0,
+                collisions_at: experiment::Places::default(),
+                timeline: vec![],
             }
         }
     }
@@ -392,7 +423,7 @@ fn exp6_merged_shard_dirs_equal_the_unsharded_output() {
     let merged = merge_dirs(&shard_dirs).unwrap();
     let merged_dir = base.join("merged");
     write_output(&merged, &merged_dir).unwrap();
-    assert_eq!(written.len(), 5 + 4);
+    assert_eq!(written.len(), 6 + 4);
     for path in &written {
         let rel = path.strip_prefix(&whole_dir).unwrap();
         let a = std::fs::read(path).unwrap();
@@ -522,7 +553,12 @@ proptest! {
             experiment::JobResult { job: j.index, outcome: RunOutcome {
                 condition: j.condition, run: j.run, seed: j.seed, last_return_s: *last,
                 returned: *returned, drop_to_grab_s: dtg.clone(), collisions: *collisions,
-                sim_time_s: *t } }
+                sim_time_s: *t,
+                collisions_at: experiment::Places { home: *collisions / 3, cache: *collisions / 5, elsewhere: *collisions % 7 },
+                timeline: dtg.iter().enumerate().map(|(i, v)| experiment::Milestone {
+                    robot: i as u32 % 3,
+                    kind: if i % 2 == 0 { experiment::MilestoneKind::Grab } else { experiment::MilestoneKind::Return },
+                    t_s: *v, localizations: i as u32 }).collect() } }
         }).collect();
         let r = Results { plan: plan.clone(), shard: None, runs };
         let csv = r.to_csv_string();
@@ -541,9 +577,11 @@ proptest! {
         scenario in prop::option::of("[ -~]{0,20}"),
         program in prop::option::of("[ -~]{0,20}"),
         program_hash in prop::option::of("fnv1a64:[0-9a-f]{16}"),
+        synthesize in any::<bool>(),
     ) {
         let plan = Plan { robots: robots.into_iter().collect(), layouts, localization, runs, seed,
-                          cap_s, targets, scenario, program, program_hash, scenario_hash: None };
+                          cap_s, targets, synthesize, scenario, program, program_hash,
+                          scenario_hash: None };
         prop_assert_eq!(Plan::from_toml(&plan.to_toml(), "echo").unwrap(), plan);
     }
 }
@@ -761,6 +799,7 @@ fn exp12_output_directory_contents() {
     assert_eq!(
         names,
         [
+            "collisions.txt",
             "plan.toml",
             "plots/table1_clumped.svg",
             "plots/table1_uniform.svg",
@@ -831,4 +870,74 @@ fn exp12_run_to_dir_writes_by_shard() {
     assert!(part.join("shard.txt").exists() && part.join("runs.csv").exists());
     assert!(!part.join("table1.txt").exists());
     assert_eq!(read_dir(&part).unwrap(), r);
+}
+
+/// EXP-15: with `synthesize`, the 5 s and instant rows are the 18 s runs re-timed, written
+/// beside the simulated tables with their difference; merge reproduces them.
+#[test]
+fn exp15_synthesized_rows_are_the_retimed_18s_runs() {
+    use experiment::synthesis;
+    let plan = Plan {
+        synthesize: true,
+        ..small_plan()
+    };
+    let runner = FakeRunner::for_plan(&plan);
+    let r = execute(&plan, &runner, None, 2, &|_, _| {});
+    let synth = synthesis::synthesize(&r).unwrap();
+    assert_eq!(synth.runs.len(), r.runs.len());
+    for c in experiment::conditions(&plan) {
+        let simulated: Vec<&RunOutcome> = r.outcomes_of(&c).collect();
+        let synthesized: Vec<&RunOutcome> = synth.outcomes_of(&c).collect();
+        match synthesis::saved_per_localization_s(Localization::Secs18, c.localization) {
+            Some(saved) if c.localization != Localization::Secs18 => {
+                let source = Condition {
+                    localization: Localization::Secs18,
+                    ..c
+                };
+                let expect: Vec<RunOutcome> = r
+                    .outcomes_of(&source)
+                    .map(|o| synthesis::retime(o, saved, c.localization))
+                    .collect();
+                let got: Vec<RunOutcome> = synthesized.into_iter().cloned().collect();
+                assert_eq!(got, expect, "{c}");
+            }
+            _ => assert_eq!(simulated, synthesized, "{c} is kept as simulated"),
+        }
+    }
+    let diffs = synthesis::differences(&r).unwrap();
+    let synthesized_rows = plan
+        .localization
+        .iter()
+        .filter(|l| matches!(l, Localization::Secs5 | Localization::Instant))
+        .count();
+    assert_eq!(
+        diffs.len(),
+        2 * synthesized_rows * plan.layouts.len() * plan.robots.len()
+    );
+    let dir = scratch("synthesis");
+    write_output(&r, &dir).unwrap();
+    for f in [
+        "synthesized/table1.txt",
+        "synthesis.txt",
+        "synthesis.csv",
+        "collisions.txt",
+    ] {
+        assert!(dir.join(f).exists(), "{f}");
+    }
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("tables.json")).unwrap()).unwrap();
+    assert!(json["synthesized"]["differences"].is_array());
+    assert_eq!(read_dir(&dir).unwrap(), r, "plan echo keeps `synthesize`");
+}
+
+/// EXP-15: a plan without the 18 s row cannot be synthesized.
+#[test]
+fn exp15_synthesis_needs_the_18s_row() {
+    let plan = Plan {
+        synthesize: true,
+        localization: vec![Localization::None, Localization::Instant],
+        ..small_plan()
+    };
+    let err = plan.validate().unwrap_err();
+    assert!(err.contains("18s"), "{err}");
 }

@@ -49,6 +49,9 @@ fn common_args(a: &ExperimentArgs) -> Vec<String> {
     if let Some(c) = a.cap {
         v.push(format!("--cap {c}"));
     }
+    if a.synthesize {
+        v.push("--synthesize".into());
+    }
     for kv in &a.set {
         v.push("--set".into());
         v.push(sh(kv));

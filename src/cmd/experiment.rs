@@ -57,6 +57,11 @@ pub struct ExperimentArgs {
     /// With --emit-slurm: the number of shards
     #[arg(long, value_name = "N", default_value_t = 8, requires = "emit_slurm", value_parser = clap::value_parser!(u32).range(1..=100_000))]
     pub shards: u32,
+    /// Also derive the 5s and instant rows from the 18s runs as the paper did (13 s or 18 s
+    /// off every pick-up and drop-off per earlier localization), print and write them beside
+    /// the simulated rows with the difference per cell (docs/spec.md, EXP-15)
+    #[arg(long)]
+    pub synthesize: bool,
     /// No progress bar
     #[arg(long)]
     pub quiet: bool,
@@ -122,6 +127,7 @@ pub fn run(a: ExperimentArgs) -> u8 {
     if let Some(c) = a.cap {
         plan.cap_s = c;
     }
+    plan.synthesize |= a.synthesize;
     if let Err(e) = plan.validate() {
         return usage_error(e);
     }
@@ -217,10 +223,31 @@ pub fn run(a: ExperimentArgs) -> u8 {
             a.out.display()
         );
     } else {
-        print!("{}", render_tables(&results.table1(), &results.table2()));
+        print_results(&results);
         println!("wrote {}", a.out.display());
     }
     0
+}
+
+/// Both tables; with the plan's `synthesize`, the synthesized ones and their difference from
+/// the simulated rows; and the contacts by place.
+fn print_results(results: &mindart_runtime::experiment::Results) {
+    use mindart_runtime::experiment::{places, synthesis};
+    print!("{}", render_tables(&results.table1(), &results.table2()));
+    if results.plan.synthesize {
+        // The output was written, so the synthesis succeeded there and succeeds here.
+        if let (Ok((t1, t2)), Ok(d)) = (
+            synthesis::synthesized_tables(results),
+            synthesis::differences(results),
+        ) {
+            print!(
+                "\n{}\n{}",
+                render_tables(&t1, &t2),
+                synthesis::render_differences(&d)
+            );
+        }
+    }
+    print!("\n{}", places::render(&places::by_condition(results)));
 }
 
 pub fn merge(a: MergeArgs) -> u8 {
@@ -234,7 +261,7 @@ pub fn merge(a: MergeArgs) -> u8 {
     if let Err(e) = write_output_with(&results, &a.out, a.force) {
         return usage_error(e);
     }
-    print!("{}", render_tables(&results.table1(), &results.table2()));
+    print_results(&results);
     println!("wrote {}", a.out.display());
     0
 }

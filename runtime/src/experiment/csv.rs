@@ -5,16 +5,61 @@
 //! Columns: `job,robots,layout,localization,run,seed,censored,last_return_s,returned,
 //! collisions,sim_time_s,drop_to_grab_mean_s,drop_to_grab_s` — `last_return_s` is empty for
 //! a censored run, `drop_to_grab_mean_s` is empty for a run with no interval, and
-//! `drop_to_grab_s` lists the run's intervals separated by spaces.
+//! `drop_to_grab_s` lists the run's intervals separated by spaces; then
+//! `collisions_home,collisions_cache,collisions_elsewhere` (the contacts by place) and
+//! `timeline`, the run's grabs and returns as `g0@12.5#1` (grab by robot 0 at 12.5 s after
+//! its first localization) and `r0@40#2` (return), separated by spaces. A file with the
+//! first thirteen columns only (written before they existed) reads with them empty.
 //!
 //! Knows the row format only; the plan's jobs are the authority the rows are checked against.
 
 use std::fmt;
 use std::io::{self, BufRead, BufReader, Read, Write};
 
-use super::{jobs, Condition, JobResult, Plan, Results, RunOutcome, Shard};
+use super::{
+    jobs, Condition, JobResult, Milestone, MilestoneKind, Places, Plan, Results, RunOutcome, Shard,
+};
 
-pub const HEADER: &str = "job,robots,layout,localization,run,seed,censored,last_return_s,returned,collisions,sim_time_s,drop_to_grab_mean_s,drop_to_grab_s";
+pub const HEADER: &str = "job,robots,layout,localization,run,seed,censored,last_return_s,returned,collisions,sim_time_s,drop_to_grab_mean_s,drop_to_grab_s,collisions_home,collisions_cache,collisions_elsewhere,timeline";
+
+/// The header of files written before the places and the timeline were recorded.
+const HEADER_V1: &str = "job,robots,layout,localization,run,seed,censored,last_return_s,returned,collisions,sim_time_s,drop_to_grab_mean_s,drop_to_grab_s";
+
+fn milestone_text(m: &Milestone) -> String {
+    let kind = match m.kind {
+        MilestoneKind::Grab => 'g',
+        MilestoneKind::Return => 'r',
+    };
+    format!("{kind}{}@{}#{}", m.robot, m.t_s, m.localizations)
+}
+
+fn milestone_field(line: usize, s: &str) -> Result<Milestone, CsvError> {
+    let bad = || CsvError {
+        line,
+        message: format!(
+            "`{s}` is not a timeline entry (`g` or `r`, robot, `@` time, `#` localizations, \
+             e.g. `g0@12.5#1`)"
+        ),
+    };
+    let kind = match s.chars().next() {
+        Some('g') => MilestoneKind::Grab,
+        Some('r') => MilestoneKind::Return,
+        _ => return Err(bad()),
+    };
+    let rest = s.get(1..).ok_or_else(bad)?;
+    let (robot, rest) = rest.split_once('@').ok_or_else(bad)?;
+    let (t, locs) = rest.split_once('#').ok_or_else(bad)?;
+    let t_s: f64 = t.parse().map_err(|_| bad())?;
+    if !t_s.is_finite() {
+        return Err(bad());
+    }
+    Ok(Milestone {
+        robot: robot.parse().map_err(|_| bad())?,
+        kind,
+        t_s,
+        localizations: locs.parse().map_err(|_| bad())?,
+    })
+}
 
 fn opt(v: Option<f64>) -> String {
     v.map_or_else(String::new, |v| v.to_string())
@@ -25,9 +70,10 @@ pub fn write<W: Write>(results: &Results, mut w: W) -> io::Result<()> {
     for r in &results.runs {
         let o = &r.outcome;
         let intervals: Vec<String> = o.drop_to_grab_s.iter().map(|v| v.to_string()).collect();
+        let timeline: Vec<String> = o.timeline.iter().map(milestone_text).collect();
         writeln!(
             w,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             r.job,
             o.condition.robots,
             o.condition.layout,
@@ -41,6 +87,10 @@ pub fn write<W: Write>(results: &Results, mut w: W) -> io::Result<()> {
             o.sim_time_s,
             opt(o.mean_drop_to_grab_s()),
             intervals.join(" "),
+            o.collisions_at.home,
+            o.collisions_at.cache,
+            o.collisions_at.elsewhere,
+            timeline.join(" "),
         )?;
     }
     w.flush()
@@ -84,8 +134,9 @@ pub fn read<R: Read>(plan: &Plan, shard: Option<Shard>, r: R) -> Result<Results,
     let mut seen_at: Vec<Option<usize>> = vec![None; expected.len()];
     let mut lines = BufReader::new(r).lines();
     let err = |line: usize, message: String| CsvError { line, message };
-    match lines.next() {
-        Some(Ok(h)) if h.trim_end() == HEADER => {}
+    let fields = match lines.next() {
+        Some(Ok(h)) if h.trim_end() == HEADER => 17,
+        Some(Ok(h)) if h.trim_end() == HEADER_V1 => 13,
         Some(Ok(h)) => {
             return Err(err(
                 1,
@@ -94,7 +145,7 @@ pub fn read<R: Read>(plan: &Plan, shard: Option<Shard>, r: R) -> Result<Results,
         }
         Some(Err(e)) => return Err(err(1, e.to_string())),
         None => return Err(err(1, "the file is empty".to_string())),
-    }
+    };
     for (i, line) in lines.enumerate() {
         let ln = i + 2;
         let line = line.map_err(|e| err(ln, e.to_string()))?;
@@ -103,8 +154,11 @@ pub fn read<R: Read>(plan: &Plan, shard: Option<Shard>, r: R) -> Result<Results,
             continue;
         }
         let f: Vec<&str> = line.split(',').collect();
-        if f.len() != 13 {
-            return Err(err(ln, format!("expected 13 fields, found {}", f.len())));
+        if f.len() != fields {
+            return Err(err(
+                ln,
+                format!("expected {fields} fields, found {}", f.len()),
+            ));
         }
         let job: usize = field(ln, "job index", f[0])?;
         let condition = Condition {
@@ -135,6 +189,22 @@ pub fn read<R: Read>(plan: &Plan, shard: Option<Shard>, r: R) -> Result<Results,
             collisions: field(ln, "collision count", f[9])?,
             sim_time_s: field(ln, "simulated time", f[10])?,
             drop_to_grab_s,
+            collisions_at: if fields == 17 {
+                Places {
+                    home: field(ln, "collision count at home", f[13])?,
+                    cache: field(ln, "collision count at the cache", f[14])?,
+                    elsewhere: field(ln, "collision count elsewhere", f[15])?,
+                }
+            } else {
+                Places::default()
+            },
+            timeline: match f.get(16) {
+                Some(t) => t
+                    .split_whitespace()
+                    .map(|m| milestone_field(ln, m))
+                    .collect::<Result<Vec<_>, _>>()?,
+                None => Vec::new(),
+            },
         };
         let Some(j) = expected.get(job) else {
             return Err(err(

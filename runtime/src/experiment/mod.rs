@@ -9,12 +9,14 @@
 
 pub mod csv;
 pub mod output;
+pub mod places;
 pub mod plan;
 pub mod plot;
 pub mod runner;
 pub mod shard;
 pub mod stats;
 pub mod study;
+pub mod synthesis;
 pub mod tables;
 
 use std::fmt;
@@ -215,6 +217,48 @@ pub struct RunOutcome {
     pub collisions: u64,
     /// Simulated time at which the run ended (the last return, or the cap).
     pub sim_time_s: f64,
+    /// The robot-robot contacts of `collisions` by where they happened (F5 of
+    /// `docs/replication.md`: do robots interfere around a cache?).
+    #[serde(default)]
+    pub collisions_at: Places,
+    /// Every grab and every return home, in time order, each with its robot's localizations
+    /// so far: what the paper's synthesis of its 5 s and instant rows needs ([`synthesis`]).
+    #[serde(default)]
+    pub timeline: Vec<Milestone>,
+}
+
+/// Robot-robot contacts by place (EXP-11): at home (within the home disc's radius plus
+/// [`PLACE_MARGIN_M`] of its centre), at the cache (clumped layouts: within the cache radius
+/// plus the margin of the targets' mean start position), or elsewhere. Home wins where the
+/// two overlap.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Places {
+    pub home: u64,
+    pub cache: u64,
+    pub elsewhere: u64,
+}
+
+/// How far beyond the home disc or the cache a contact still counts as there: about two
+/// robot radii, so two robots touching at the rim (their midpoint outside) count.
+pub const PLACE_MARGIN_M: f64 = 0.3;
+
+/// What happened at a milestone of a robot's trips.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum MilestoneKind {
+    /// The robot picked a target up.
+    Grab,
+    /// The robot dropped a target at home (a drop elsewhere is no milestone).
+    Return,
+}
+
+/// One pick-up or drop-off at home by one robot, with the number of localizations that robot
+/// had finished by then (every scan, with or without a fix: each cost its scan time).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Milestone {
+    pub robot: u32,
+    pub kind: MilestoneKind,
+    pub t_s: f64,
+    pub localizations: u32,
 }
 
 impl RunOutcome {

@@ -12,7 +12,9 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
 
-use super::{merge, plot, render_table, MergeError, Plan, PlanError, Results, Shard};
+use super::{
+    merge, places, plot, render_table, synthesis, MergeError, Plan, PlanError, Results, Shard,
+};
 use super::{CsvError, ShardError};
 
 /// Why an output or shard directory could not be written or read.
@@ -32,6 +34,7 @@ pub enum OutputError {
         source: ShardError,
     },
     Merge(MergeError),
+    Synthesis(super::synthesis::SynthesisError),
     Plot {
         path: PathBuf,
         message: String,
@@ -54,6 +57,7 @@ impl fmt::Display for OutputError {
             OutputError::Csv { path, source } => write!(f, "{}: {source}", path.display()),
             OutputError::Shard { path, source } => write!(f, "{}: {source}", path.display()),
             OutputError::Merge(e) => write!(f, "cannot merge: {e}"),
+            OutputError::Synthesis(e) => write!(f, "cannot synthesize: {e}"),
             OutputError::Plot { path, message } => {
                 write!(f, "{}: drawing failed: {message}", path.display())
             }
@@ -211,6 +215,7 @@ pub fn output_names(plan: &Plan) -> Vec<String> {
         "table1.txt",
         "table2.txt",
         "tables.json",
+        "collisions.txt",
     ]
     .iter()
     .map(|s| s.to_string())
@@ -220,7 +225,59 @@ pub fn output_names(plan: &Plan) -> Vec<String> {
             names.push(format!("plots/table{number}_{layout}.svg"));
         }
     }
+    if plan.synthesize {
+        names.extend(SYNTHESIS_FILES.iter().map(|s| s.to_string()));
+    }
     names
+}
+
+/// What `synthesize = true` adds (EXP-15).
+const SYNTHESIS_FILES: [&str; 4] = [
+    "synthesized/table1.txt",
+    "synthesized/table2.txt",
+    "synthesis.txt",
+    "synthesis.csv",
+];
+
+/// The synthesis' files as (name, text), and its part of `tables.json`; empty unless the plan
+/// asks for it.
+fn synthesis_files(
+    results: &Results,
+) -> Result<(Vec<(&'static str, String)>, serde_json::Value), OutputError> {
+    if !results.plan.synthesize {
+        return Ok((Vec::new(), serde_json::Value::Null));
+    }
+    let (t1, t2) = synthesis::synthesized_tables(results).map_err(OutputError::Synthesis)?;
+    let diffs = synthesis::differences(results).map_err(OutputError::Synthesis)?;
+    let mut csv = String::from(
+        "table,localization,layout,robots,simulated_s,synthesized_s,difference_s,relative,p,significant\n",
+    );
+    let opt = |v: Option<f64>| v.map_or_else(String::new, |v| v.to_string());
+    for d in &diffs {
+        csv.push_str(&format!(
+            "{},{},{},{},{},{},{},{},{},{}\n",
+            d.table,
+            d.localization,
+            d.layout,
+            d.robots,
+            opt(d.simulated),
+            opt(d.synthesized),
+            opt(d.difference),
+            opt(d.relative),
+            opt(d.test.map(|w| w.p)),
+            d.significant
+        ));
+    }
+    let json = serde_json::json!({ "table1": t1, "table2": t2, "differences": diffs });
+    Ok((
+        vec![
+            (SYNTHESIS_FILES[0], render_table(&t1)),
+            (SYNTHESIS_FILES[1], render_table(&t2)),
+            (SYNTHESIS_FILES[2], synthesis::render_differences(&diffs)),
+            (SYNTHESIS_FILES[3], csv),
+        ],
+        json,
+    ))
 }
 
 /// The files [`write_shard_output`] writes.
@@ -232,17 +289,25 @@ pub fn shard_names(shard: bool) -> Vec<String> {
     names
 }
 
-fn tables_json(results: &Results) -> String {
-    let value = serde_json::json!({
+fn tables_json(results: &Results, synthesized: serde_json::Value) -> String {
+    let mut value = serde_json::json!({
         "plan": results.plan,
         "runs": results.runs.len(),
         "censored": results.censored_count(),
         "table1": results.table1(),
         "table2": results.table2(),
+        "collisions_by_place": collisions_by_place(results),
     });
+    if !synthesized.is_null() {
+        value["synthesized"] = synthesized;
+    }
     let mut s = serde_json::to_string_pretty(&value).unwrap_or_else(|_| "{}".to_string());
     s.push('\n');
     s
+}
+
+fn collisions_by_place(results: &Results) -> serde_json::Value {
+    serde_json::to_value(places::by_condition(results)).unwrap_or(serde_json::Value::Null)
 }
 
 /// Render the plots into `dir` (created if needed); returns the files written.
@@ -278,13 +343,22 @@ pub fn write_output_with(
     let previous = claim_dir(dir, &output_names(&results.plan), force)?;
     let t1 = results.table1();
     let t2 = results.table2();
-    let files: [(&str, String); 5] = [
+    let (synthesis, synthesized) = synthesis_files(results)?;
+    let mut files: Vec<(&str, String)> = vec![
         ("runs.csv", results.to_csv_string()),
         ("plan.toml", results.plan.to_toml()),
         ("table1.txt", render_table(&t1)),
         ("table2.txt", render_table(&t2)),
-        ("tables.json", tables_json(results)),
+        ("tables.json", tables_json(results, synthesized)),
+        (
+            "collisions.txt",
+            places::render(&places::by_condition(results)),
+        ),
     ];
+    files.extend(synthesis);
+    if files.iter().any(|(n, _)| n.starts_with("synthesized/")) {
+        create_dir(&dir.join("synthesized"))?;
+    }
     let mut written = Vec::new();
     for (name, text) in files {
         let path = dir.join(name);

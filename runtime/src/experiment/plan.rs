@@ -28,6 +28,10 @@ pub struct Plan {
     pub seed: u64,
     pub cap_s: f64,
     pub targets: u32,
+    /// Also derive the 5 s and instant rows from the 18 s runs as the paper did, and compare
+    /// them with the simulated ones (EXP-15).
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub synthesize: bool,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub scenario: Option<String>,
     /// The program that ran (`None`: the embedded forager) and the content hashes of it and
@@ -65,6 +69,7 @@ impl Plan {
             seed: 2002,
             cap_s: 3600.0,
             targets: 9,
+            synthesize: false,
             scenario: None,
             program: None,
             program_hash: None,
@@ -113,6 +118,9 @@ impl Plan {
         }
         s.push_str(&format!("cap_s = {:?}\n", self.cap_s));
         s.push_str(&format!("targets = {}\n", self.targets));
+        if self.synthesize {
+            s.push_str("synthesize = true\n");
+        }
         for (key, value) in [
             ("scenario", &self.scenario),
             ("program", &self.program),
@@ -138,6 +146,18 @@ impl Plan {
                 "--cap: the cap must be a positive, finite number of seconds, got {}",
                 self.cap_s
             ));
+        }
+        if self.synthesize {
+            let scans = |l: &Localization| l.localize_time_ms().is_some_and(|ms| ms < 18_000);
+            if !self.localization.contains(&Localization::Secs18)
+                || !self.localization.iter().any(scans)
+            {
+                return Err(
+                    "--synthesize: the synthesis derives the 5s and instant rows from the 18s \
+                     runs, so `localization` must hold 18s and 5s or instant"
+                        .into(),
+                );
+            }
         }
         Ok(())
     }
@@ -200,6 +220,7 @@ struct RawPlan {
     seed: Option<Spanned<toml::Value>>,
     cap_s: Option<Spanned<f64>>,
     targets: Option<Spanned<u32>>,
+    synthesize: Option<bool>,
     scenario: Option<Spanned<String>>,
     program: Option<String>,
     program_hash: Option<String>,
@@ -381,6 +402,9 @@ fn parse(text: &str, origin: &str, base: Option<&Plan>) -> Result<Plan, PlanErro
             },
             |v| v,
         )?,
+        synthesize: raw
+            .synthesize
+            .unwrap_or_else(|| base.is_some_and(|b| b.synthesize)),
         scenario: match raw.scenario {
             Some(s) => Some(s.into_inner()),
             None => base.and_then(|b| b.scenario.clone()),

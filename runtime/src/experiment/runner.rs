@@ -7,9 +7,12 @@
 //! lowers the program once per strategy with `Localization::param_overrides`) nor how
 //! outcomes are aggregated (the rest of `experiment`).
 
-use super::{Condition, Layout, Localization, RunOutcome, Runner};
-use crate::sim::{self, BindError, Scenario};
-use crate::team::{run_team, TeamConfig};
+use super::{
+    Condition, Layout, Localization, Milestone, MilestoneKind, Places, RunOutcome, Runner,
+    PLACE_MARGIN_M,
+};
+use crate::sim::{self, BindError, Scenario, World, WorldEvent};
+use crate::team::{Team, TeamConfig};
 use crate::trace::NoTrace;
 use mindart_lang::ir::Module;
 
@@ -113,6 +116,8 @@ impl Runner for SimRunner {
             drop_to_grab_s: Vec::new(),
             collisions: 0,
             sim_time_s: 0.0,
+            collisions_at: Places::default(),
+            timeline: Vec::new(),
         };
         let Some(module) = self.module(condition.localization) else {
             return empty;
@@ -125,10 +130,18 @@ impl Runner for SimRunner {
             dt_ms: self.dt_ms,
             record_paths: false,
         };
-        let Ok(team) = run_team(module, &self.scenario, &cfg, &mut NoTrace) else {
+        let Ok(mut team) = Team::new(module, &self.scenario, &cfg) else {
             return empty;
         };
-        let r = team.report;
+        team.keep_events(true);
+        let mut log = Log::new(team.world(), condition.layout);
+        while !team.done() {
+            team.tick(&mut NoTrace);
+            for ev in team.take_events() {
+                log.record(ev, team.world());
+            }
+        }
+        let r = team.finish().report;
         RunOutcome {
             condition: *condition,
             run,
@@ -138,6 +151,78 @@ impl Runner for SimRunner {
             drop_to_grab_s: r.drop_to_grab_s,
             collisions: u64::from(r.collisions),
             sim_time_s: r.sim_time_s,
+            collisions_at: log.places,
+            timeline: log.timeline,
+        }
+    }
+}
+
+/// What a run's world events add to its outcome: the milestones with each robot's
+/// localizations so far, and where the contacts happened.
+struct Log {
+    localizations: Vec<u32>,
+    timeline: Vec<Milestone>,
+    places: Places,
+    home: ((f64, f64), f64),
+    /// The cache's centre and reach (clumped layouts only): the targets' mean start position.
+    cache: Option<((f64, f64), f64)>,
+}
+
+impl Log {
+    fn new(world: &World, layout: Layout) -> Log {
+        let sc = world.scenario();
+        let targets = world.targets();
+        let cache = (layout == Layout::Clumped && !targets.is_empty()).then(|| {
+            let n = targets.len() as f64;
+            let (sx, sy) = targets
+                .iter()
+                .fold((0.0, 0.0), |(x, y), ((tx, ty), _)| (x + tx, y + ty));
+            ((sx / n, sy / n), sc.targets.cache_radius + PLACE_MARGIN_M)
+        });
+        Log {
+            localizations: vec![0; world.robots()],
+            timeline: Vec::new(),
+            places: Places::default(),
+            home: (sc.home.position, sc.home.radius + PLACE_MARGIN_M),
+            cache,
+        }
+    }
+
+    fn milestone(&mut self, robot: usize, kind: MilestoneKind, t_ms: u32) {
+        self.timeline.push(Milestone {
+            robot: robot as u32,
+            kind,
+            t_s: f64::from(t_ms) / 1000.0,
+            localizations: self.localizations.get(robot).copied().unwrap_or(0),
+        });
+    }
+
+    fn record(&mut self, ev: WorldEvent, world: &World) {
+        match ev {
+            WorldEvent::Grab { robot, t_ms, .. } => {
+                self.milestone(robot, MilestoneKind::Grab, t_ms)
+            }
+            WorldEvent::Returned { robot, t_ms, .. } => {
+                self.milestone(robot, MilestoneKind::Return, t_ms)
+            }
+            WorldEvent::Localized { robot, .. } => {
+                if let Some(n) = self.localizations.get_mut(robot) {
+                    *n += 1;
+                }
+            }
+            WorldEvent::Collision { a, b, .. } => {
+                let (pa, pb) = (world.robot_pose(a), world.robot_pose(b));
+                let mid = ((pa.0 + pb.0) / 2.0, (pa.1 + pb.1) / 2.0);
+                let within = |(c, r): ((f64, f64), f64)| (mid.0 - c.0).hypot(mid.1 - c.1) <= r;
+                if within(self.home) {
+                    self.places.home += 1;
+                } else if self.cache.is_some_and(within) {
+                    self.places.cache += 1;
+                } else {
+                    self.places.elsewhere += 1;
+                }
+            }
+            WorldEvent::Drop { .. } | WorldEvent::Dropout { .. } => {}
         }
     }
 }

@@ -66,5 +66,15 @@ pub fn welch_one_tailed_less(x: &[f64], y: &[f64]) -> Option<Welch> {
     })
 }
 
+/// Two-sided Welch test of x against y: the one-tailed test's t and df, and p = 2 min(P(T ≤ t),
+/// P(T ≥ t)) (EXP-26).
+pub fn welch_two_sided(x: &[f64], y: &[f64]) -> Option<Welch> {
+    let w = welch_one_tailed_less(x, y)?;
+    Some(Welch {
+        p: (2.0 * w.p.min(1.0 - w.p)).min(1.0),
+        ..w
+    })
+}
+
 /// The paper's significance level (95% confidence).
 pub const ALPHA: f64 = 0.05;

@@ -9,7 +9,7 @@ use super::rows;
 use super::runner::Row;
 use super::{Job, StudyPlan};
 use crate::experiment::output::{claim_dir, finish_dir, write_atomic, OutputError};
-use crate::experiment::stats::{summarize, welch_one_tailed_less, Summary, ALPHA};
+use crate::experiment::stats::{self, summarize, Summary, ALPHA};
 use crate::experiment::Shard;
 use serde::Serialize;
 use std::fmt::Write as _;
@@ -49,8 +49,8 @@ pub struct MetricTable {
 
 /// Two-sided Welch test of x against y: (t, df, p).
 fn welch_two_sided(x: &[f64], y: &[f64]) -> Option<(f64, f64, f64)> {
-    let w = welch_one_tailed_less(x, y)?;
-    Some((w.t, w.df, (2.0 * w.p.min(1.0 - w.p)).min(1.0)))
+    let w = stats::welch_two_sided(x, y)?;
+    Some((w.t, w.df, w.p))
 }
 
 impl StudyResults {
