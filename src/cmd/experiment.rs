@@ -62,6 +62,15 @@ pub struct ExperimentArgs {
     /// the simulated rows with the difference per cell (docs/spec.md, EXP-15)
     #[arg(long)]
     pub synthesize: bool,
+    /// Fit at most five figures the paper does not give on its 12 no-localize cells, then
+    /// predict the 36 localization cells out of sample and score both the fit and the default
+    /// scenario (docs/spec.md, EXP-17; example: examples/paper-fit.toml)
+    #[arg(long, value_name = "FIT.toml", conflicts_with_all = ["shard", "emit_slurm", "resume"])]
+    pub fit: Option<PathBuf>,
+    /// The scenario: `paper-fit` (the fitted figures, EXP-17), `default`, or a scenario file;
+    /// wins over the plan's `scenario`
+    #[arg(long, value_name = "NAME|FILE")]
+    pub scenario: Option<String>,
     /// No progress bar
     #[arg(long)]
     pub quiet: bool,
@@ -131,22 +140,19 @@ pub fn run(a: ExperimentArgs) -> u8 {
     if let Err(e) = plan.validate() {
         return usage_error(e);
     }
-    let scenario = match plan.scenario.clone() {
-        None => Scenario::default_scenario(),
-        Some(p) => match mindart_lang::source::read_text(std::path::Path::new(&p)) {
-            Ok(text) => match Scenario::from_toml_str(&p, &text) {
-                Ok(s) => {
-                    plan.scenario_hash = Some(content_hash(text.as_bytes()));
-                    s
-                }
-                Err(e) => return usage_error(e),
-            },
-            Err(e) => return usage_error(format!("cannot read scenario {p}: {e}")),
-        },
+    if let Some(s) = &a.scenario {
+        plan.scenario = (s != "default").then(|| s.clone());
+    }
+    let scenario = match load_scenario(&mut plan) {
+        Ok(s) => s,
+        Err(e) => return usage_error(e),
     };
     let largest = plan.robots.iter().copied().max().unwrap_or(1) as usize;
     if let Err(e) = scenario.check_team(largest) {
         return usage_error(e);
+    }
+    if let Some(fit) = &a.fit {
+        return super::fit::run(&a, fit, plan, scenario);
     }
     let program =
         match super::study::load_program(None, std::path::Path::new(""), a.program.as_deref()) {
@@ -227,6 +233,27 @@ pub fn run(a: ExperimentArgs) -> u8 {
         println!("wrote {}", a.out.display());
     }
     0
+}
+
+/// The plan's scenario: the embedded default, the named `paper-fit`, or a file (whose content
+/// hash the plan records).
+pub fn load_scenario(plan: &mut Plan) -> Result<Scenario, String> {
+    use mindart_runtime::experiment::fit::PAPER_FIT_TOML;
+    match plan.scenario.clone() {
+        None => Ok(Scenario::default_scenario()),
+        Some(name) if name == "paper-fit" => {
+            plan.scenario_hash = Some(content_hash(PAPER_FIT_TOML.as_bytes()));
+            Scenario::from_toml_str("paper-fit", PAPER_FIT_TOML).map_err(|e| e.to_string())
+        }
+        Some(p) => match mindart_lang::source::read_text(std::path::Path::new(&p)) {
+            Ok(text) => {
+                let s = Scenario::from_toml_str(&p, &text).map_err(|e| e.to_string())?;
+                plan.scenario_hash = Some(content_hash(text.as_bytes()));
+                Ok(s)
+            }
+            Err(e) => Err(format!("cannot read scenario {p}: {e}")),
+        },
+    }
 }
 
 /// Both tables; with the plan's `synthesize`, the synthesized ones and their difference from

@@ -5,6 +5,7 @@ pub mod check;
 mod cluster;
 pub mod experiment;
 pub mod explain;
+pub mod fit;
 pub mod fmt;
 pub mod graph;
 pub mod lsp;

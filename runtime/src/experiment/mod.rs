@@ -8,6 +8,7 @@
 //! as one implementation of it.
 
 pub mod csv;
+pub mod fit;
 pub mod output;
 pub mod places;
 pub mod plan;
