@@ -151,3 +151,29 @@ fn occluders_and_deaths_parse() {
     assert!(s.faults.occluders[0].active(10_000) && !s.faults.occluders[0].active(20_000));
     assert!(s.faults.occluders[1].active(0) && s.faults.occluders[1].active(u32::MAX - 1));
 }
+
+/// D-sim-7, `home.zones`: "landmarks" puts a drop-off disc in front of each landmark (the home
+/// disc moved by the landmark's offset from landmark 2); "one" keeps the home disc alone; any
+/// other value is a located error naming both.
+#[test]
+fn dsim7_home_zones_one_or_in_front_of_each_landmark() {
+    use mindart_runtime::sim::World;
+    let mut sc = Scenario::default_scenario();
+    let one = World::new(&sc, 1, Layout::Uniform, 1).drop_off_zones();
+    assert_eq!(one, vec![sc.home.position]);
+    sc.set("home.zones", "landmarks").unwrap();
+    let w = World::new(&sc, 1, Layout::Uniform, 1);
+    let zones = w.drop_off_zones();
+    let l = w.landmark_positions();
+    assert_eq!(zones.len(), 3);
+    for (z, lm) in zones.iter().zip(l) {
+        let d = (z.0 - lm.0, z.1 - lm.1);
+        let home = (sc.home.position.0 - l[1].0, sc.home.position.1 - l[1].1);
+        assert!(
+            (d.0 - home.0).abs() < 1e-9 && (d.1 - home.1).abs() < 1e-9,
+            "{z:?} {lm:?}"
+        );
+    }
+    let e = sc.set("home.zones", "three").unwrap_err().to_string();
+    assert!(e.contains("one") && e.contains("landmarks"), "{e}");
+}

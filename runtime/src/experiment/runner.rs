@@ -163,7 +163,8 @@ struct Log {
     localizations: Vec<u32>,
     timeline: Vec<Milestone>,
     places: Places,
-    home: ((f64, f64), f64),
+    /// The drop-off zones' centres (one, or one per landmark) and their reach.
+    home: (Vec<(f64, f64)>, f64),
     /// The cache's centre and reach (clumped layouts only): the targets' mean start position.
     cache: Option<((f64, f64), f64)>,
 }
@@ -183,7 +184,7 @@ impl Log {
             localizations: vec![0; world.robots()],
             timeline: Vec::new(),
             places: Places::default(),
-            home: (sc.home.position, sc.home.radius + PLACE_MARGIN_M),
+            home: (world.drop_off_zones(), sc.home.radius + PLACE_MARGIN_M),
             cache,
         }
     }
@@ -214,7 +215,7 @@ impl Log {
                 let (pa, pb) = (world.robot_pose(a), world.robot_pose(b));
                 let mid = ((pa.0 + pb.0) / 2.0, (pa.1 + pb.1) / 2.0);
                 let within = |(c, r): ((f64, f64), f64)| (mid.0 - c.0).hypot(mid.1 - c.1) <= r;
-                if within(self.home) {
+                if self.home.0.iter().any(|&c| within((c, self.home.1))) {
                     self.places.home += 1;
                 } else if self.cache.is_some_and(within) {
                     self.places.cache += 1;

@@ -95,6 +95,17 @@ impl Arena {
 pub struct Home {
     pub position: (f64, f64),
     pub radius: f64,
+    /// Where a drop counts as a return: the one home disc, or a disc of the same radius in
+    /// front of each of the three landmarks (the paper: "one of three drop-off zones").
+    pub zones: HomeZones,
+}
+
+/// `home.zones`: `"one"` (the disc at `home.position`) or `"landmarks"` (that disc and its
+/// copies moved by each landmark's offset from landmark 2, so each sits in front of its own).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum HomeZones {
+    One,
+    Landmarks,
 }
 
 #[derive(Clone, Debug, PartialEq)]

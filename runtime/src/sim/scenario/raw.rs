@@ -19,7 +19,8 @@ macro_rules! section {
 section!(RawArena { origin: Pair, width: Q, height: Q, obstacles: Vec<Spanned<RawObstacle>> });
 section!(RawHome {
     position: Pair,
-    radius: Q
+    radius: Q,
+    zones: Spanned<String>
 });
 section!(RawLandmarks { position: Pair, facing: Q, l1: Q, l2: Q, colors: Spanned<Vec<Spanned<String>>>, height: Q });
 section!(RawTargets { count: Spanned<i64>, layout: Spanned<String>, wall_clearance: Q, home_clearance: Q, separation: Q, cache_radius: Q });

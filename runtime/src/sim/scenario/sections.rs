@@ -5,15 +5,31 @@
 use super::super::units::Dim;
 use super::layered::{pick, Layered};
 use super::{
-    Beacon, Camera, Gripper, Home, Ir, Landmarks, Layout, Robots, ScenarioError, StartPlacement,
-    Targets, MAX_ROBOTS, MAX_SPEED_M_S, MAX_TARGETS,
+    Beacon, Camera, Gripper, Home, HomeZones, Ir, Landmarks, Layout, Robots, ScenarioError,
+    StartPlacement, Targets, MAX_ROBOTS, MAX_SPEED_M_S, MAX_TARGETS,
 };
 
 /// `[home]`: where the targets are brought.
 pub(super) fn home(l: &Layered) -> Result<Home, ScenarioError> {
+    let (zones_v, zsrc, zkey) = pick!(l, home.zones)?;
+    let zones =
+        match zones_v.get_ref().as_str() {
+            "one" => HomeZones::One,
+            "landmarks" => HomeZones::Landmarks,
+            other => return Err(zsrc.error(
+                zones_v.span(),
+                zkey,
+                format!("unknown drop-off zones \"{other}\""),
+                Some(
+                    "use \"one\" (the home disc) or \"landmarks\" (one in front of each landmark)"
+                        .into(),
+                ),
+            )),
+        };
     Ok(Home {
         position: l.pos(pick!(l, home.position))?,
         radius: l.len(pick!(l, home.radius), true)?,
+        zones,
     })
 }
 

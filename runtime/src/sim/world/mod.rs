@@ -24,7 +24,7 @@ use placement::{place_robots, place_targets};
 use super::geometry::Pose;
 use super::grid::Grid;
 use super::localize::{self, LandmarkFrame};
-use super::scenario::{Layout, Scenario};
+use super::scenario::{HomeZones, Layout, Scenario};
 use mindart_lang::ir::OpId;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -366,6 +366,33 @@ impl World {
     /// The world positions of landmarks 1, 2, 3.
     pub fn landmark_positions(&self) -> [(f64, f64); 3] {
         self.landmarks
+    }
+
+    /// The centres of the drop-off zones (`home.zones`): the home disc, or its copies in
+    /// front of each landmark (moved by the landmark's offset from landmark 2).
+    pub fn drop_off_zones(&self) -> Vec<(f64, f64)> {
+        let h = self.sc.home.position;
+        match self.sc.home.zones {
+            HomeZones::One => vec![h],
+            HomeZones::Landmarks => self
+                .landmarks
+                .iter()
+                .map(|l| {
+                    (
+                        h.0 + l.0 - self.landmarks[1].0,
+                        h.1 + l.1 - self.landmarks[1].1,
+                    )
+                })
+                .collect(),
+        }
+    }
+
+    /// Whether a target dropped at `p` is home (D-sim: within `home.radius` of a zone).
+    pub(crate) fn in_drop_off_zone(&self, p: (f64, f64)) -> bool {
+        let r = self.sc.home.radius;
+        self.drop_off_zones()
+            .into_iter()
+            .any(|z| super::geometry::dist(p, z) <= r)
     }
 
     pub fn drain_events(&mut self) -> Vec<WorldEvent> {

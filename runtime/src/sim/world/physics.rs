@@ -331,10 +331,10 @@ impl World {
                     target: t,
                     t_ms: now_ms,
                 });
-                let home = self.sc.home.position;
+                let at_home = self.in_drop_off_zone(p);
                 if let Some(tg) = self.targets.get_mut(t) {
                     tg.pos = p;
-                    if dist(p, home) <= self.sc.home.radius {
+                    if at_home {
                         tg.state = TargetState::Returned(now_ms);
                         if let Some(slot) = self.metrics.return_times_ms.get_mut(t) {
                             *slot = Some(now_ms);
