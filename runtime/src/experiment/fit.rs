@@ -380,14 +380,14 @@ pub fn nelder_mead(
                 simplex[d] = (xc, yc);
             } else {
                 let best = simplex[0].0.clone();
-                for k in 1..=d {
+                for vertex in simplex.iter_mut().skip(1) {
                     let x: Vec<f64> = best
                         .iter()
-                        .zip(&simplex[k].0)
+                        .zip(&vertex.0)
                         .map(|(b, w)| b + 0.5 * (w - b))
                         .collect();
                     let y = f(&x, &mut history);
-                    simplex[k] = (x, y);
+                    *vertex = (x, y);
                 }
             }
         }
@@ -500,18 +500,24 @@ pub fn score(main: &Results, replicates: &[Results]) -> Score {
         .collect();
     let mut cells = Vec::new();
     for f in paper_figures() {
-        let (t, pick): (&Table, fn(&(Table, Table)) -> &Table) = if f.table == 1 {
-            (&t1, |p| &p.0)
-        } else {
-            (&t2, |p| &p.1)
+        let t = if f.table == 1 { &t1 } else { &t2 };
+        let pick = |p: &'_ (Table, Table)| -> Table {
+            if f.table == 1 {
+                p.0.clone()
+            } else {
+                p.1.clone()
+            }
         };
         let Some(c) = t.cell(f.localization, f.layout, f.robots) else {
             continue;
         };
         let shares: Vec<bool> = reps
             .iter()
-            .filter_map(|p| pick(p).cell(f.localization, f.layout, f.robots))
-            .map(|c| c.significant)
+            .filter_map(|p| {
+                pick(p)
+                    .cell(f.localization, f.layout, f.robots)
+                    .map(|c| c.significant)
+            })
             .collect();
         let base = f.localization == Localization::None;
         cells.push(CellScore {

@@ -241,9 +241,10 @@ const SYNTHESIS_FILES: [&str; 4] = [
 
 /// The synthesis' files as (name, text), and its part of `tables.json`; empty unless the plan
 /// asks for it.
-fn synthesis_files(
-    results: &Results,
-) -> Result<(Vec<(&'static str, String)>, serde_json::Value), OutputError> {
+/// Output files as (name, text).
+type Files = Vec<(&'static str, String)>;
+
+fn synthesis_files(results: &Results) -> Result<(Files, serde_json::Value), OutputError> {
     if !results.plan.synthesize {
         return Ok((Vec::new(), serde_json::Value::Null));
     }
