@@ -563,3 +563,76 @@ fn exp15_experiment_synthesize_prints_and_writes_the_papers_rows() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("18s"), "{}", stderr(&o));
 }
+
+/// EXP-17: `--fit` on a tiny budget writes the report, its JSON and the fitted scenario, and
+/// the same fit twice gives the same report (seeded, common random numbers); the named
+/// `paper-fit` scenario runs and is recorded in the plan echo.
+#[test]
+fn exp17_fit_on_a_tiny_budget_is_deterministic() {
+    let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
+    let plan = temp_file(
+        dir.path(),
+        "plan.toml",
+        "robots = [1]\nlayouts = [\"uniform\"]\ncap_s = 200\n",
+    );
+    let fit = temp_file(
+        dir.path(),
+        "fit.toml",
+        "max_evals = 2\npredict_runs = 2\nreplicates = 1\nreplicate_runs = 2\n\
+         [[param]]\nkey = \"ir.range\"\nmin = 0.5\nmax = 0.9\nunit = \"m\"\n",
+    );
+    let mut reports = Vec::new();
+    for k in 0..2 {
+        let out = dir.path().join(format!("fit{k}"));
+        let o = mindartc(&[
+            "experiment",
+            &plan.to_string_lossy(),
+            "--fit",
+            &fit.to_string_lossy(),
+            "--jobs",
+            "2",
+            "--quiet",
+            "--out",
+            &out.to_string_lossy(),
+        ]);
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        for f in ["fit.txt", "fit.json", "paper-fit.toml"] {
+            assert!(out.join(f).exists(), "{f}");
+        }
+        let scenario = std::fs::read_to_string(out.join("paper-fit.toml")).unwrap_or_default();
+        assert!(scenario.contains("[ir]"), "{scenario}");
+        reports.push(std::fs::read_to_string(out.join("fit.txt")).unwrap_or_default());
+    }
+    assert!(reports[0].contains("F1"), "{}", reports[0]);
+    assert_eq!(reports[0], reports[1]);
+    let bad = temp_file(
+        dir.path(),
+        "bad.toml",
+        "runs = 3\n[[param]]\nkey = \"ir.range\"\nmin = 0.5\nmax = 0.9\n",
+    );
+    let o = mindartc(&[
+        "experiment",
+        "--fit",
+        &bad.to_string_lossy(),
+        "--quiet",
+        "--out",
+        &dir.path().join("bad").to_string_lossy(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("bad.toml:1:8"), "{}", stderr(&o));
+    let out = dir.path().join("named");
+    let o = mindartc(&[
+        "experiment",
+        &plan.to_string_lossy(),
+        "--scenario",
+        "paper-fit",
+        "--runs",
+        "1",
+        "--quiet",
+        "--out",
+        &out.to_string_lossy(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let echo = std::fs::read_to_string(out.join("plan.toml")).unwrap_or_default();
+    assert!(echo.contains("scenario = \"paper-fit\""), "{echo}");
+}

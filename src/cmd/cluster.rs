@@ -52,6 +52,15 @@ fn common_args(a: &ExperimentArgs) -> Vec<String> {
     if a.synthesize {
         v.push("--synthesize".into());
     }
+    if let Some(sc) = &a.scenario {
+        v.push("--scenario".into());
+        // A named scenario stays a name; a file is made absolute like the plan.
+        if matches!(sc.as_str(), "paper-fit" | "default") {
+            v.push(sc.clone());
+        } else {
+            v.push(sh(&absolute(Path::new(sc)).display().to_string()));
+        }
+    }
     for kv in &a.set {
         v.push("--set".into());
         v.push(sh(kv));

@@ -161,16 +161,10 @@ pub fn run(a: ExperimentArgs) -> u8 {
         };
     plan.program = a.program.as_ref().map(|p| p.display().to_string());
     plan.program_hash = Some(content_hash(program.text.as_bytes()));
-    let (scenario_sets, param_sets) = super::run::split_sets(&a.set);
-    let mut scenario = scenario;
-    for kv in &scenario_sets {
-        let Some((k, v)) = kv.split_once('=') else {
-            return usage_error(format!("--set {kv}: write KEY=VALUE"));
-        };
-        if let Err(e) = scenario.set(k.trim(), v.trim()) {
-            return usage_error(e);
-        }
-    }
+    let (scenario, param_sets) = match super::experiment::apply_sets(scenario, &a.set) {
+        Ok(x) => x,
+        Err(e) => return usage_error(e),
+    };
     // One lowered module per localization strategy: the strategy is a param override.
     let mut modules = Vec::new();
     for &loc in &plan.localization {
@@ -233,6 +227,24 @@ pub fn run(a: ExperimentArgs) -> u8 {
         println!("wrote {}", a.out.display());
     }
     0
+}
+
+/// `--set` split as `run --set` does: the scenario's keys applied to `scenario`, the program
+/// params returned as `KEY=VALUE` for the compiler.
+pub fn apply_sets(
+    mut scenario: Scenario,
+    sets: &[String],
+) -> Result<(Scenario, Vec<String>), String> {
+    let (scenario_sets, param_sets) = super::run::split_sets(sets);
+    for kv in &scenario_sets {
+        let Some((k, v)) = kv.split_once('=') else {
+            return Err(format!("--set {kv}: write KEY=VALUE"));
+        };
+        scenario
+            .set(k.trim(), v.trim())
+            .map_err(|e| e.to_string())?;
+    }
+    Ok((scenario, param_sets))
 }
 
 /// The plan's scenario: the embedded default, the named `paper-fit`, or a file (whose content

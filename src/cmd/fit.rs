@@ -117,16 +117,10 @@ pub fn run(a: &ExperimentArgs, fit_path: &Path, plan: Plan, scenario: Scenario) 
         Ok(p) => p,
         Err(e) => return usage_error(e),
     };
-    let (scenario_sets, param_sets) = super::run::split_sets(&a.set);
-    let mut scenario = scenario;
-    for kv in &scenario_sets {
-        let Some((k, v)) = kv.split_once('=') else {
-            return usage_error(format!("--set {kv}: write KEY=VALUE"));
-        };
-        if let Err(e) = scenario.set(k.trim(), v.trim()) {
-            return usage_error(e);
-        }
-    }
+    let (scenario, param_sets) = match super::experiment::apply_sets(scenario, &a.set) {
+        Ok(x) => x,
+        Err(e) => return usage_error(e),
+    };
     let names: Vec<String> = ["fit.txt", "fit.json", "paper-fit.toml"]
         .iter()
         .map(|s| s.to_string())
