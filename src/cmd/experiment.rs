@@ -111,6 +111,13 @@ pub fn run(a: ExperimentArgs) -> u8 {
     };
     if let (Some(p), Some(t)) = (&a.plan, &text) {
         if mindart_runtime::experiment::study::is_study(t) {
+            if a.fit.is_some() || a.scenario.is_some() || a.synthesize {
+                return usage_error(
+                    "--fit, --scenario and --synthesize work with the paper's grid; a plan with \
+                     `factors` or `conditions` names its scenario with its `scenario` key \
+                     (docs/spec.md, EXP-17, EXP-20)",
+                );
+            }
             return super::study::run(&a, p, t);
         }
     }
