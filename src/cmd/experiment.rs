@@ -57,6 +57,20 @@ pub struct ExperimentArgs {
     /// With --emit-slurm: the number of shards
     #[arg(long, value_name = "N", default_value_t = 8, requires = "emit_slurm", value_parser = clap::value_parser!(u32).range(1..=100_000))]
     pub shards: u32,
+    /// Also derive the 5s and instant rows from the 18s runs as the paper did (13 s or 18 s
+    /// off every pick-up and drop-off per earlier localization), print and write them beside
+    /// the simulated rows with the difference per cell (docs/spec.md, EXP-15)
+    #[arg(long)]
+    pub synthesize: bool,
+    /// Fit at most five figures the paper does not give on its 12 no-localize cells, then
+    /// predict the 36 localization cells out of sample and score both the fit and the default
+    /// scenario (docs/spec.md, EXP-17; example: examples/paper-fit.toml)
+    #[arg(long, value_name = "FIT.toml", conflicts_with_all = ["shard", "emit_slurm", "resume"])]
+    pub fit: Option<PathBuf>,
+    /// The scenario: `paper-fit` (the fitted figures, EXP-17), `default`, or a scenario file;
+    /// wins over the plan's `scenario`
+    #[arg(long, value_name = "NAME|FILE")]
+    pub scenario: Option<String>,
     /// No progress bar
     #[arg(long)]
     pub quiet: bool,
@@ -97,6 +111,13 @@ pub fn run(a: ExperimentArgs) -> u8 {
     };
     if let (Some(p), Some(t)) = (&a.plan, &text) {
         if mindart_runtime::experiment::study::is_study(t) {
+            if a.fit.is_some() || a.scenario.is_some() || a.synthesize {
+                return usage_error(
+                    "--fit, --scenario and --synthesize work with the paper's grid; a plan with \
+                     `factors` or `conditions` names its scenario with its `scenario` key \
+                     (docs/spec.md, EXP-17, EXP-20)",
+                );
+            }
             return super::study::run(&a, p, t);
         }
     }
@@ -122,25 +143,23 @@ pub fn run(a: ExperimentArgs) -> u8 {
     if let Some(c) = a.cap {
         plan.cap_s = c;
     }
+    plan.synthesize |= a.synthesize;
     if let Err(e) = plan.validate() {
         return usage_error(e);
     }
-    let scenario = match plan.scenario.clone() {
-        None => Scenario::default_scenario(),
-        Some(p) => match mindart_lang::source::read_text(std::path::Path::new(&p)) {
-            Ok(text) => match Scenario::from_toml_str(&p, &text) {
-                Ok(s) => {
-                    plan.scenario_hash = Some(content_hash(text.as_bytes()));
-                    s
-                }
-                Err(e) => return usage_error(e),
-            },
-            Err(e) => return usage_error(format!("cannot read scenario {p}: {e}")),
-        },
+    if let Some(s) = &a.scenario {
+        plan.scenario = (s != "default").then(|| s.clone());
+    }
+    let scenario = match load_scenario(&mut plan) {
+        Ok(s) => s,
+        Err(e) => return usage_error(e),
     };
     let largest = plan.robots.iter().copied().max().unwrap_or(1) as usize;
     if let Err(e) = scenario.check_team(largest) {
         return usage_error(e);
+    }
+    if let Some(fit) = &a.fit {
+        return super::fit::run(&a, fit, plan, scenario);
     }
     let program =
         match super::study::load_program(None, std::path::Path::new(""), a.program.as_deref()) {
@@ -149,16 +168,10 @@ pub fn run(a: ExperimentArgs) -> u8 {
         };
     plan.program = a.program.as_ref().map(|p| p.display().to_string());
     plan.program_hash = Some(content_hash(program.text.as_bytes()));
-    let (scenario_sets, param_sets) = super::run::split_sets(&a.set);
-    let mut scenario = scenario;
-    for kv in &scenario_sets {
-        let Some((k, v)) = kv.split_once('=') else {
-            return usage_error(format!("--set {kv}: write KEY=VALUE"));
-        };
-        if let Err(e) = scenario.set(k.trim(), v.trim()) {
-            return usage_error(e);
-        }
-    }
+    let (scenario, param_sets) = match super::experiment::apply_sets(scenario, &a.set) {
+        Ok(x) => x,
+        Err(e) => return usage_error(e),
+    };
     // One lowered module per localization strategy: the strategy is a param override.
     let mut modules = Vec::new();
     for &loc in &plan.localization {
@@ -217,10 +230,70 @@ pub fn run(a: ExperimentArgs) -> u8 {
             a.out.display()
         );
     } else {
-        print!("{}", render_tables(&results.table1(), &results.table2()));
+        print_results(&results);
         println!("wrote {}", a.out.display());
     }
     0
+}
+
+/// `--set` split as `run --set` does: the scenario's keys applied to `scenario`, the program
+/// params returned as `KEY=VALUE` for the compiler.
+pub fn apply_sets(
+    mut scenario: Scenario,
+    sets: &[String],
+) -> Result<(Scenario, Vec<String>), String> {
+    let (scenario_sets, param_sets) = super::run::split_sets(sets);
+    for kv in &scenario_sets {
+        let Some((k, v)) = kv.split_once('=') else {
+            return Err(format!("--set {kv}: write KEY=VALUE"));
+        };
+        scenario
+            .set(k.trim(), v.trim())
+            .map_err(|e| e.to_string())?;
+    }
+    Ok((scenario, param_sets))
+}
+
+/// The plan's scenario: the embedded default, the named `paper-fit`, or a file (whose content
+/// hash the plan records).
+pub fn load_scenario(plan: &mut Plan) -> Result<Scenario, String> {
+    use mindart_runtime::experiment::fit::PAPER_FIT_TOML;
+    match plan.scenario.clone() {
+        None => Ok(Scenario::default_scenario()),
+        Some(name) if name == "paper-fit" => {
+            plan.scenario_hash = Some(content_hash(PAPER_FIT_TOML.as_bytes()));
+            Scenario::from_toml_str("paper-fit", PAPER_FIT_TOML).map_err(|e| e.to_string())
+        }
+        Some(p) => match mindart_lang::source::read_text(std::path::Path::new(&p)) {
+            Ok(text) => {
+                let s = Scenario::from_toml_str(&p, &text).map_err(|e| e.to_string())?;
+                plan.scenario_hash = Some(content_hash(text.as_bytes()));
+                Ok(s)
+            }
+            Err(e) => Err(format!("cannot read scenario {p}: {e}")),
+        },
+    }
+}
+
+/// Both tables; with the plan's `synthesize`, the synthesized ones and their difference from
+/// the simulated rows; and the contacts by place.
+fn print_results(results: &mindart_runtime::experiment::Results) {
+    use mindart_runtime::experiment::{places, synthesis};
+    print!("{}", render_tables(&results.table1(), &results.table2()));
+    if results.plan.synthesize {
+        // The output was written, so the synthesis succeeded there and succeeds here.
+        if let (Ok((t1, t2)), Ok(d)) = (
+            synthesis::synthesized_tables(results),
+            synthesis::differences(results),
+        ) {
+            print!(
+                "\n{}\n{}",
+                render_tables(&t1, &t2),
+                synthesis::render_differences(&d)
+            );
+        }
+    }
+    print!("\n{}", places::render(&places::by_condition(results)));
 }
 
 pub fn merge(a: MergeArgs) -> u8 {
@@ -234,7 +307,7 @@ pub fn merge(a: MergeArgs) -> u8 {
     if let Err(e) = write_output_with(&results, &a.out, a.force) {
         return usage_error(e);
     }
-    print!("{}", render_tables(&results.table1(), &results.table2()));
+    print_results(&results);
     println!("wrote {}", a.out.display());
     0
 }
