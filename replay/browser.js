@@ -95,9 +95,18 @@ async function forager(ctx) {
   const desc = await R(() => window.__replay.describe(2));
   check(desc.vars.length === h.vars.length && desc.state.length > 0, "forager: the panel has state " + desc.state + " and " + desc.vars.length + " vars");
   if (desc.pc >= 0) check(desc.source && desc.source.line > 0 && desc.source.text.length > 0, "forager: pc " + desc.pc + " is line " + (desc.source && desc.source.line) + ": " + (desc.source && desc.source.text));
+  // A click on robot 3's lane at the cursor selects robot 3 at the same moment.
+  const lanes = await page.$eval("#lanes", (el) => { const b = el.getBoundingClientRect(); return { x: b.left, y: b.top, w: b.width }; });
+  const gutter = 130;
+  await page.mouse.click(lanes.x + gutter + (lanes.w - gutter) / 2, lanes.y + 3 * 40 + 20);
+  const lane = await R(() => [window.__replay.selected(), window.__replay.time()]);
+  check(lane[0] === 3 && lane[1] === 60000, "forager: a click on robot 3's lane at the cursor selects it at " + lane[1] + " ms (selected " + lane[0] + ")");
   const g = await R(() => window.__replay.nextEvent("Grab"));
-  const firstGrab = tr.recs.find((r) => r.event === "Grab" && r.t_ms > 60000);
-  check(g && firstGrab && g.t === firstGrab.t_ms, "forager: next grab after 60 s at " + (g && g.t) + " ms");
+  // The selected robot's next grab first, else the team's.
+  const firstGrab = tr.recs.find((r) => r.event === "Grab" && r.t_ms > 60000 && r.robot === 3) ||
+    tr.recs.find((r) => r.event === "Grab" && r.t_ms > 60000);
+  check(g && firstGrab && g.t === firstGrab.t_ms && g.robot === firstGrab.robot,
+    "forager: robot 3's next grab after 60 s at " + (g && g.t) + " ms, trace " + (firstGrab && firstGrab.t_ms));
   // A shared moment opens where it was.
   const page2 = await ctx.newPage();
   await page2.goto(url + "#t=42000&r=1");
