@@ -5,13 +5,15 @@
 //! Knows the platform's member names and the world's sensor and op functions; must not know
 //! the interpreter's scheduling (it sees only `RobotPort` calls).
 
+use super::registry::{self, ACTUATORS, DEVICES, OPS, SENSORS};
 use super::world::{ActiveOp, OpKind, World};
 use crate::port::{DeviceState, OpStatus, RobotPort};
 use mindart_lang::ir::{ActuatorId, DeviceId, OpId, PlatformIr, SensorId, Value};
-use mindart_lang::types::Type;
 use rand::Rng;
 use std::fmt;
 
+/// A sensor the simulator models; its entry is `registry::SENSORS[kind as usize]`, so a new
+/// variant goes last (or the registry is reordered with it).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum SimSensor {
     IrFront,
@@ -21,15 +23,16 @@ pub enum SimSensor {
     BumpRear,
     InGripper,
     Holding,
+    /// Either bumper (a contact sensor for a platform with one).
+    Bump,
+    /// A range sensor straight ahead.
+    Sonar,
 }
 
 impl SimSensor {
     /// The platform name it binds to.
     pub fn name(self) -> &'static str {
-        KNOWN_SENSORS
-            .iter()
-            .find(|k| k.1 == self)
-            .map_or("sensor", |k| k.0)
+        registry::sensor(self).name
     }
 }
 
@@ -57,32 +60,6 @@ pub enum SimDevice {
     Turret,
 }
 
-pub const KNOWN_SENSORS: &[(&str, SimSensor)] = &[
-    ("ir_front", SimSensor::IrFront),
-    ("ir_left", SimSensor::IrLeft),
-    ("ir_right", SimSensor::IrRight),
-    ("bump_front", SimSensor::BumpFront),
-    ("bump_rear", SimSensor::BumpRear),
-    ("in_gripper", SimSensor::InGripper),
-    ("holding", SimSensor::Holding),
-];
-pub const KNOWN_ACTUATORS: &[(&str, SimActuator, usize)] = &[
-    ("drive", SimActuator::Drive, 2),
-    ("gripper", SimActuator::Gripper, 1),
-    ("beacon", SimActuator::Beacon, 1),
-];
-pub const KNOWN_OPS: &[(&str, SimOp, usize)] = &[
-    ("localize", SimOp::Localize, 0),
-    ("find_beacon", SimOp::FindBeacon, 0),
-    ("sight_landmark", SimOp::SightLandmark, 1),
-    ("landmark_size", SimOp::LandmarkSize, 1),
-    ("home_direction", SimOp::HomeDirection, 0),
-    ("aim_turret", SimOp::AimTurret, 1),
-    ("turn", SimOp::Turn, 1),
-];
-pub const KNOWN_DEVICES: &[(&str, SimDevice)] =
-    &[("camera", SimDevice::Camera), ("turret", SimDevice::Turret)];
-
 /// The platform's ids resolved to simulator members (indexed by the IR's ids).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Binding {
@@ -104,26 +81,40 @@ impl fmt::Display for BindError {
         for p in &self.problems {
             writeln!(f, "  - {p}")?;
         }
-        let names = |v: Vec<&str>| v.join(", ");
+        let names = |v: Vec<String>| v.join(", ");
         writeln!(
             f,
             "known sensors: {}",
-            names(KNOWN_SENSORS.iter().map(|k| k.0).collect())
+            names(
+                SENSORS
+                    .iter()
+                    .map(|m| format!("{}: {}", m.name, m.ty))
+                    .collect()
+            )
         )?;
         writeln!(
             f,
             "known actuators: {}",
-            names(KNOWN_ACTUATORS.iter().map(|k| k.0).collect())
+            names(
+                ACTUATORS
+                    .iter()
+                    .map(|m| format!("{}({})", m.name, m.arity))
+                    .collect()
+            )
         )?;
         writeln!(
             f,
             "known devices: {}",
-            names(KNOWN_DEVICES.iter().map(|k| k.0).collect())
+            names(DEVICES.iter().map(|m| m.name.to_string()).collect())
         )?;
         write!(
             f,
             "known ops: {}",
-            names(KNOWN_OPS.iter().map(|k| k.0).collect())
+            names(
+                OPS.iter()
+                    .map(|m| format!("{}({})", m.name, m.arity))
+                    .collect()
+            )
         )
     }
 }
@@ -139,38 +130,52 @@ pub(crate) fn bind(platform: &PlatformIr) -> Result<Binding, BindError> {
         devices: Vec::new(),
     };
     for s in &platform.sensors {
-        match KNOWN_SENSORS.iter().find(|k| k.0 == s.name) {
-            Some(&(_, k)) if s.ty == Type::Bool => b.sensors.push(k),
-            Some(_) => problems.push(format!("sensor `{}` must be bool, not {}", s.name, s.ty)),
-            None => problems.push(format!("unknown sensor `{}`", s.name)),
+        match SENSORS.iter().find(|m| m.name == s.name) {
+            Some(m) if s.ty == m.ty => b.sensors.push(m.sensor),
+            Some(m) => problems.push(format!(
+                "sensor `{}` must be {} ({}), not {}",
+                s.name, m.ty, m.what, s.ty
+            )),
+            None => problems.push(format!(
+                "sensor `{}: {}` has no simulator model",
+                s.name, s.ty
+            )),
         }
     }
     for a in &platform.actuators {
-        match KNOWN_ACTUATORS.iter().find(|k| k.0 == a.name) {
-            Some(&(_, k, n)) if a.params.len() == n => b.actuators.push(k),
-            Some(&(_, _, n)) => problems.push(format!(
+        match ACTUATORS
+            .iter()
+            .find(|m| m.name == a.name)
+            .map(|m| (m.actuator, m.arity))
+        {
+            Some((k, n)) if a.params.len() == n => b.actuators.push(k),
+            Some((_, n)) => problems.push(format!(
                 "actuator `{}` takes {n} argument(s) in the simulator, the platform gives {}",
                 a.name,
                 a.params.len()
             )),
-            None => problems.push(format!("unknown actuator `{}`", a.name)),
+            None => problems.push(format!("actuator `{}` has no simulator model", a.name)),
         }
     }
     for d in &platform.devices {
-        match KNOWN_DEVICES.iter().find(|k| k.0 == d.name) {
-            Some(&(_, k)) => b.devices.push(k),
-            None => problems.push(format!("unknown device `{}`", d.name)),
+        match DEVICES.iter().find(|m| m.name == d.name) {
+            Some(m) => b.devices.push(m.device),
+            None => problems.push(format!("device `{}` has no simulator model", d.name)),
         }
     }
     for o in &platform.ops {
-        match KNOWN_OPS.iter().find(|k| k.0 == o.name) {
-            Some(&(_, k, n)) if o.params.len() == n => b.ops.push(k),
-            Some(&(_, _, n)) => problems.push(format!(
+        match OPS
+            .iter()
+            .find(|m| m.name == o.name)
+            .map(|m| (m.op, m.arity))
+        {
+            Some((k, n)) if o.params.len() == n => b.ops.push(k),
+            Some((_, n)) => problems.push(format!(
                 "op `{}` takes {n} argument(s) in the simulator, the platform gives {}",
                 o.name,
                 o.params.len()
             )),
-            None => problems.push(format!("unknown op `{}`", o.name)),
+            None => problems.push(format!("op `{}` has no simulator model", o.name)),
         }
     }
     if problems.is_empty() {
@@ -224,24 +229,21 @@ impl RobotPort for SimPort<'_> {
         let Some(&s) = self.binding.sensors.get(sensor) else {
             return Value::Bool(false);
         };
+        let model = registry::sensor(s);
         if !self.alive() || self.robot >= self.world.robots() {
-            return Value::Bool(false);
+            return Value::zero(&model.ty);
         }
         let (w, i) = (&mut *self.world, self.robot);
         if w.targets_dirty {
             w.rebuild_target_grid();
         }
-        let v = match s {
-            SimSensor::IrFront => w.target_sense(i).ir_front,
-            SimSensor::IrLeft => w.target_sense(i).ir_left,
-            SimSensor::IrRight => w.target_sense(i).ir_right,
-            SimSensor::BumpFront => w.robots[i].bump_front,
-            SimSensor::BumpRear => w.robots[i].bump_rear,
-            SimSensor::InGripper => w.target_sense(i).in_jaws,
-            SimSensor::Holding => w.robots[i].holding.is_some(),
-        };
-        // A dropout loses the reading: the sensor reports false.
-        Value::Bool(v && !w.dropped(i, s.name(), self.now_ms))
+        // A dropout loses the reading: a bool sensor reports false (a dropout is drawn only
+        // for a true reading), a number its zero.
+        match (model.read)(w, i) {
+            Value::Bool(v) => Value::Bool(v && !w.dropped(i, model.name, self.now_ms)),
+            _ if w.dropped(i, model.name, self.now_ms) => Value::zero(&model.ty),
+            v => v,
+        }
     }
 
     fn command(&mut self, actuator: ActuatorId, args: &[Value]) {

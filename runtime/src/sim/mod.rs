@@ -14,6 +14,7 @@ pub mod geometry;
 pub mod grid;
 pub mod homing;
 pub mod localize;
+pub mod registry;
 pub mod scenario;
 pub mod svg;
 pub mod units;

@@ -151,6 +151,12 @@ pub struct Beacon {
     pub range: f64,
 }
 
+/// The range sensor (`sonar: real`, D-sim-22): how far it sees.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Sonar {
+    pub range: f64,
+}
+
 #[derive(Clone, Debug, PartialEq)]
 pub struct Camera {
     pub fov: f64,
@@ -209,6 +215,7 @@ pub struct Scenario {
     pub ir: Ir,
     pub gripper: Gripper,
     pub beacon: Beacon,
+    pub sonar: Sonar,
     pub camera: Camera,
     pub faults: Faults,
     /// The user's keys as written, so `set` can re-check the whole scenario.
@@ -497,6 +504,7 @@ fn build(user: &Src, base: &Src, user_table: toml::Table) -> Result<Scenario, Sc
     let ir = sections::ir(&l)?;
     let gripper = sections::gripper(&l)?;
     let beacon = sections::beacon(&l)?;
+    let sonar = sections::sonar(&l)?;
     let camera = sections::camera(&l)?;
     let (faults, death_locs) = faults::faults(&l)?;
     let s = Scenario {
@@ -509,6 +517,7 @@ fn build(user: &Src, base: &Src, user_table: toml::Table) -> Result<Scenario, Sc
         ir,
         gripper,
         beacon,
+        sonar,
         camera,
         faults,
         user: user_table,

@@ -35,6 +35,7 @@ section!(RawGripper {
     half_angle: Q
 });
 section!(RawBeacon { range: Q });
+section!(RawSonar { range: Q });
 section!(RawCamera {
     fov: Q,
     vertical_fov: Q,
@@ -79,6 +80,8 @@ pub(super) struct RawScenario {
     pub(super) gripper: RawGripper,
     #[serde(default)]
     pub(super) beacon: RawBeacon,
+    #[serde(default)]
+    pub(super) sonar: RawSonar,
     #[serde(default)]
     pub(super) camera: RawCamera,
     #[serde(default)]

@@ -5,8 +5,8 @@
 use super::super::units::Dim;
 use super::layered::{pick, Layered};
 use super::{
-    Beacon, Camera, Gripper, Home, Ir, Landmarks, Layout, Robots, ScenarioError, StartPlacement,
-    Targets, MAX_ROBOTS, MAX_SPEED_M_S, MAX_TARGETS,
+    Beacon, Camera, Gripper, Home, Ir, Landmarks, Layout, Robots, ScenarioError, Sonar,
+    StartPlacement, Targets, MAX_ROBOTS, MAX_SPEED_M_S, MAX_TARGETS,
 };
 
 /// `[home]`: where the targets are brought.
@@ -130,6 +130,13 @@ pub(super) fn gripper(l: &Layered) -> Result<Gripper, ScenarioError> {
 pub(super) fn beacon(l: &Layered) -> Result<Beacon, ScenarioError> {
     Ok(Beacon {
         range: l.len(pick!(l, beacon.range), true)?,
+    })
+}
+
+/// `[sonar]`: the range sensor's reach.
+pub(super) fn sonar(l: &Layered) -> Result<Sonar, ScenarioError> {
+    Ok(Sonar {
+        range: l.len(pick!(l, sonar.range), true)?,
     })
 }
 

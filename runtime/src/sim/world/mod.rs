@@ -14,6 +14,7 @@ mod camera;
 mod metrics;
 mod physics;
 mod placement;
+mod range;
 mod sensing;
 #[cfg(test)]
 mod tests;
