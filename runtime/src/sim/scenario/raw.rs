@@ -36,6 +36,7 @@ section!(RawGripper {
     half_angle: Q
 });
 section!(RawBeacon { range: Q });
+section!(RawSonar { range: Q });
 section!(RawCamera {
     fov: Q,
     vertical_fov: Q,
@@ -80,6 +81,8 @@ pub(super) struct RawScenario {
     pub(super) gripper: RawGripper,
     #[serde(default)]
     pub(super) beacon: RawBeacon,
+    #[serde(default)]
+    pub(super) sonar: RawSonar,
     #[serde(default)]
     pub(super) camera: RawCamera,
     #[serde(default)]

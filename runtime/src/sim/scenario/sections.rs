@@ -5,7 +5,7 @@
 use super::super::units::Dim;
 use super::layered::{pick, Layered};
 use super::{
-    Beacon, Camera, Gripper, Home, HomeZones, Ir, Landmarks, Layout, Robots, ScenarioError,
+    Beacon, Camera, Gripper, Home, HomeZones, Ir, Landmarks, Layout, Robots, ScenarioError, Sonar,
     StartPlacement, Targets, MAX_ROBOTS, MAX_SPEED_M_S, MAX_TARGETS,
 };
 
@@ -146,6 +146,13 @@ pub(super) fn gripper(l: &Layered) -> Result<Gripper, ScenarioError> {
 pub(super) fn beacon(l: &Layered) -> Result<Beacon, ScenarioError> {
     Ok(Beacon {
         range: l.len(pick!(l, beacon.range), true)?,
+    })
+}
+
+/// `[sonar]`: the range sensor's reach.
+pub(super) fn sonar(l: &Layered) -> Result<Sonar, ScenarioError> {
+    Ok(Sonar {
+        range: l.len(pick!(l, sonar.range), true)?,
     })
 }
 
