@@ -29,7 +29,8 @@ fn f1_emitted_program_of_mini_snapshot() {
             "src/lib.rs",
             "src/mathf.rs",
             "src/sem.rs",
-            "src/program.rs"
+            "src/program.rs",
+            "src/mock.rs",
         ]
     );
     assert_eq!(k.file("src/mathf.rs"), Some(mindart_lang::emit::MATHF));
