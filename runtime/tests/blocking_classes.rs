@@ -9,6 +9,7 @@ use mindart_lang::analysis::{analyze, Analysis};
 use mindart_lang::ir::{Bound, Module};
 use mindart_runtime::interp::BehaviorStats;
 use mindart_runtime::scripted::{run_scripted_at_tick, Script};
+use mindart_runtime::verify::{verify, Options};
 
 fn program(resources: &str, vars: &[&str], behaviors: &str) -> String {
     let vars: String = vars
@@ -207,4 +208,96 @@ fn h_restart_by_a_behavior_that_blocks_at_once_is_bounded() {
         "{}",
         h.max_blocking_ms
     );
+}
+
+/// A program of the `h_block_sweep` findings (`interp_pipeline.rs`), minimized: its
+/// platform, then the program's resources and behaviors.
+fn gen_program(platform: &str, resources: &str, behaviors: &str) -> String {
+    format!(
+        "platform Gen {{\n    sensor s0: bool\n{platform}\n}}\nprogram P on Gen {{\n{resources}\n    initial state S0 {{\n{behaviors}\n    }}\n}}\n"
+    )
+}
+
+/// Asserts B(H) of `name` is `bound` and at least verify's exact worst case, which is
+/// `exact` and which the interpreter reproduces (V-10's replay of the worst schedule).
+fn bound_covers_exact(src: &str, name: &str, bound: u64, exact: u64) {
+    let m = compile("sweep.mbl", src).expect("checks");
+    let a = analyze(&m);
+    assert!(codes(&a).is_empty(), "{:?}", codes(&a));
+    let r = verify(&m, &Options::default(), &|_| String::new());
+    assert!(!r.truncated);
+    let v = r
+        .behaviors
+        .iter()
+        .find(|b| b.behavior == name)
+        .expect("verified behavior");
+    assert_eq!(v.blocking_ms, exact, "verify's exact worst case");
+    assert!(v.blocking_confirmed, "the interpreter reproduces it");
+    let f = facts(&m, &a, name);
+    assert_eq!(f.blocking, Bound::Ms(bound));
+    assert!(bound >= exact);
+}
+
+/// `h_block_sweep` seed 14048 (rules H-hold, H-resume): L's atomic op holds the robot while
+/// H becomes ready (3 ticks), then L releases and retakes `d0` in the same turn and starts a
+/// non-atomic op; H preempts it there and blocks on `d0`, so L's resume starts the op over
+/// (11 ticks). A chained section costs its holder's resume like a section H waits on from
+/// the start; B(H) was 13 ticks.
+#[test]
+fn h_hold_a_chained_section_pays_its_resume() {
+    let src = gen_program(
+        "    device d0\n    op op1() uses d0 takes 1000ms\n    op op2() uses d0 takes 300ms atomic",
+        "    resource d0: none",
+        r#"
+        behavior B0 priority 6 every 4000ms { lock d0 { op2() }  lock d0 { op1() } }
+        behavior B1 priority 8 when s0 { lock d0 { wait 100ms } }"#,
+    );
+    bound_covers_exact(&src, "B1", 1_400, 1_400);
+    // The interpreter's schedule: H ready at 100 ms, waits 300..400 and 500..1500.
+    let m = compile("sweep.mbl", &src).expect("checks");
+    let script =
+        Script::parse("seed = 1\n[[sensor]]\nname = \"s0\"\nat = \"100ms\"\nvalue = true\n")
+            .expect("script");
+    let (interp, _, _) = run_scripted_at_tick(&m, &script, 3_000, 0).expect("binds");
+    assert_eq!(interp.stats()[1].max_blocking_ms, 1_400);
+}
+
+/// `h_block_sweep` seed 794514 (H-hold after a ceiling section): L's `d2` section (ceiling
+/// 7 = H) keeps a ready H out for 2 ticks; L then takes `d1` (none) in the same turn and
+/// starts its op; H preempts it, blocks on `d1`, and L starts the op over: 4 ticks, not 3.
+#[test]
+fn h_hold_after_a_ceiling_section_pays_the_next_sections_resume() {
+    let src = gen_program(
+        "    device d1\n    device d2\n    op op3() uses d1 takes 100ms",
+        "    resource d1: none\n    resource d2: ceiling",
+        r#"
+        behavior H priority 7 when s0 { lock d2 { wait 100ms }  lock d1 { op3() } }
+        behavior L priority 5 every 10s { lock d2 { wait 200ms }  lock d1 { op3() } }"#,
+    );
+    bound_covers_exact(&src, "H", 400, 400);
+}
+
+/// `h_block_sweep` seeds 446694 (`none`) and 957782 (`inherit`) (rule H-resume): H waits on
+/// the inner `d0`/`d1` of L's nest, L releases it, H runs, preempts L inside the outer
+/// section and blocks on its resource: L pays a second resume (its 100 ms restore step and
+/// the restart of `op0`). Each release inside of a section H's waits reach is one more
+/// resume; B(H) was the section's 8 ticks plus one resume (2 ticks).
+#[test]
+fn h_resume_once_more_per_release_inside_the_section() {
+    let none = gen_program(
+        "    device d0 stateful restore 100ms\n    device d2\n    op op3() uses d0 takes 300ms\n    op op2() uses d0 takes 500ms\n    op op0() uses d2 takes 300ms",
+        "    resource d0: none\n    resource d2: none",
+        r#"
+        behavior H priority 8 when s0 { lock d0 { op3() }  lock d2 { op0() } }
+        behavior L priority 4 every 10s preserves d0 { lock d2 { lock d0 { op2() }  op0() } }"#,
+    );
+    bound_covers_exact(&none, "H", 1_200, 1_200);
+    let inherit = gen_program(
+        "    device d0 stateful restore 100ms\n    device d1\n    op op0() uses d0 takes 300ms\n    op op1() uses d1 takes 500ms\n    op op3() uses d1 takes 300ms",
+        "    resource d0: inherit\n    resource d1: none",
+        r#"
+        behavior H priority 8 when s0 { lock d1 { op3() }  lock d0 { op0() } }
+        behavior L priority 7 every 10s preserves d0 { lock d0 { lock d1 { op1() }  op0() } }"#,
+    );
+    bound_covers_exact(&inherit, "H", 1_200, 1_200);
 }

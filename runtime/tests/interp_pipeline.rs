@@ -884,15 +884,35 @@ fn h_block_h_restore_steps_of_a_preempted_holder_make_it_unbounded() {
     );
 }
 
+/// `check_sound` over the cases `off..off + n` of one deterministic sequence (the same
+/// seeds in every run), printing each failure: how many failed (it stops after four).
+fn sweep_sound(off: u64, n: u64) -> usize {
+    let mut bad = 0;
+    for i in off..off + n {
+        let seed = i.wrapping_mul(2_654_435_761) % 1_000_000;
+        let size = 1 + (i % 3) as usize;
+        let history = 1 + (i.wrapping_mul(40503) % 999_999);
+        if let Err(e) = check_sound(seed, size, history) {
+            eprintln!("FAIL i={i} seed={seed} size={size} history={history}: {e}");
+            bad += 1;
+            if bad > 3 {
+                break;
+            }
+        }
+    }
+    bad
+}
+
 /// A deterministic sweep of `check_sound` over `SWEEP_N` cases from `SWEEP_OFF` (release:
-/// 100,000 in about 20 s). KNOWN UNSOUND (issue 11, open): at 100,000 it finds programs whose
-/// observed blocking exceeds the static bound by one or two ticks (e.g. seed 14048, size 2,
-/// history 947686: B1 observed 1400 ms > bound 1300 ms; a `none` resource relocked by the
-/// lower behavior right after its release). Ignored so the suite stays green while the
-/// analysis fix is open; run it with
+/// 100,000 in about 55 s; `h_block_sweep_first_cases` runs a slice of it in `cargo test`):
 /// `SWEEP_N=100000 cargo test --release -p mindart-runtime --test interp_pipeline h_block_sweep -- --ignored`.
+/// Before the H-hold/H-resume fix of issue 11 it found 4 programs whose observed blocking
+/// exceeded B(H) by one or two ticks (cases 14368, 19654, 36274 and 44662: seeds 14048,
+/// 446694, 794514, 957782, e.g. seed 14048: B1 observed 1400 ms > bound 1300 ms, a `none`
+/// resource retaken by the lower behavior right after its release; minimized in
+/// `blocking_classes.rs`); now 0 of 100,000 (and 0 of the next 100,000, `SWEEP_OFF=100000`).
 #[test]
-#[ignore = "finds the known unsound cases of issue 11; see the doc comment"]
+#[ignore = "slow (about 55 s in release); see the doc comment"]
 fn h_block_sweep() {
     let n: u64 = std::env::var("SWEEP_N")
         .ok()
@@ -902,18 +922,19 @@ fn h_block_sweep() {
         .ok()
         .and_then(|s| s.parse().ok())
         .unwrap_or(0);
-    let mut bad = 0;
-    for i in off..off + n {
-        let seed = i.wrapping_mul(2_654_435_761) % 1_000_000;
-        let size = 1 + (i % 3) as usize;
-        let history = 1 + (i.wrapping_mul(40503) % 999_999);
-        if let Err(e) = check_sound(seed, size, history) {
-            eprintln!("FAIL seed={seed} size={size} history={history}: {e}");
-            bad += 1;
-            if bad > 3 {
-                break;
-            }
-        }
+    assert_eq!(sweep_sound(off, n), 0);
+}
+
+/// The first cases of `h_block_sweep`'s sequence and the four it once found unsound (H-hold,
+/// H-resume: a chained section's resume, one resume more per inner release).
+#[test]
+fn h_block_sweep_first_cases() {
+    let mut bad = sweep_sound(0, SWEEP_DEBUG_N);
+    for i in [14_368, 19_654, 36_274, 44_662] {
+        bad += sweep_sound(i, 1);
     }
     assert_eq!(bad, 0);
 }
+
+/// How many cases `h_block_sweep_first_cases` runs (a debug build takes about 19 s).
+const SWEEP_DEBUG_N: u64 = 2_000;

@@ -230,14 +230,12 @@ fn blocks_at_once_on(module: &Module, m: &BehaviorIr, d: DeviceId) -> bool {
 
 /// `hold[pc]`: the longest time the behavior keeps H out from `pc` on until it reaches a
 /// preemption point at which it holds nothing that keeps H out (rule H-hold). Like the
-/// non-preemptible run of H-run, but a `Lock` of a section that keeps H out (`keeps_out`:
-/// a resource H's waits reach, or a ceiling at or above H) chains: the holder releases and
-/// retakes in the same turn, so H waits through the next section's wcet and what follows it.
-fn hold_runs(
-    module: &Module,
-    b: &BehaviorIr,
-    keeps_out: impl Fn(&CriticalSection) -> bool,
-) -> Vec<Bound> {
+/// non-preemptible run of H-run, but a `Lock` of a section that keeps H out (`keeps_out[i]`
+/// is `Some(extra)` for section i: a resource H's waits reach, or a ceiling at or above H)
+/// chains: the holder releases and retakes in the same turn, so H waits through the next
+/// section's wcet, what its holder loses there to being preempted (`extra`, rule H-resume:
+/// H can preempt it at its first preemption point and then block on it) and what follows it.
+fn hold_runs(module: &Module, b: &BehaviorIr, keeps_out: &[Option<Bound>]) -> Vec<Bound> {
     let clock = Clock::of(module);
     let n = b.code.len();
     let mut hold = vec![Bound::ZERO; n + 1];
@@ -247,14 +245,18 @@ fn hold_runs(
             Instr::Lock { .. } => b
                 .sections
                 .iter()
-                .find(|s| s.start == pc && s.end > pc)
-                .filter(|s| keeps_out(s)),
+                .zip(keeps_out)
+                .find(|(s, _)| s.start == pc && s.end > pc)
+                .and_then(|(s, k)| k.map(|extra| (s, extra))),
             _ => None,
         };
         let t = clock.instr(ins);
-        hold[pc] = if let Some(s) = chained {
+        hold[pc] = if let Some((s, extra)) = chained {
             let after = hold.get(s.end + 1).copied().unwrap_or(Bound::ZERO);
-            s.wcet.add(after).max(flow_max(&hold, ins, pc, n))
+            s.wcet
+                .add(extra)
+                .add(after)
+                .max(flow_max(&hold, ins, pc, n))
         } else if clock.is_atomic_run(ins) {
             // An atomic op keeps its behavior the winner through its ticks (D-6).
             clock.bound(t.ticks).add(flow_max(&hold, ins, pc, n))
@@ -395,8 +397,9 @@ struct Sec {
     per_preempt: u64,
 }
 
-/// One behavior's [`hold_runs`] for one mask of the sections that keep H out.
-type HoldRuns = (Vec<bool>, Rc<Vec<Bound>>);
+/// One behavior's [`hold_runs`] for one mask of the sections that keep H out (with what a
+/// chained one adds).
+type HoldRuns = (Vec<Option<Bound>>, Rc<Vec<Bound>>);
 
 /// Per-state tables for B(H) of every behavior (rules H-reach, H-middle, H-restart, H-hold).
 struct Prep<'a> {
@@ -419,6 +422,10 @@ struct Prep<'a> {
     sec_split: Vec<Vec<std::cell::OnceCell<Rc<Split>>>>,
     /// Per `inherit` device: the highest priority of a behavior locking it.
     inherit_top: HashMap<DeviceId, u32>,
+    /// Per device: for each section that takes it, its resources and the outer ones (what its
+    /// behavior holds once the `Lock` succeeds), with the behavior (each list once per
+    /// behavior).
+    lock_sets: HashMap<DeviceId, Vec<(usize, Vec<DeviceId>)>>,
     /// Rule H-reach through a waited section: resource t reaches d when a behavior of
     /// priority below H nests a lock of d in a section on t; (d, least such priority).
     waited: HashMap<DeviceId, Vec<(DeviceId, u32)>>,
@@ -490,6 +497,29 @@ impl<'a> Prep<'a> {
             })
             .collect();
         let mut inherit_top: HashMap<DeviceId, u32> = HashMap::new();
+        let mut lock_sets: HashMap<DeviceId, Vec<(usize, Vec<DeviceId>)>> = HashMap::new();
+        for (i, b) in bs.iter().enumerate() {
+            for sec in &b.sections {
+                // What the locker holds once it has the `Lock`: its resources and the outer.
+                let mut resources: Vec<DeviceId> =
+                    sec.resources.iter().chain(&sec.outer).copied().collect();
+                resources.sort_unstable();
+                resources.dedup();
+                let resources = &resources;
+                for &d in &sec.resources {
+                    let v = lock_sets.entry(d).or_default();
+                    // This behavior's lists are the last ones pushed.
+                    let seen = v
+                        .iter()
+                        .rev()
+                        .take_while(|(w, _)| *w == i)
+                        .any(|(_, set)| set == resources);
+                    if !seen {
+                        v.push((i, resources.clone()));
+                    }
+                }
+            }
+        }
         for b in bs {
             for &d in &b.devices_locked {
                 if protocol(module, d) == Protocol::Inherit {
@@ -553,6 +583,7 @@ impl<'a> Prep<'a> {
                 })
                 .collect(),
             inherit_top,
+            lock_sets,
             waited,
             ceiling_seeds,
         }
@@ -599,22 +630,19 @@ impl<'a> Prep<'a> {
         s
     }
 
-    fn hold(&self, l: usize, keeps_out: &dyn Fn(&CriticalSection) -> bool) -> Rc<Vec<Bound>> {
+    fn hold(&self, l: usize, keeps_out: Vec<Option<Bound>>) -> Rc<Vec<Bound>> {
         let b = &self.state.behaviors[l];
-        let same = |m: &[bool]| {
-            m.len() == b.sections.len() && b.sections.iter().zip(m).all(|(s, &k)| keeps_out(s) == k)
-        };
         if let Some((_, h)) = self
             .holds
             .borrow()
             .get(l)
-            .and_then(|v| v.iter().find(|(m, _)| same(m)))
+            .and_then(|v| v.iter().find(|(m, _)| *m == keeps_out))
         {
             return Rc::clone(h);
         }
-        let h = Rc::new(hold_runs(self.module, b, keeps_out));
+        let h = Rc::new(hold_runs(self.module, b, &keeps_out));
         if let Some(v) = self.holds.borrow_mut().get_mut(l) {
-            v.push((b.sections.iter().map(keeps_out).collect(), Rc::clone(&h)));
+            v.push((keeps_out, Rc::clone(&h)));
         }
         h
     }
@@ -662,6 +690,119 @@ impl<'a> Prep<'a> {
         let f = sec.floor.max(hp);
         let n = (split.yes.len() - split.yes.partition_point(|&p| p <= f)) as u64;
         self.preempted_cost(sec, n)
+    }
+
+    /// For H of priority `hp` waiting on `d` held in section `si` of `l`: the middle behavior
+    /// that can starve the holder (rule H-block, case none: a holder under `none`, or a
+    /// ceiling below H, runs only if nothing between it and H is ready), and what the middle
+    /// behaviors that cannot add. Those hold `d` wherever they take time (rule H-middle):
+    /// each runs the one tick in which it blocks on `d`, and that tick preempts the holder,
+    /// whose restore step and the progress of an aborted op are lost.
+    fn middle_of(&self, l: usize, si: usize, d: DeviceId, hp: u32) -> (Option<usize>, Bound) {
+        let Some(sec) = self.secs.get(l).and_then(|v| v.get(si)) else {
+            return (None, Bound::ZERO);
+        };
+        if protocol(self.module, d) == Protocol::Inherit {
+            return (None, Bound::ZERO);
+        }
+        let split = self.split_dev(d);
+        let middle = split
+            .no_below(hp)
+            .filter(|&(p, _)| p > sec.floor)
+            .map(|(_, i)| i);
+        let n = split.yes_between(sec.floor, hp);
+        let stalled = Clock::of(self.module)
+            .bound(Some(n))
+            .add(self.preempted_cost(sec, n));
+        (middle, stalled)
+    }
+
+    /// The resumes a waited-on section `si` of `l` can cost its holder (rule H-resume): one
+    /// when H (or a behavior it waits behind) first pauses the holder inside, and one more for
+    /// each release inside of a section that keeps H out: the waiter is unblocked by it, runs,
+    /// preempts the holder and blocks again on what the holder still holds (or has retaken).
+    /// A nested section inside a loop of `si` is counted once per tick of `wcet(si)` (each
+    /// iteration ends at its back-edge's tick, D-17).
+    fn resumes(&self, l: usize, si: usize, keeps_out: &dyn Fn(&CriticalSection) -> bool) -> Bound {
+        let (Some(b), Some(sec)) = (
+            self.state.behaviors.get(l),
+            self.secs.get(l).and_then(|v| v.get(si)),
+        ) else {
+            return Bound::ZERO;
+        };
+        if sec.resume == Bound::ZERO {
+            return Bound::ZERO;
+        }
+        let Some(s) = b.sections.get(si) else {
+            return Bound::ZERO;
+        };
+        let clock = Clock::of(self.module);
+        let iterations = match s.wcet {
+            Bound::Ms(ms) => clock.ticks_of_ms(ms),
+            Bound::Unbounded => return Bound::Unbounded,
+        };
+        // The release unblocks a waiter only if another behavior has a `Lock` of one of the
+        // released resources and of none that the holder still holds (D-4, D-13), and holds
+        // none of those either when it reaches that `Lock` (it could not hold them then).
+        let unblocks = |x: &&CriticalSection| {
+            // The waiter runs at a tick boundary: the holder must reach a preemption point
+            // before it releases the rest (else it releases everything in one turn).
+            if !s.yields.iter().any(|&y| y > x.end) {
+                return false;
+            }
+            // `held` at an `Unlock` is what stays held after it.
+            let still = b.held.get(x.end).map_or(&[][..], |h| h.as_slice());
+            x.resources.iter().any(|d| {
+                self.lock_sets.get(d).is_some_and(|v| {
+                    v.iter()
+                        .any(|(w, set)| *w != l && !set.iter().any(|r| still.contains(r)))
+                })
+            })
+        };
+        let mut again: u64 = 0;
+        for inner in nested(b, s).filter(|x| keeps_out(x)).filter(unblocks) {
+            let in_loop = (inner.end + 1..s.end).any(|pc| {
+                matches!(b.code.get(pc), Some(Instr::Yield { target })
+                    if *target > s.start && *target <= inner.start)
+            });
+            again = again.saturating_add(if in_loop { iterations } else { 1 });
+        }
+        sec.resume.times(again.saturating_add(1))
+    }
+
+    /// What a section `si` of `l` that keeps H out adds beyond its wcet when the holder's run
+    /// chains into it (rule H-hold): H, or a behavior stalled on it, can preempt the holder at
+    /// its first preemption point inside and then wait, as for a section H waits on from the
+    /// start (H-resume, H-middle, H-restart). Zero when the section has no preemption point.
+    fn chain_extra(
+        &self,
+        l: usize,
+        si: usize,
+        hp: u32,
+        reached: &[DeviceId],
+        keeps_out: &dyn Fn(&CriticalSection) -> bool,
+    ) -> Bound {
+        let (Some(b), Some(sec)) = (
+            self.state.behaviors.get(l),
+            self.secs.get(l).and_then(|v| v.get(si)),
+        ) else {
+            return Bound::ZERO;
+        };
+        let Some(s) = b.sections.get(si) else {
+            return Bound::ZERO;
+        };
+        if !sec.preemptible {
+            return Bound::ZERO;
+        }
+        let stalled = s
+            .resources
+            .iter()
+            .filter(|&d| reached.binary_search(d).is_ok())
+            .map(|&d| self.middle_of(l, si, d, hp).1)
+            .fold(Bound::ZERO, Bound::max);
+        self.resumes(l, si, keeps_out)
+            .add(stalled)
+            .add(self.stall_cost(l, si, hp))
     }
 
     /// What `n` preemptions of the holder `b` inside `s` while H waits cost it (rules H-restart,
@@ -791,7 +932,6 @@ impl Prep<'_> {
     /// B(H) for H = behavior `h`, whose waits reach `reached` (sorted).
     fn blocking_of(&self, h: usize, reached: &[DeviceId]) -> Blocking {
         let (module, state, ceil) = (self.module, self.state, self.ceil);
-        let clock = Clock::of(module);
         let hp = state.behaviors[h].priority;
         let ceiling_at_or_above = |d: DeviceId| {
             protocol(module, d) == Protocol::Ceiling
@@ -814,7 +954,15 @@ impl Prep<'_> {
             if b.priority >= hp {
                 continue;
             }
-            let hold = self.hold(l, &keeps_out);
+            let extras = b
+                .sections
+                .iter()
+                .enumerate()
+                .map(|(si, s)| {
+                    keeps_out(s).then(|| self.chain_extra(l, si, hp, reached, &keeps_out))
+                })
+                .collect();
+            let hold = self.hold(l, extras);
             let cont = hold.as_slice();
             let mut first: Option<Cand> = None;
             let mut consider = |t: Cand| {
@@ -860,22 +1008,7 @@ impl Prep<'_> {
                     // H-block, case none). Middle behaviors that hold `d` wherever they take
                     // time cannot: each runs at most the one tick in which it blocks on `d`
                     // (rule H-middle).
-                    let (middle, stalled) = match protocol(module, d) {
-                        Protocol::Inherit => (None, 0),
-                        Protocol::None | Protocol::Ceiling => {
-                            let split = self.split_dev(d);
-                            let middle = split
-                                .no_below(hp)
-                                .filter(|&(p, _)| p > sec.floor)
-                                .map(|(_, i)| i);
-                            (middle, split.yes_between(sec.floor, hp))
-                        }
-                    };
-                    // Each stalled middle behavior runs its one tick, and that tick preempts
-                    // the holder: its restore step and the progress of an aborted op are lost.
-                    let stalled = clock
-                        .bound(Some(stalled))
-                        .add(self.preempted_cost(sec, stalled));
+                    let (middle, stalled) = self.middle_of(l, si, d, hp);
                     let preempter = middle.or_else(|| self.restarter(l, si, hp));
                     // A section with no preemption point is never seen held by a waiter: its
                     // holder keeps the robot from `Lock` to `Unlock` (that is `first`).
@@ -911,7 +1044,7 @@ impl Prep<'_> {
                             behavior: l,
                             what: What::Section(si),
                             duration: section_block(cont, s)
-                                .add(sec.resume)
+                                .add(self.resumes(l, si, &keeps_out))
                                 .add(stalled)
                                 .add(self.stall_cost(l, si, hp)),
                             span: s.span,
