@@ -378,6 +378,30 @@ fn h_deadlock_a_gap_in_the_higher_behavior_alone_is_accepted() {
     insta::assert_snapshot!("e0304_higher_gap_human", rendered(&r.diags, &r.sources));
 }
 
+/// The same under `inherit` (H-eff-hi while not blocked): the lower behavior inherits from
+/// the higher one only while that one is blocked, not while it waits; W0415, no E0304.
+#[test]
+fn h_deadlock_a_gap_in_the_higher_behavior_alone_is_accepted_under_inherit() {
+    let r = program("e0304_higher_gap_inherit");
+    assert_eq!(
+        codes(&r),
+        vec!["W0415"],
+        "{}",
+        rendered(&r.diags, &r.sources)
+    );
+}
+
+/// Rules H-meanwhile, H-block-at and H-reentrancy (the V-11 harness' largest false-alarm
+/// class, E0303): the higher user waits between two sections on the turret; nobody lower
+/// runs during the wait (it stays the D-6 winner, and nobody inherits from it unless it is
+/// blocked), so its second `lock` cannot block and no lower user of the turret runs
+/// between its two uses. Accepted under `none` and `inherit`.
+#[test]
+fn h_reentrancy_a_waiting_higher_user_keeps_the_robot() {
+    accepted("e0303_wait_keeps_robot_none");
+    accepted("e0303_wait_keeps_robot_inherit");
+}
+
 /// Rule H-deadlock: blocking on the inner lock while holding the outer one is itself the
 /// suspension, when a third behavior can hold the inner resource across a turn.
 #[test]

@@ -417,6 +417,10 @@ struct Sched {
     eff_hi: Vec<u32>,
     /// Per locked device: how many behaviors lock it, and one of them.
     lockers: HashMap<DeviceId, (usize, usize)>,
+    /// Each behavior's `inherit` component (union-find root), and per root the highest
+    /// member eff with one member that has it, and the highest of the other members.
+    root: Vec<usize>,
+    top: HashMap<usize, (u32, usize, u32)>,
 }
 
 impl Sched {
@@ -471,18 +475,42 @@ impl Sched {
                 }
             }
         }
-        let mut top: Vec<u32> = vec![0; bs.len()];
+        let roots: Vec<usize> = (0..bs.len()).map(|i| root(&mut parent, i)).collect();
+        let mut top: HashMap<usize, (u32, usize, u32)> = HashMap::new();
         for (i, &e) in eff.iter().enumerate() {
-            let r = root(&mut parent, i);
-            top[r] = top[r].max(e);
+            let t = top.entry(roots[i]).or_insert((e, i, 0));
+            if t.1 == i {
+                continue;
+            }
+            if e > t.0 {
+                *t = (e, i, t.0);
+            } else {
+                t.2 = t.2.max(e);
+            }
         }
         for (i, e) in eff.iter_mut().enumerate() {
-            *e = top[root(&mut parent, i)];
+            *e = top.get(&roots[i]).map_or(*e, |t| t.0);
         }
         Sched {
             ceiling_only,
             eff_hi: eff,
             lockers,
+            root: roots,
+            top,
+        }
+    }
+
+    /// H-eff-hi while `b` is not blocked: an upper bound of `x`'s effective priority when
+    /// `x` cannot inherit from `b` (D-5: only a behavior blocked on a resource passes its
+    /// priority to the holder), so the component's top is taken over its other members.
+    fn eff_hi_without(&self, x: usize, b: usize) -> u32 {
+        let (Some(&rx), Some(&rb)) = (self.root.get(x), self.root.get(b)) else {
+            return self.eff_hi.get(x).copied().unwrap_or(0);
+        };
+        match self.top.get(&rx) {
+            Some(&(_, who, second)) if rx == rb && who == b => second,
+            Some(&(first, _, _)) => first,
+            None => self.eff_hi.get(x).copied().unwrap_or(0),
         }
     }
 
@@ -540,7 +568,83 @@ impl Sched {
         if bb.code.get(pc).is_some_and(|i| self.can_block(state, b, i)) {
             return true;
         }
-        self.eff_hi.get(x).is_some_and(|&e| e >= bb.priority)
+        // b is not blocked here, so x inherits at most from others (H-eff-hi).
+        self.eff_hi_without(x, b) >= bb.priority
+    }
+
+    /// Whether some behavior other than `b` that locks `r` can run while `b` is suspended
+    /// at a point where it is not blocked (H-meanwhile without the blocking `Lock` case).
+    fn other_locker_runs(&self, state: &StateIr, b: usize, r: DeviceId) -> bool {
+        let Some(bb) = state.behaviors.get(b) else {
+            return true;
+        };
+        state.behaviors.iter().enumerate().any(|(z, zb)| {
+            z != b
+                && zb.devices_locked.contains(&r)
+                && (zb.priority > bb.priority || self.eff_hi_without(z, b) >= bb.priority)
+        })
+    }
+
+    /// Per pc of behavior `bi`, the resources no other behavior can hold when `bi` reaches
+    /// it (rule H-block-at in context): `bi` held each since its last suspension point at
+    /// which another behavior that locks it could run. A `Lock` of only such resources cannot
+    /// block. A `Lock` that can block lets any behavior run (D-6), so afterwards only what
+    /// `bi` holds is free of others. `None`: not reached.
+    fn unshared(&self, module: &Module, state: &StateIr, bi: usize) -> Vec<Option<Vec<DeviceId>>> {
+        let Some(b) = state.behaviors.get(bi) else {
+            return Vec::new();
+        };
+        let n = b.code.len();
+        let mut input: Vec<Option<Vec<DeviceId>>> = vec![None; n];
+        if n == 0 {
+            return input;
+        }
+        input[0] = Some(Vec::new());
+        let mut work = vec![0usize];
+        while let Some(pc) = work.pop() {
+            let Some(st) = input[pc].clone() else {
+                continue;
+            };
+            let ins = &b.code[pc];
+            let held = held_at(b, pc);
+            let mut cur: Vec<DeviceId> = st.iter().chain(held).copied().collect();
+            cur.sort_unstable();
+            cur.dedup();
+            let out: Vec<DeviceId> = match ins {
+                Instr::Lock { resources } => {
+                    let free = resources.iter().all(|r| cur.contains(r));
+                    let mut o = if free || !self.suspends(module, state, bi, ins) {
+                        cur
+                    } else {
+                        held.to_vec()
+                    };
+                    o.extend(resources.iter().copied());
+                    o
+                }
+                _ if self.suspends(module, state, bi, ins) => cur
+                    .into_iter()
+                    .filter(|&r| held.contains(&r) || !self.other_locker_runs(state, bi, r))
+                    .collect(),
+                _ => cur,
+            };
+            let mut out = out;
+            out.sort_unstable();
+            out.dedup();
+            for s in ins.successors(pc) {
+                if s >= n {
+                    continue;
+                }
+                let new = match &input[s] {
+                    None => out.clone(),
+                    Some(old) => old.iter().copied().filter(|r| out.contains(r)).collect(),
+                };
+                if input[s].as_ref() != Some(&new) {
+                    input[s] = Some(new);
+                    work.push(s);
+                }
+            }
+        }
+        input
     }
 }
 
@@ -591,9 +695,19 @@ fn reentrancy(module: &Module, state: &StateIr, out: &mut Vec<Diagnostic>) {
                 )
             });
             let mut best: Option<(usize, Pc, Pc)> = None;
+            let unshared = sched.unshared(module, state, li);
+            // A `Lock` of resources no one else can hold then does not block (H-block-at).
+            let free_lock = |pc: Pc, ins: &Instr| match ins {
+                Instr::Lock { resources } => unshared
+                    .get(pc)
+                    .and_then(|u| u.as_ref())
+                    .is_some_and(|u| resources.iter().all(|r| u.contains(r))),
+                _ => false,
+            };
             for &x in &xs {
                 let hit = second_use(module, lb, d, |pc, ins| {
-                    sched.suspends(module, state, li, ins)
+                    !free_lock(pc, ins)
+                        && sched.suspends(module, state, li, ins)
                         && sched.meanwhile(module, state, x, li, pc)
                 });
                 if let Some((u, y)) = hit {
