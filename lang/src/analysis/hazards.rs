@@ -8,6 +8,7 @@
 
 use super::blocking::{devices_at, held_floor, preemptible, protocol};
 use super::{BlockingTerm, BlockingWhat, StateFacts};
+use crate::codes::Code;
 use crate::diag::{Applicability, Diagnostic};
 use crate::ir::timing::Clock;
 use crate::ir::{BehaviorIr, Bound, DeviceId, Instr, Module, Pc, StateIr};
@@ -115,7 +116,7 @@ fn inversion(module: &Module, state: &StateIr, facts: &StateFacts, out: &mut Vec
                 .map_or(hb.name_span, |s| s.span);
             let (ln, mn, hn) = (&bs[l].name, &bs[m].name, &hb.name);
             let d = Diagnostic::error(
-                    "E0301",
+                    Code::E0301,
                     format!("unbounded priority inversion: {hn} can wait on `{rn}` for as long as {mn} runs"),
                     hspan,
                     format!("{hn} (priority {}) locks `{rn}` here", hb.priority),
@@ -173,7 +174,7 @@ fn inversion(module: &Module, state: &StateIr, facts: &StateFacts, out: &mut Vec
                 Protocol::Ceiling => "ceiling",
             };
             let d = Diagnostic::error(
-                    "E0301",
+                    Code::E0301,
                     format!("unbounded priority inversion: {hn} can wait on `{rn}` for as long as {mn} runs"),
                     hb.name_span,
                     format!("{hn} (priority {}) can wait, directly or through the locks it waits on, for `{rn}`", hb.priority),
@@ -289,7 +290,7 @@ fn deadlines(module: &Module, state: &StateIr, facts: &StateFacts, out: &mut Vec
         }
         let span = b.deadline_span.unwrap_or(b.name_span);
         let mut d = Diagnostic::error(
-            "E0302",
+            Code::E0302,
             format!(
                 "{} can be kept from starting by lower-priority behaviors for {}, longer than its deadline {}",
                 b.name, f.start_blocking, dlb
@@ -728,7 +729,7 @@ fn reentrancy(module: &Module, state: &StateIr, out: &mut Vec<Diagnostic>) {
                 .get(yield_pc)
                 .is_some_and(|i| matches!(i, Instr::Lock { .. }));
             let mut diag = Diagnostic::error(
-                "E0303",
+                Code::E0303,
                 format!(
                     "re-entrancy hazard: {} uses `{dn}` again after it may have been moved by {}",
                     lb.name, xb.name
@@ -934,7 +935,7 @@ fn deadlock(module: &Module, state: &StateIr, out: &mut Vec<Diagnostic>) {
         let desc = cycle_desc(module, bs, &cycle);
         let (a0, b0, by0, sec0) = cycle[0];
         let mut d = Diagnostic::error(
-            "E0304",
+            Code::E0304,
             format!("deadlock: locks taken in a cycle ({desc})"),
             sec_span(by0, sec0),
             format!(
@@ -1131,7 +1132,7 @@ fn closed_cycle(module: &Module, state: &StateIr, cycle: &[CycleEdge]) -> Diagno
     let desc = cycle_desc(module, bs, cycle);
     let (_, _, by0, sec0) = cycle[0];
     let mut d = Diagnostic::warning(
-        "W0415",
+        Code::W0415,
         format!("lock-order cycle that no schedule can close ({desc})"),
         sec_span(by0, sec0),
         step(&cycle[0]),
@@ -1319,7 +1320,7 @@ fn races(module: &Module, state: &StateIr, out: &mut Vec<Diagnostic>) {
                 .map(|&o| bs[o].name.as_str())
                 .collect();
             let mut diag = Diagnostic::error(
-                "E0305",
+                Code::E0305,
                 format!(
                     "device race: {} uses `{dn}` without holding its lock",
                     b.name
@@ -1378,7 +1379,7 @@ fn relock(module: &Module, state: &StateIr, out: &mut Vec<Diagnostic>) {
                 }
                 let rn = dev_name(module, r);
                 let mut d = Diagnostic::error(
-                    "E0306",
+                    Code::E0306,
                     format!(
                         "re-entrant lock: {} locks `{rn}` while it already holds it",
                         b.name

@@ -5,6 +5,7 @@
 //! when the platform is written in the program's own file: a program that imports the
 //! MinDART platform and ignores half of it is normal, not a mistake.
 
+use crate::codes::Code;
 use crate::diag::Diagnostic;
 use crate::ir::{BehaviorIr, Expr, ExprKind, Instr, Module, ParamOrigin, Place, Trigger};
 
@@ -130,7 +131,7 @@ fn shadowed(module: &Module, out: &mut Vec<Diagnostic>) {
             };
             out.push(
                 Diagnostic::warning(
-                    "W0410",
+                    Code::W0410,
                     format!("behavior {} can never win in state {}", l.name, st.name),
                     l.name_span,
                     format!("{} (priority {}) never runs", l.name, l.priority),
@@ -163,7 +164,7 @@ fn unused(module: &Module, out: &mut Vec<Diagnostic>) {
             if !r.sensors.get(i).copied().unwrap_or(true) {
                 out.push(
                     Diagnostic::warning(
-                        "W0411",
+                        Code::W0411,
                         format!("sensor `{}` is never read", s.name),
                         s.span,
                         "declared here",
@@ -178,7 +179,7 @@ fn unused(module: &Module, out: &mut Vec<Diagnostic>) {
         if mine && !r.params.get(i).copied().unwrap_or(true) {
             out.push(
                 Diagnostic::warning(
-                    "W0412",
+                    Code::W0412,
                     format!("param `{}` is never used", p.name),
                     p.span,
                     "declared here",
@@ -191,7 +192,7 @@ fn unused(module: &Module, out: &mut Vec<Diagnostic>) {
         if !r.vars.get(i).copied().unwrap_or(true) {
             out.push(
                 Diagnostic::warning(
-                    "W0413",
+                    Code::W0413,
                     format!("var `{}` is never read", v.name),
                     v.span,
                     "declared here",
@@ -217,7 +218,7 @@ fn unused(module: &Module, out: &mut Vec<Diagnostic>) {
                 .map_or("?", |d| d.name.as_str());
             out.push(
                 Diagnostic::warning(
-                    "W0414",
+                    Code::W0414,
                     format!("resource `{name}` is never used or locked by any behavior"),
                     span,
                     "declared here",
@@ -235,7 +236,7 @@ fn unused(module: &Module, out: &mut Vec<Diagnostic>) {
             if !declared && !touched(d) {
                 out.push(
                     Diagnostic::warning(
-                        "W0414",
+                        Code::W0414,
                         format!("device `{}` is never used", dev.name),
                         dev.span,
                         "declared here",
