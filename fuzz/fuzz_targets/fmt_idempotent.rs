@@ -1,6 +1,6 @@
 //! Fuzz target: what the formatter accepts it formats to text that parses, and formatting that
 //! text again changes nothing (docs/spec.md, "Formatter"). Run with
-//! `cargo +nightly fuzz run fmt_idempotent -- -dict=mbl.dict`.
+//! `cargo fuzz run -s none fmt_idempotent -- -dict=mbl.dict`.
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;

@@ -5,7 +5,7 @@
 //! Properties: check + lower + analyze never panic; every diagnostic lies inside its file and
 //! renders in both forms; `fmt` is idempotent on the program and keeps its meaning (the
 //! formatted program checks to the same diagnostic codes). Run with
-//! `cargo +nightly fuzz run gen_check -s none -O`.
+//! `cargo fuzz run gen_check -s none -O`.
 #![no_main]
 
 use libfuzzer_sys::arbitrary::Unstructured;
@@ -221,11 +221,15 @@ fuzz_target!(|data: &[u8]| {
     g.program();
     let src = g.out;
     let c = pipeline::compile_str("gen.mbl", &src, &[]);
-    for d in c.diagnostics.iter().take(200) {
+    let n = c.diagnostics.len();
+    for (i, d) in c.diagnostics.iter().enumerate().take(200) {
         let f = c.sources.get(d.primary.span.file);
         assert!(d.primary.span.end as usize <= f.text.len(), "{d:?}");
-        let _ = diag::render(d, &c.sources, false);
         let _ = diag::to_json(d, &c.sources);
+        // Human rendering of the first two and the last only: see `check.rs`.
+        if i < 2 || i + 1 == n {
+            let _ = diag::render(d, &c.sources, false);
+        }
     }
     if let Ok(once) = format_source(&src) {
         let twice = format_source(&once).unwrap_or_else(|d| panic!("fmt output does not parse: {d:?}\n{once}"));

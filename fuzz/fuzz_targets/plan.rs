@@ -1,5 +1,5 @@
 //! Fuzz target: any plan TOML is a plan whose echo reads back equal, or a located error
-//! (docs/spec.md EXP-13). Run with `cargo +nightly fuzz run plan`.
+//! (docs/spec.md EXP-13). Run with `cargo fuzz run plan -s none`.
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;

@@ -1,6 +1,6 @@
 //! Fuzz target: any scenario TOML is either a scenario within the limits or a located error,
 //! never a panic or a huge allocation (docs/spec.md D-sim-3, D-sim-3a); a parsed scenario
-//! builds a world for a small team. Run with `cargo +nightly fuzz run scenario`.
+//! builds a world for a small team. Run with `cargo fuzz run -s none scenario`.
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
