@@ -189,3 +189,55 @@ fn t23_count_above_i32_max_is_e0226() {
     assert!(codes(&rep("3000000000.0")).contains(&"E0226"));
     assert_eq!(codes(&rep("2147483647")), Vec::<&str>::new());
 }
+
+/// Thousands of misspelled uses among thousands of locals searched every local for each
+/// did-you-mean (quadratic in the file). The search has a per-compilation budget (CLI-3): the
+/// first typos get their suggestion, the rest the plain help, and every one is still E0204.
+#[test]
+fn cli3_did_you_mean_has_a_budget() {
+    let n = 4_000;
+    let mut body: Vec<String> = (0..n)
+        .map(|i| format!("            let count_of_{i:05} = {i}"))
+        .collect();
+    body.extend((0..n).map(|i| format!("            let u{i} = count_of_{i:05}x")));
+    let c = check_str("test.mbl", &prog("", &body.join("\n")));
+    let e0204: Vec<_> = c.diagnostics.iter().filter(|d| d.code == "E0204").collect();
+    assert_eq!(e0204.len(), n);
+    let helps: Vec<&str> = e0204.iter().filter_map(|d| d.help.as_deref()).collect();
+    assert_eq!(
+        helps.first().copied(),
+        Some("did you mean `count_of_00000`?")
+    );
+    assert!(
+        helps
+            .last()
+            .is_some_and(|h| h.starts_with("declare it first")),
+        "{:?}",
+        helps.last()
+    );
+}
+
+/// E0219 listed every state of the program in its help, once per bad `goto`.
+#[test]
+fn cli3_unknown_state_help_lists_at_most_twenty_states() {
+    let mut s = String::from("import \"mindart\"\n\nprogram P on MinDART {\n");
+    for i in 0..300 {
+        let init = if i == 0 { "initial " } else { "" };
+        s.push_str(&format!(
+            "    {init}state S{i} {{\n        behavior B priority 1 always {{\n            goto Nowhere{i}\n        }}\n    }}\n"
+        ));
+    }
+    s.push_str("}\n");
+    let c = check_str("test.mbl", &s);
+    let helps: Vec<&str> = c
+        .diagnostics
+        .iter()
+        .filter(|d| d.code == "E0219")
+        .filter_map(|d| d.help.as_deref())
+        .collect();
+    assert_eq!(helps.len(), 300);
+    for h in helps {
+        assert!(h.len() < 300, "{h}");
+        assert!(h.ends_with("and 280 more"), "{h}");
+    }
+}

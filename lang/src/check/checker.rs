@@ -2,10 +2,11 @@
 //! expressions, and declarations. Expressions live in `expr.rs`, statements, behaviors and
 //! states in `stmt.rs`. Knows the AST and the output tables; not files, imports or the IR.
 
+use super::idmap::{ExprTypes, IdMap};
 use super::{CheckedBehavior, Local, Symbol};
 use crate::diag::{Applicability, Diagnostic};
 use crate::source::Span;
-use crate::syntax::ast::{self, ExprId, TypeExpr, TypeExprKind};
+use crate::syntax::ast::{self, TypeExpr, TypeExprKind};
 use crate::types::Type;
 use std::collections::HashMap;
 
@@ -17,9 +18,9 @@ pub const MAX_STACK: u32 = 64;
 #[derive(Default)]
 pub struct Tables {
     pub diags: Vec<Diagnostic>,
-    pub types: HashMap<ExprId, Type>,
-    pub names: HashMap<Span, Symbol>,
-    pub behaviors: HashMap<(usize, usize), CheckedBehavior>,
+    pub types: ExprTypes,
+    pub names: IdMap<Span, Symbol>,
+    pub behaviors: IdMap<(usize, usize), CheckedBehavior>,
 }
 
 /// The signature of a timed operation.
@@ -63,7 +64,7 @@ pub struct Checker<'a, 't> {
     /// The value/callable namespace: platform members, program params and vars.
     pub globals: HashMap<&'a str, Symbol>,
     /// Where each global is declared (name span), for secondary labels.
-    pub decl: HashMap<Symbol, Span>,
+    pub decl: IdMap<Symbol, Span>,
     pub sensors: Vec<Type>,
     pub actuators: Vec<Vec<Type>>,
     /// `(name, stateful)`
@@ -77,17 +78,27 @@ pub struct Checker<'a, 't> {
     pub mode: Mode,
     // Per behavior, while checking its body.
     pub locals: Vec<Local>,
-    /// Visible locals, innermost last: `(name, index into locals)`. Change it only through
-    /// [`Checker::push_local`] and [`Checker::truncate_scope`], which keep `visible` in step.
-    pub scope: Vec<(String, usize)>,
-    /// The visible locals of each name, innermost last: lookups are O(1), so a behavior with
-    /// tens of thousands of locals checks in near-linear time.
-    pub visible: HashMap<String, Vec<usize>>,
+    /// Visible locals, innermost last. Change it only through [`Checker::push_local`] and
+    /// [`Checker::truncate_scope`], which keep `visible` in step.
+    pub scope: Vec<ScopeEntry<'a>>,
+    /// The innermost visible local of each name: lookups are O(1) and entering or leaving a
+    /// scope allocates nothing, so a behavior with 100,000 locals checks in linear time.
+    pub visible: HashMap<&'a str, usize>,
+    /// Did-you-mean work left for this compilation, in edit-distance cells
+    /// ([`super::suggest::SUGGEST_BUDGET`]).
+    pub suggest_budget: u64,
     /// Spans of the enclosing `lock` resource lists.
     pub lock_stack: Vec<Span>,
     /// `(from state, to state)` for every `goto`.
     pub gotos: Vec<(usize, usize)>,
     pub current_state: usize,
+}
+
+/// One visible local: its name, and the local of that name it hides, if any (visible again
+/// when this one goes out of scope).
+pub struct ScopeEntry<'a> {
+    pub name: &'a str,
+    pub shadowed: Option<usize>,
 }
 
 pub fn kind_word(sym: Symbol) -> &'static str {
@@ -113,7 +124,7 @@ impl<'a, 't> Checker<'a, 't> {
             platform,
             program: None,
             globals: HashMap::new(),
-            decl: HashMap::new(),
+            decl: IdMap::default(),
             sensors: Vec::new(),
             actuators: Vec::new(),
             devices: Vec::new(),
@@ -127,6 +138,7 @@ impl<'a, 't> Checker<'a, 't> {
             locals: Vec::new(),
             scope: Vec::new(),
             visible: HashMap::new(),
+            suggest_budget: super::suggest::SUGGEST_BUDGET,
             lock_stack: Vec::new(),
             gotos: Vec::new(),
             current_state: 0,
@@ -135,27 +147,26 @@ impl<'a, 't> Checker<'a, 't> {
 
     /// The innermost visible local called `name`.
     pub fn lookup_local(&self, name: &str) -> Option<usize> {
-        self.visible.get(name).and_then(|v| v.last().copied())
+        self.visible.get(name).copied()
     }
 
-    /// Make local `i` visible as `name` (innermost).
-    pub fn push_local(&mut self, name: &str, i: usize) {
-        self.scope.push((name.to_string(), i));
-        self.visible.entry(name.to_string()).or_default().push(i);
+    /// Make local `i` visible as `name` (innermost); the local it hides, if any.
+    pub fn push_local(&mut self, name: &'a str, i: usize) -> Option<usize> {
+        let shadowed = self.visible.insert(name, i);
+        self.scope.push(ScopeEntry { name, shadowed });
+        shadowed
     }
 
     /// Leave the block that began when the scope was `mark` long.
     pub fn truncate_scope(&mut self, mark: usize) {
         while self.scope.len() > mark {
-            let Some((name, _)) = self.scope.pop() else {
+            let Some(e) = self.scope.pop() else {
                 break;
             };
-            if let Some(v) = self.visible.get_mut(&name) {
-                v.pop();
-                if v.is_empty() {
-                    self.visible.remove(&name);
-                }
-            }
+            match e.shadowed {
+                Some(outer) => self.visible.insert(e.name, outer),
+                None => self.visible.remove(e.name),
+            };
         }
     }
 
@@ -438,22 +449,7 @@ impl<'a, 't> Checker<'a, 't> {
 
     /// E0204 with a "did you mean" over the globals of the given kinds.
     pub fn undefined(&mut self, id: &ast::Ident, what: &str, kinds: &[&str]) {
-        let mut cands: Vec<&str> = self
-            .globals
-            .iter()
-            .filter(|(_, s)| kinds.contains(&kind_word(**s)))
-            .map(|(n, _)| *n)
-            .collect();
-        if kinds.contains(&"local") {
-            for (n, _) in &self.scope {
-                cands.push(n.as_str());
-            }
-        }
-        if kinds.contains(&"builtin function") {
-            cands.extend(BUILTINS);
-        }
-        cands.sort_unstable();
-        let sugg = super::suggest::closest(&id.name, cands.iter().copied()).map(str::to_string);
+        let sugg = self.suggest_name(&id.name, kinds);
         let mut d = Diagnostic::error(
             "E0204",
             format!("cannot find {what} `{}`", id.name),
@@ -472,6 +468,35 @@ impl<'a, 't> Checker<'a, 't> {
             )),
         };
         self.emit(d);
+    }
+}
+
+impl Checker<'_, '_> {
+    /// The closest name of the given kinds to `name`, within this compilation's
+    /// did-you-mean budget (gathering and sorting the candidates counts against it too).
+    fn suggest_name(&mut self, name: &str, kinds: &[&str]) -> Option<String> {
+        let locals = kinds.contains(&"local");
+        let gather = self.globals.len() as u64 + if locals { self.scope.len() as u64 } else { 0 };
+        if self.suggest_budget < gather {
+            self.suggest_budget = 0;
+            return None;
+        }
+        self.suggest_budget -= gather;
+        let mut cands: Vec<&str> = self
+            .globals
+            .iter()
+            .filter(|(_, s)| kinds.contains(&kind_word(**s)))
+            .map(|(n, _)| *n)
+            .collect();
+        if locals {
+            cands.extend(self.scope.iter().map(|e| e.name));
+        }
+        if kinds.contains(&"builtin function") {
+            cands.extend(BUILTINS);
+        }
+        cands.sort_unstable();
+        super::suggest::closest_within(name, cands.iter().copied(), &mut self.suggest_budget)
+            .map(str::to_string)
     }
 }
 

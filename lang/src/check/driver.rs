@@ -16,7 +16,7 @@ use std::path::{Path, PathBuf};
 /// Node ids of standard library modules start here, apart from the user's files (which cannot
 /// reach it: a file is at most `MAX_SOURCE_BYTES`, fewer nodes than bytes), so a module's parse
 /// is the same whatever was loaded before it and can be reused.
-const STDLIB_IDS: u32 = 1 << 31;
+pub(super) const STDLIB_IDS: u32 = 1 << 31;
 
 /// A file's tree and its syntax diagnostics.
 type Parsed = (ast::File, Vec<Diagnostic>);

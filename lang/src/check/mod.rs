@@ -4,14 +4,15 @@
 //! the stdlib; must not know the IR, the analysis or the runtime.
 //!
 //! The checked program is the AST plus side tables: the type of every expression (by
-//! [`ExprId`]) and what every name refers to (by the span of the identifier). Indices in a
-//! [`Symbol`] are declaration order among members of the same kind (the i-th `sensor` of the
+//! [`ExprId`](crate::syntax::ast::ExprId)) and what every name refers to (by the span of the
+//! identifier). Indices in a [`Symbol`] are declaration order among members of the same kind (the i-th `sensor` of the
 //! platform is `Sensor(i)`), which is also the order the IR uses.
 
 mod checker;
 mod constval;
 mod driver;
 mod expr;
+pub mod idmap;
 mod stmt;
 pub mod suggest;
 
@@ -20,9 +21,9 @@ pub use driver::{check_parsed, check_path, check_str, Compilation};
 pub use expr::fits;
 
 use crate::source::Span;
-use crate::syntax::ast::{self, ExprId};
+use crate::syntax::ast;
 use crate::types::Type;
-use std::collections::HashMap;
+use idmap::{ExprTypes, IdMap};
 
 /// Builtin functions callable in expressions.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize)]
@@ -134,14 +135,14 @@ pub struct CheckedProgram {
     /// `None` when the checked file declares only platforms.
     pub program: Option<ast::Program>,
     /// Type of every expression in the platform and the program.
-    pub types: HashMap<ExprId, Type>,
+    pub types: ExprTypes,
     /// Every identifier *use* (names in expressions, assignment targets, `goto` targets,
     /// `uses`, `preserves`, `lock`, `resource` and call callees), keyed by its span.
     /// Declarations are not in it.
-    pub names: HashMap<Span, Symbol>,
+    pub names: IdMap<Span, Symbol>,
     /// Per `(state, behavior)`: its locals. Binding sites of locals (`let x`, `if let x`) are
     /// in `names` too, as `Symbol::Local(i)`.
-    pub behaviors: HashMap<(usize, usize), CheckedBehavior>,
+    pub behaviors: IdMap<(usize, usize), CheckedBehavior>,
 }
 
 impl CheckedProgram {

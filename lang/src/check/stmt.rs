@@ -11,6 +11,9 @@ use crate::syntax::ast::{self, ExprKind, StmtKind};
 use crate::types::Type;
 use std::collections::HashMap;
 
+/// The most states an E0219 help lists.
+const LISTED_STATES: usize = 20;
+
 impl<'a, 't> Checker<'a, 't> {
     pub fn check_program(&mut self, prog: &'a ast::Program) {
         self.program = Some(prog);
@@ -260,6 +263,9 @@ impl<'a, 't> Checker<'a, 't> {
     fn check_behavior(&mut self, si: usize, bi: usize, b: &'a ast::Behavior) {
         self.locals.clear();
         self.truncate_scope(0);
+        // Growing the scope map rehashes every visible name; a body's statements bound its
+        // top-level locals, the common case of a behavior with very many.
+        self.visible.reserve(b.body.stmts.len());
         self.lock_stack.clear();
         self.mode = Mode::Runtime;
         match &b.trigger {
@@ -363,28 +369,28 @@ impl<'a, 't> Checker<'a, 't> {
 
     /// Declare a local in the current block (rule T-19): it may not shadow a visible name.
     fn bind_local(&mut self, name: &'a ast::Ident, ty: Type) {
-        let prev_local = self
-            .lookup_local(&name.name)
-            .and_then(|i| self.locals.get(i))
-            .map(|l| l.span);
-        let prev = prev_local.map(|s| (s, "local")).or_else(|| {
-            self.globals.get(name.name.as_str()).and_then(|sym| {
-                self.decl
-                    .get(sym)
-                    .map(|s| (*s, super::checker::kind_word(*sym)))
-            })
-        });
+        let i = self.locals.len();
+        // One lookup both makes the local visible and finds the local it would shadow.
+        let shadowed = self.push_local(&name.name, i);
+        let prev = shadowed
+            .and_then(|p| self.locals.get(p))
+            .map(|l| (l.span, "local"))
+            .or_else(|| {
+                self.globals.get(name.name.as_str()).and_then(|sym| {
+                    self.decl
+                        .get(sym)
+                        .map(|s| (*s, super::checker::kind_word(*sym)))
+                })
+            });
         if let Some((first, kind)) = prev {
             self.emit(duplicate(name, "local", first, kind));
         }
-        let i = self.locals.len();
         self.locals.push(Local {
             name: name.name.clone(),
             ty,
             span: name.span,
         });
         self.out.names.insert(name.span, Symbol::Local(i));
-        self.push_local(&name.name, i);
     }
 
     fn stmt(&mut self, s: &'a ast::Stmt) {
@@ -626,14 +632,7 @@ impl<'a, 't> Checker<'a, 't> {
                     }
                 }
                 None => {
-                    let mut cands: Vec<&str> = self.states.keys().copied().collect();
-                    cands.sort_unstable();
-                    let sugg = super::suggest::closest(&target.name, cands.iter().copied());
-                    let help = match sugg {
-                        Some(s) => format!("did you mean `{s}`?"),
-                        None if cands.is_empty() => "declare the state first".to_string(),
-                        None => format!("the states are {}", cands.join(", ")),
-                    };
+                    let help = self.unknown_state_help(&target.name);
                     self.emit(
                         Diagnostic::error(
                             "E0219",
@@ -646,6 +645,38 @@ impl<'a, 't> Checker<'a, 't> {
                 }
             },
         }
+    }
+
+    /// Help for a `goto` to an unknown state: the closest state (within the did-you-mean
+    /// budget) or the states there are, at most [`LISTED_STATES`] of them so that a program of
+    /// thousands of states and bad `goto`s does not print each list in full.
+    fn unknown_state_help(&mut self, name: &str) -> String {
+        let n = self.states.len() as u64;
+        let mut cands: Vec<&str> = Vec::new();
+        if self.suggest_budget >= n {
+            self.suggest_budget -= n;
+            cands = self.states.keys().copied().collect();
+            cands.sort_unstable();
+        }
+        let sugg =
+            super::suggest::closest_within(name, cands.iter().copied(), &mut self.suggest_budget);
+        if let Some(s) = sugg {
+            return format!("did you mean `{s}`?");
+        }
+        if self.states.is_empty() {
+            return "declare the state first".to_string();
+        }
+        if cands.is_empty() {
+            cands = self.state_names.iter().map(|s| s.name.as_str()).collect();
+            cands.truncate(LISTED_STATES);
+            cands.sort_unstable();
+        }
+        let shown = cands.len().min(LISTED_STATES);
+        let mut list = cands[..shown].join(", ");
+        if self.states.len() > shown {
+            list.push_str(&format!(" and {} more", self.states.len() - shown));
+        }
+        format!("the states are {list}")
     }
 
     fn else_(&mut self, els: &'a Option<Box<ast::Else>>) {

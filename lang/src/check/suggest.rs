@@ -30,17 +30,51 @@ pub fn edit_distance(a: &str, b: &str) -> usize {
     rows[1][b.len()]
 }
 
+/// Did-you-mean work allowed in one compilation, in edit-distance cells (a name's length times
+/// a candidate's) plus one per candidate looked at. Each undefined name searches every name it
+/// could have meant, so thousands of typos among thousands of locals (or a few very long
+/// names) were quadratic (issue 18); past the budget a use gets the plain help. A few hundred
+/// typical typos among thousands of names fit, taking tens of milliseconds.
+pub const SUGGEST_BUDGET: u64 = 20_000_000;
+
 /// The closest candidate within a third of the name's length (at least one edit), ties broken
 /// by the candidates' order so the suggestion is stable.
 pub fn closest<'a>(name: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
-    let limit = (name.chars().count() / 3).max(1);
+    closest_within(name, candidates, &mut SUGGEST_BUDGET.clone())
+}
+
+/// [`closest`], spending `budget` (see [`SUGGEST_BUDGET`]); `None` once it runs out, so a
+/// suggestion is always the best one and never depends on where the search stopped.
+pub fn closest_within<'a>(
+    name: &str,
+    candidates: impl IntoIterator<Item = &'a str>,
+    budget: &mut u64,
+) -> Option<&'a str> {
+    let n = name.chars().count();
+    let limit = (n / 3).max(1);
     let mut best: Option<(usize, &'a str)> = None;
     for c in candidates {
+        let cost = 1 + c.len() as u64;
+        if *budget < cost {
+            *budget = 0;
+            return None;
+        }
+        *budget -= cost;
         if c == name {
             continue;
         }
-        let d = edit_distance(name, c);
         let case_only = c.eq_ignore_ascii_case(name);
+        // The distance is at least the difference in length: most candidates stop here.
+        if !case_only && c.chars().count().abs_diff(n) > limit {
+            continue;
+        }
+        let cells = (n as u64).saturating_mul(c.len() as u64);
+        if *budget < cells {
+            *budget = 0;
+            return None;
+        }
+        *budget -= cells;
+        let d = edit_distance(name, c);
         if d <= limit || case_only {
             let d = if case_only { 0 } else { d };
             if best.is_none_or(|(bd, _)| d < bd) {
@@ -72,5 +106,16 @@ mod tests {
         assert_eq!(closest("ir_frnt", c), Some("ir_front"));
         assert_eq!(closest("zzz", c), None);
         assert_eq!(closest("IR_FRONT", c), Some("ir_front"));
+    }
+
+    #[test]
+    fn an_exhausted_budget_gives_no_suggestion_rather_than_a_worse_one() {
+        let c = ["ir_left", "ir_front"];
+        let mut budget = 40;
+        assert_eq!(closest_within("ir_frnt", c, &mut budget), None);
+        assert_eq!(budget, 0);
+        let mut budget = SUGGEST_BUDGET;
+        assert_eq!(closest_within("ir_frnt", c, &mut budget), Some("ir_front"));
+        assert!(budget < SUGGEST_BUDGET);
     }
 }
