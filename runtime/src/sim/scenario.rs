@@ -259,6 +259,8 @@ pub const MAX_TARGETS: usize = 10_000;
 pub const MAX_ARENA_SIDE_M: f64 = 10_000.0;
 /// The fastest a robot may drive, in m/s.
 pub const MAX_SPEED_M_S: f64 = 100.0;
+/// The fastest a robot may turn, in rad/s (3,600 deg/s, ten turns a second).
+pub const MAX_TURN_RATE_RAD_S: f64 = 20.0 * std::f64::consts::PI;
 
 macro_rules! section {
     ($name:ident { $($field:ident : $ty:ty),* $(,)? }) => {
@@ -793,7 +795,12 @@ fn build(user: &Src, base: &Src, user_table: toml::Table) -> Result<Scenario, Sc
         count: count(pick!(l, robots.count), 1, MAX_ROBOTS as i64)?,
         radius: len(pick!(l, robots.radius), true)?,
         speed: l.at_most(pick!(l, robots.speed), Dim::Speed, MAX_SPEED_M_S, "m/s")?,
-        turn_rate: l.quantity_of(pick!(l, robots.turn_rate), Dim::AngularSpeed, 0.0, true)?,
+        turn_rate: l.at_most(
+            pick!(l, robots.turn_rate),
+            Dim::AngularSpeed,
+            MAX_TURN_RATE_RAD_S,
+            "rad/s",
+        )?,
         start,
         start_position: pos(pick!(l, robots.start_position))?,
         start_heading: ang(pick!(l, robots.start_heading))?,
