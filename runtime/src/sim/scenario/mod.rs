@@ -282,6 +282,8 @@ pub const MAX_TARGETS: usize = 10_000;
 pub const MAX_ARENA_SIDE_M: f64 = 10_000.0;
 /// The fastest a robot may drive, in m/s.
 pub const MAX_SPEED_M_S: f64 = 100.0;
+/// The fastest a robot may turn, in rad/s (3,600 deg/s, ten turns a second).
+pub const MAX_TURN_RATE_RAD_S: f64 = 20.0 * std::f64::consts::PI;
 impl Scenario {
     /// The embedded default scenario (`runtime/scenarios/default.toml`).
     pub fn default_scenario() -> Scenario {

@@ -6,7 +6,7 @@ use super::super::units::Dim;
 use super::layered::{pick, Layered};
 use super::{
     Beacon, Camera, Gripper, Home, HomeZones, Ir, Landmarks, Layout, Robots, ScenarioError, Sonar,
-    StartPlacement, Targets, MAX_ROBOTS, MAX_SPEED_M_S, MAX_TARGETS,
+    StartPlacement, Targets, MAX_ROBOTS, MAX_SPEED_M_S, MAX_TARGETS, MAX_TURN_RATE_RAD_S,
 };
 
 /// `[home]`: where the targets are brought.
@@ -116,7 +116,12 @@ pub(super) fn robots(l: &Layered) -> Result<Robots, ScenarioError> {
         count: l.count(pick!(l, robots.count), 1, MAX_ROBOTS as i64)?,
         radius: l.len(pick!(l, robots.radius), true)?,
         speed: l.at_most(pick!(l, robots.speed), Dim::Speed, MAX_SPEED_M_S, "m/s")?,
-        turn_rate: l.quantity_of(pick!(l, robots.turn_rate), Dim::AngularSpeed, 0.0, true)?,
+        turn_rate: l.at_most(
+            pick!(l, robots.turn_rate),
+            Dim::AngularSpeed,
+            MAX_TURN_RATE_RAD_S,
+            "rad/s",
+        )?,
         start,
         start_position: l.pos(pick!(l, robots.start_position))?,
         start_heading: l.ang(pick!(l, robots.start_heading))?,
