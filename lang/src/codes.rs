@@ -1,7 +1,7 @@
 //! The registry of diagnostic codes: every code a stage may report, the stage that reports
-//! it, and its `explain` page. A diagnostic names its code with [`Code`] (or, in the stages
-//! not yet converted, with the same string: [`Diagnostic::error`](crate::diag::Diagnostic)
-//! takes either). `lang/tests/explain_pages.rs` runs every page's examples at the code's
+//! it, and its `explain` page. A diagnostic names its code with [`Code`]
+//! ([`Diagnostic::error`](crate::diag::Diagnostic) takes nothing else).
+//! `lang/tests/explain_pages.rs` runs every page's examples at the code's
 //! stage and checks that `lang/src` uses exactly the codes listed here.
 //!
 //! Codes are part of the contract: E01xx syntax, E02xx names, types, units and

@@ -63,15 +63,15 @@ pub struct Diagnostic {
 }
 
 impl Diagnostic {
-    /// An error. `code` is a [`Code`] or, in stages not yet converted, its string.
+    /// An error. Its code is a [`Code`], so a code missing from the registry cannot compile.
     pub fn error(
-        code: impl Into<&'static str>,
+        code: Code,
         message: impl Into<String>,
         span: Span,
         label: impl Into<String>,
     ) -> Self {
         Diagnostic {
-            code: code.into(),
+            code: code.as_str(),
             severity: Severity::Error,
             message: message.into(),
             primary: Label {
@@ -86,7 +86,7 @@ impl Diagnostic {
         }
     }
     pub fn warning(
-        code: impl Into<&'static str>,
+        code: Code,
         message: impl Into<String>,
         span: Span,
         label: impl Into<String>,

@@ -4,6 +4,7 @@
 
 use super::idmap::{ExprTypes, IdMap};
 use super::{CheckedBehavior, Local, Symbol};
+use crate::codes::Code;
 use crate::diag::{Applicability, Diagnostic};
 use crate::source::Span;
 use crate::syntax::ast::{self, TypeExpr, TypeExprKind};
@@ -197,7 +198,7 @@ impl<'a, 't> Checker<'a, 't> {
                         "color",
                     ];
                     let mut d = Diagnostic::error(
-                        "E0205",
+                        Code::E0205,
                         format!("unknown type `{}`", id.name),
                         id.span,
                         "not a type of MBL",
@@ -223,7 +224,7 @@ impl<'a, 't> Checker<'a, 't> {
                     Type::Option(_) => {
                         self.emit(
                             Diagnostic::error(
-                                "E0212",
+                                Code::E0212,
                                 "nested options are not allowed",
                                 te.span,
                                 "an option of an option",
@@ -247,7 +248,7 @@ impl<'a, 't> Checker<'a, 't> {
                 if let TypeSite::Other(what) = site {
                     self.emit(
                         Diagnostic::error(
-                            "E0212",
+                            Code::E0212,
                             format!("a stack cannot be {what}"),
                             te.span,
                             "stacks live only in `var`s",
@@ -259,7 +260,7 @@ impl<'a, 't> Checker<'a, 't> {
                 if *capacity < 1 || *capacity > MAX_STACK {
                     self.emit(
                         Diagnostic::error(
-                            "E0212",
+                            Code::E0212,
                             format!("stack capacity {capacity} is out of range"),
                             *capacity_span,
                             format!("must be between 1 and {MAX_STACK}"),
@@ -434,7 +435,7 @@ impl<'a, 't> Checker<'a, 't> {
     pub fn wrong_kind(&self, id: &ast::Ident, found: Symbol, expected: &str) -> Diagnostic {
         let kind = kind_word(found);
         let mut d = Diagnostic::error(
-            "E0208",
+            Code::E0208,
             format!("expected {expected}, found {kind} `{}`", id.name),
             id.span,
             format!("this is {} {kind}", article(kind)),
@@ -451,7 +452,7 @@ impl<'a, 't> Checker<'a, 't> {
     pub fn undefined(&mut self, id: &ast::Ident, what: &str, kinds: &[&str]) {
         let sugg = self.suggest_name(&id.name, kinds);
         let mut d = Diagnostic::error(
-            "E0204",
+            Code::E0204,
             format!("cannot find {what} `{}`", id.name),
             id.span,
             "not found in this scope",
@@ -523,7 +524,7 @@ pub fn duplicate(name: &ast::Ident, kind: &str, first: Span, first_kind: &str) -
         _ => "sensors, actuators, devices, params, ops and vars share one namespace",
     };
     Diagnostic::error(
-        "E0203",
+        Code::E0203,
         format!("`{}` is declared twice", name.name),
         name.span,
         format!("this {kind} reuses the name"),

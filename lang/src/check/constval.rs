@@ -8,6 +8,7 @@
 //! name (a param) is checked where its value is known (lowering, with `--set`).
 
 use super::checker::Checker;
+use crate::codes::Code;
 use crate::diag::Diagnostic;
 use crate::sem;
 use crate::syntax::ast::{self, BinOp, ExprKind, UnOp};
@@ -170,7 +171,8 @@ impl Checker<'_, '_> {
 
     fn e0226(&mut self, e: &ast::Expr, message: String, problem: String, help: &str) {
         self.emit(
-            Diagnostic::error("E0226", message, e.span, format!("this {problem}")).with_help(help),
+            Diagnostic::error(Code::E0226, message, e.span, format!("this {problem}"))
+                .with_help(help),
         );
     }
 }

@@ -5,6 +5,7 @@
 
 use super::checker::{duplicate, Checker, Tables};
 use super::CheckedProgram;
+use crate::codes::Code;
 use crate::diag::{self, Diagnostic};
 use crate::source::{FileId, SourceMap, Span};
 use crate::stdlib;
@@ -179,7 +180,7 @@ impl Loader {
             let Some(dir) = dir else {
                 self.diags.push(
                     Diagnostic::error(
-                        "E0201",
+                        Code::E0201,
                         format!("cannot import `{path}` from the standard library"),
                         span,
                         "the standard library imports only standard library names",
@@ -208,7 +209,7 @@ impl Loader {
                     };
                     self.diags.push(
                         Diagnostic::error(
-                            "E0201",
+                            Code::E0201,
                             format!("no standard library module named `{path}`"),
                             span,
                             "not in the standard library",
@@ -228,7 +229,7 @@ impl Loader {
             {
                 let target_name = self.sources.get(target).name.clone();
                 let mut d = Diagnostic::error(
-                    "E0202",
+                    Code::E0202,
                     format!("import cycle: `{target_name}` imports itself"),
                     span,
                     format!("imports `{target_name}`, which is still being imported"),
@@ -265,7 +266,7 @@ impl Loader {
                 Err(e) => {
                     self.diags.push(
                         Diagnostic::error(
-                            "E0201",
+                            Code::E0201,
                             format!("cannot read imported file `{path}`"),
                             span,
                             format!("tried `{}`: {e}", p.display()),
@@ -315,7 +316,7 @@ fn check_files<'a>(
             if fi != 0 {
                 tables.diags.push(
                     Diagnostic::error(
-                        "E0224",
+                        Code::E0224,
                         format!("imported file declares program `{}`", p.name.name),
                         p.name.span,
                         "a program in an imported file",
@@ -325,7 +326,7 @@ fn check_files<'a>(
             } else if let Some(first) = program {
                 tables.diags.push(
                     Diagnostic::error(
-                        "E0224",
+                        Code::E0224,
                         format!("a second program `{}` in one compilation", p.name.name),
                         p.name.span,
                         "a second program",
@@ -357,7 +358,7 @@ fn check_files<'a>(
                 };
                 tables.diags.push(
                     Diagnostic::error(
-                        "E0204",
+                        Code::E0204,
                         format!("cannot find platform `{}`", p.platform.name),
                         p.platform.span,
                         "no platform of this name is declared or imported",
@@ -390,7 +391,7 @@ fn check_files<'a>(
                     };
                     tables.diags.push(
                         Diagnostic::error(
-                            "E0225",
+                            Code::E0225,
                             if root.is_empty() {
                                 "nothing to check: no program and no platform".to_string()
                             } else {

@@ -6,6 +6,7 @@
 
 use super::checker::{article, kind_word, Checker, Mode};
 use super::{Builtin, StackMethod, Symbol};
+use crate::codes::Code;
 use crate::diag::{Applicability, Diagnostic};
 use crate::syntax::ast::{self, BinOp, ExprKind, UnOp};
 use crate::types::{self, Type};
@@ -78,7 +79,7 @@ impl<'a, 't> Checker<'a, 't> {
                     Type::Color
                 } else {
                     let mut d = Diagnostic::error(
-                        "E0204",
+                        Code::E0204,
                         format!("unknown color `#{c}`"),
                         e.span,
                         "not a color of the palette",
@@ -112,7 +113,7 @@ impl<'a, 't> Checker<'a, 't> {
                     (UnOp::Not, t) => {
                         self.emit(
                             Diagnostic::error(
-                                "E0206",
+                                Code::E0206,
                                 "mismatched types",
                                 operand.span,
                                 format!("expected `bool`, found `{t}`"),
@@ -124,7 +125,7 @@ impl<'a, 't> Checker<'a, 't> {
                     (UnOp::Neg, t) => {
                         self.emit(
                             Diagnostic::error(
-                                "E0206",
+                                Code::E0206,
                                 "mismatched types",
                                 operand.span,
                                 format!("cannot negate {}", a_ty(t)),
@@ -161,7 +162,7 @@ impl<'a, 't> Checker<'a, 't> {
         let numeric = found.is_numeric() && expected.is_numeric();
         if numeric {
             let mut d = Diagnostic::error(
-                "E0207",
+                Code::E0207,
                 format!(
                     "mismatched units: expected {}, found {}",
                     a_ty(expected),
@@ -198,7 +199,7 @@ impl<'a, 't> Checker<'a, 't> {
             return d;
         }
         let d = Diagnostic::error(
-            "E0206",
+            Code::E0206,
             "mismatched types",
             e.span,
             format!("expected `{expected}`, found `{found}`"),
@@ -234,7 +235,7 @@ impl<'a, 't> Checker<'a, 't> {
             if Builtin::from_name(&id.name).is_some() {
                 self.emit(
                     Diagnostic::error(
-                        "E0208",
+                        Code::E0208,
                         format!("expected a value, found builtin function `{}`", id.name),
                         id.span,
                         "a builtin function",
@@ -245,7 +246,7 @@ impl<'a, 't> Checker<'a, 't> {
             }
             if let Some(&s) = self.states.get(id.name.as_str()) {
                 let mut d = Diagnostic::error(
-                    "E0208",
+                    Code::E0208,
                     format!("expected a value, found state `{}`", id.name),
                     id.span,
                     "a state",
@@ -304,7 +305,7 @@ impl<'a, 't> Checker<'a, 't> {
         if let Type::Stack(..) = ty {
             if !stack_ok {
                 let mut d = Diagnostic::error(
-                    "E0215",
+                    Code::E0215,
                     format!("the stack `{}` is not a value", id.name),
                     id.span,
                     "a stack used as a value",
@@ -326,7 +327,7 @@ impl<'a, 't> Checker<'a, 't> {
     pub fn const_error(&mut self, span: crate::source::Span, what: &str, label: String) {
         self.emit(
             Diagnostic::error(
-                "E0211",
+                Code::E0211,
                 format!("{what} must be a constant expression"),
                 span,
                 label,
@@ -346,7 +347,7 @@ impl<'a, 't> Checker<'a, 't> {
             n => {
                 self.emit(
                     Diagnostic::error(
-                        "E0206",
+                        Code::E0206,
                         format!("a tuple of {n} elements has no type"),
                         e.span,
                         "expected `(x, y)` or `(x, y, theta)`",
@@ -388,7 +389,7 @@ impl<'a, 't> Checker<'a, 't> {
                 };
                 self.emit(
                     Diagnostic::error(
-                        "E0214",
+                        Code::E0214,
                         format!("no field `{}` on type `{bt}`", field.name),
                         field.span,
                         "unknown field",
@@ -423,7 +424,7 @@ impl<'a, 't> Checker<'a, 't> {
         let units = |this: &Self, msg: String, help: String| {
             let _ = this;
             Diagnostic::error(
-                "E0207",
+                Code::E0207,
                 msg,
                 e.span,
                 format!("`{sym}` of {} and {}", a_ty(&a), a_ty(&b)),
@@ -434,7 +435,7 @@ impl<'a, 't> Checker<'a, 't> {
         };
         let types = |help: &str| {
             Diagnostic::error(
-                "E0206",
+                Code::E0206,
                 format!("`{sym}` cannot be applied to `{a}` and `{b}`"),
                 e.span,
                 "mismatched types",
@@ -675,7 +676,7 @@ impl<'a, 't> Checker<'a, 't> {
         };
         self.emit(
             Diagnostic::error(
-                "E0210",
+                Code::E0210,
                 format!("{kind} `{}` is called inside an expression", callee.name),
                 e.span,
                 format!(
@@ -698,7 +699,7 @@ impl<'a, 't> Checker<'a, 't> {
     ) {
         if args.len() != want.len() {
             let mut d = Diagnostic::error(
-                "E0209",
+                Code::E0209,
                 format!(
                     "{} `{}` takes {} argument{}, but {} {} given",
                     kind_word(sym),
@@ -750,7 +751,7 @@ impl<'a, 't> Checker<'a, 't> {
         if args.len() != arity {
             self.emit(
                 Diagnostic::error(
-                    "E0209",
+                    Code::E0209,
                     format!(
                         "`{}` takes {arity} argument{}, but {} {} given",
                         callee.name,
@@ -799,7 +800,7 @@ impl<'a, 't> Checker<'a, 't> {
                         };
                         self.emit(
                             Diagnostic::error(
-                                "E0206",
+                                Code::E0206,
                                 "mismatched types",
                                 a.span,
                                 format!("expected `{want}`, found `{t}`"),
@@ -820,7 +821,7 @@ impl<'a, 't> Checker<'a, 't> {
                     if !t.is_numeric() && *t != Type::Error {
                         self.emit(
                             Diagnostic::error(
-                                "E0206",
+                                Code::E0206,
                                 "mismatched types",
                                 a.span,
                                 format!("expected a number or a quantity, found `{t}`"),
@@ -875,7 +876,7 @@ impl<'a, 't> Checker<'a, 't> {
             other => {
                 self.emit(
                     Diagnostic::error(
-                        "E0214",
+                        Code::E0214,
                         format!("no method `{}` on type `{other}`", method.name),
                         method.span,
                         "unknown method",
@@ -899,7 +900,7 @@ impl<'a, 't> Checker<'a, 't> {
             };
             self.emit(
                 Diagnostic::error(
-                    "E0214",
+                    Code::E0214,
                     format!("no method `{}` on type `{rt}`", method.name),
                     method.span,
                     "unknown method",
@@ -922,7 +923,7 @@ impl<'a, 't> Checker<'a, 't> {
             if !effect_ok && !is_const {
                 self.emit(
                     Diagnostic::error(
-                        "E0210",
+                        Code::E0210,
                         format!("`{}` changes the stack inside an expression", method.name),
                         e.span,
                         "a stack update",
@@ -938,7 +939,7 @@ impl<'a, 't> Checker<'a, 't> {
         if args.len() != want.len() {
             self.emit(
                 Diagnostic::error(
-                    "E0209",
+                    Code::E0209,
                     format!(
                         "`{}` takes {} argument{}, but {} {} given",
                         method.name,

@@ -5,6 +5,7 @@
 
 use super::checker::{duplicate, Checker, ConstRule, Mode, TypeSite};
 use super::{CheckedBehavior, Local, Symbol};
+use crate::codes::Code;
 use crate::diag::{Applicability, Diagnostic};
 use crate::source::Span;
 use crate::syntax::ast::{self, ExprKind, StmtKind};
@@ -71,7 +72,7 @@ impl<'a, 't> Checker<'a, 't> {
                             self.expr(init);
                             self.emit(
                                 Diagnostic::error(
-                                    "E0215",
+                                    Code::E0215,
                                     format!("the stack `{}` cannot be initialized", v.name.name),
                                     init.span,
                                     "a stack starts empty",
@@ -143,7 +144,7 @@ impl<'a, 't> Checker<'a, 't> {
         match initials.as_slice() {
             [] => {
                 let mut d = Diagnostic::error(
-                    "E0216",
+                    Code::E0216,
                     format!("program `{}` has no initial state", prog.name.name),
                     prog.name.span,
                     "no state is marked `initial`",
@@ -175,7 +176,7 @@ impl<'a, 't> Checker<'a, 't> {
                 for s in rest {
                     self.emit(
                         Diagnostic::error(
-                            "E0217",
+                            Code::E0217,
                             format!(
                                 "program `{}` has more than one initial state",
                                 prog.name.name
@@ -205,7 +206,7 @@ impl<'a, 't> Checker<'a, 't> {
                 if let Some(other) = prios.get(&b.priority) {
                     self.emit(
                         Diagnostic::error(
-                            "E0218",
+                            Code::E0218,
                             format!("two behaviors of state `{}` have priority {}", s.name.name, b.priority),
                             b.priority_span,
                             format!("`{}` reuses this priority", b.name.name),
@@ -244,7 +245,7 @@ impl<'a, 't> Checker<'a, 't> {
                 if !seen[i] && canonical {
                     self.emit(
                         Diagnostic::warning(
-                            "W0401",
+                            Code::W0401,
                             format!("state `{}` is unreachable", s.name.name),
                             s.name.span,
                             "no `goto` path leads here",
@@ -271,7 +272,7 @@ impl<'a, 't> Checker<'a, 't> {
         match &b.trigger {
             None => self.emit(
                 Diagnostic::error(
-                    "E0221",
+                    Code::E0221,
                     format!("behavior `{}` has no trigger", b.name.name),
                     b.name.span,
                     "never becomes ready",
@@ -328,7 +329,7 @@ impl<'a, 't> Checker<'a, 't> {
                     let stateful = self.devices.get(i).is_some_and(|d| d.1);
                     if !stateful {
                         let mut d = Diagnostic::error(
-                            "E0222",
+                            Code::E0222,
                             format!("device `{}` has no state to preserve", p.name),
                             p.span,
                             "not a stateful device",
@@ -408,7 +409,7 @@ impl<'a, 't> Checker<'a, 't> {
                             Type::NoneLit => {
                                 self.emit(
                                     Diagnostic::error(
-                                        "E0206",
+                                        Code::E0206,
                                         format!("cannot tell the type of `{}`", name.name),
                                         value.span,
                                         "`none` of which option?",
@@ -423,7 +424,7 @@ impl<'a, 't> Checker<'a, 't> {
                             Type::Unit => {
                                 self.emit(
                                 Diagnostic::error(
-                                    "E0206",
+                                    Code::E0206,
                                     "mismatched types",
                                     value.span,
                                     "this call returns no value",
@@ -462,7 +463,7 @@ impl<'a, 't> Checker<'a, 't> {
                 if !effect && t != Type::Error {
                     self.emit(
                         Diagnostic::warning(
-                            "W0403",
+                            Code::W0403,
                             "this statement has no effect",
                             e.span,
                             format!(
@@ -501,7 +502,7 @@ impl<'a, 't> Checker<'a, 't> {
                     };
                     self.emit(
                         Diagnostic::error(
-                            "E0223",
+                            Code::E0223,
                             "`for` needs an actuator command",
                             call.span,
                             what,
@@ -546,7 +547,7 @@ impl<'a, 't> Checker<'a, 't> {
                         };
                         self.emit(
                             Diagnostic::error(
-                                "E0206",
+                                Code::E0206,
                                 "mismatched types",
                                 value.span,
                                 format!("expected an `option<T>`, found `{other}`"),
@@ -572,7 +573,7 @@ impl<'a, 't> Checker<'a, 't> {
                     };
                     self.emit(
                         Diagnostic::error(
-                            "E0220",
+                            Code::E0220,
                             "this `loop` has no yield point",
                             kw,
                             "nothing in the body lets time pass",
@@ -621,7 +622,7 @@ impl<'a, 't> Checker<'a, 't> {
                     if let Some(lock) = self.lock_stack.last().copied() {
                         self.emit(
                             Diagnostic::warning(
-                                "W0402",
+                                Code::W0402,
                                 "`goto` inside a `lock`",
                                 s.span,
                                 "the state switches at the end of the tick",
@@ -635,7 +636,7 @@ impl<'a, 't> Checker<'a, 't> {
                     let help = self.unknown_state_help(&target.name);
                     self.emit(
                         Diagnostic::error(
-                            "E0219",
+                            Code::E0219,
                             format!("`goto` to an unknown state `{}`", target.name),
                             target.span,
                             "no such state in this program",
@@ -700,7 +701,7 @@ impl<'a, 't> Checker<'a, 't> {
                 if let Type::Stack(..) = t {
                     self.emit(
                         Diagnostic::error(
-                            "E0215",
+                            Code::E0215,
                             format!("the stack `{}` is not a value", target.name),
                             target.span,
                             "cannot assign a whole stack",
@@ -725,7 +726,7 @@ impl<'a, 't> Checker<'a, 't> {
                     _ => "only vars and locals can be assigned".to_string(),
                 };
                 let mut d = Diagnostic::error(
-                    "E0213",
+                    Code::E0213,
                     format!("cannot assign to {kind} `{}`", target.name),
                     target.span,
                     format!(
