@@ -388,7 +388,7 @@ impl World {
         }
     }
 
-    /// Whether a target dropped at `p` is home (D-sim: within `home.radius` of a zone).
+    /// Whether a target dropped at `p` is home (D-sim-7: within `home.radius` of a zone).
     pub(crate) fn in_drop_off_zone(&self, p: (f64, f64)) -> bool {
         let r = self.sc.home.radius;
         self.drop_off_zones()
