@@ -20,8 +20,11 @@ fn mindartc(args: &[&str], stdin: Option<&str>) -> Output {
         .spawn()
         .unwrap_or_else(|e| panic!("cannot run mindartc: {e}"));
     if let (Some(text), Some(mut pipe)) = (stdin, child.stdin.take()) {
-        pipe.write_all(text.as_bytes())
-            .unwrap_or_else(|e| panic!("write stdin: {e}"));
+        // A command that refuses its flags exits before reading its input: that is a
+        // closed pipe, not a failure of the test.
+        if let Err(e) = pipe.write_all(text.as_bytes()) {
+            assert_eq!(e.kind(), std::io::ErrorKind::BrokenPipe, "write stdin: {e}");
+        }
     }
     child
         .wait_with_output()
