@@ -67,9 +67,9 @@ async function forager(ctx) {
     const prog = tr.programs.get(t).programs;
     for (let r = 0; r < h.robots; r++) {
       const d = await R((r) => window.__replay.drawn(r), r);
-      const [x, y, hd] = want[r];
-      const same = d && Math.abs(d.x - x) < 1e-9 && Math.abs(d.y - y) < 1e-9 && Math.abs(d.heading - hd) < 1e-9;
-      check(same, `forager: robot ${r} at ${t} ms drawn at (${d && d.x}, ${d && d.y}, ${d && d.heading}), trace (${x}, ${y}, ${hd})`);
+      const [x, y, hd, tu] = want[r];
+      const same = d && Math.abs(d.x - x) < 1e-9 && Math.abs(d.y - y) < 1e-9 && Math.abs(d.heading - hd) < 1e-9 && Math.abs(d.turret - (tu || 0)) < 1e-9;
+      check(same, `forager: robot ${r} at ${t} ms drawn at (${d && d.x}, ${d && d.y}, ${d && d.heading}, turret ${d && d.turret}), trace (${x}, ${y}, ${hd}, turret ${tu})`);
       const lane = await R((r) => window.__replay.lane(r).label, r);
       check(lane === expectedLabel(h, prog[r]), `forager: robot ${r}'s lane at ${t} ms reads "${lane}", trace "${expectedLabel(h, prog[r])}"`);
     }

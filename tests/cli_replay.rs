@@ -65,7 +65,7 @@ fn team5b_a_trace_has_program_points_var_changes_and_source_lines() {
     let h = &recs[0];
     assert_eq!(
         (h["version"].clone(), h["minor"].clone()),
-        (1.into(), 1.into())
+        (1.into(), 2.into())
     );
     assert_eq!(h["priorities"], serde_json::json!([[3, 1], [1]]));
     assert_eq!(h["deadlines_ms"], serde_json::json!([[null, null], [null]]));

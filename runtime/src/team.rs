@@ -329,8 +329,12 @@ impl<'m> Team<'m> {
             if self.ticks >= self.next_poses_tick {
                 sampled = true;
                 self.next_poses_tick = self.ticks + self.trace_every;
-                let poses: Vec<[f64; 3]> = (0..self.world.robots())
-                    .map(|r| rounded_pose(self.world.robot_pose(r)))
+                let poses: Vec<[f64; 4]> = (0..self.world.robots())
+                    .map(|r| {
+                        let [x, y, h] = rounded_pose(self.world.robot_pose(r));
+                        let turret = (self.world.turret_angle(r) * 1000.0).round() / 1000.0;
+                        [x, y, h, turret]
+                    })
                     .collect();
                 trace.poses(now, &poses);
             }

@@ -155,7 +155,7 @@ pub const TRACE_FORMAT_VERSION: u32 = 1;
 
 /// The minor version within [`TRACE_FORMAT_VERSION`]: bumped when records or fields are
 /// added that a reader of an older minor may ignore (1: program observations, TEAM-5b).
-pub const TRACE_FORMAT_MINOR: u32 = 1;
+pub const TRACE_FORMAT_MINOR: u32 = 2;
 
 /// The header record's fields every trace has, team run or scripted (TEAM-5a): the format and
 /// its version, the program's and platform's names, the team size and tick, and the tables
@@ -222,9 +222,10 @@ pub trait TraceSink {
     /// The robot the next events belong to (a team run interleaves robots in one sink).
     /// Single-robot sinks may ignore it.
     fn set_robot(&mut self, _robot: u32) {}
-    /// Every robot's pose at `t_ms` (`[x, y, heading]` by robot index), when the team runner
-    /// samples them (`--trace-every`). Sinks that keep only program events ignore it.
-    fn poses(&mut self, _t_ms: u32, _poses: &[[f64; 3]]) {}
+    /// Every robot's pose at `t_ms` (`[x, y, heading, turret]` by robot index, the turret's
+    /// angle relative to the heading), when the team runner samples them (`--trace-every`).
+    /// Sinks that keep only program events ignore it.
+    fn poses(&mut self, _t_ms: u32, _poses: &[[f64; 4]]) {}
     /// Whether the runner should observe the programs for this sink (TEAM-5b: pcs, var
     /// changes, deadline misses); the runner keeps nothing for it otherwise.
     fn observes(&self) -> bool {
@@ -343,7 +344,7 @@ impl<W: Write> TraceSink for JsonlTrace<W> {
     fn set_robot(&mut self, robot: u32) {
         self.robot = robot;
     }
-    fn poses(&mut self, t_ms: u32, poses: &[[f64; 3]]) {
+    fn poses(&mut self, t_ms: u32, poses: &[[f64; 4]]) {
         let record = serde_json::json!({ "t_ms": t_ms, "event": "Poses", "poses": poses });
         self.write_record(&record);
     }

@@ -344,6 +344,8 @@ pub fn encode_trace(text: &str, opts: ReplayOptions) -> Result<Json, ReplayError
     let kept = kept_records(pose_lines.len(), k);
     let frames = kept.len();
     let mut q = vec![[0i64; 3]; frames * robots];
+    // The turret's angle (minor 2; 0 in older traces) moves seldom: kept as its changes.
+    let mut turret = vec![0i64; frames * robots];
     for (f, &ri) in kept.iter().enumerate() {
         let (no, line) = pose_lines[ri];
         let r: Json = serde_json::from_str(line).map_err(|e| err(no, format!("not JSON: {e}")))?;
@@ -358,6 +360,7 @@ pub fn encode_trace(text: &str, opts: ReplayOptions) -> Result<Json, ReplayError
         }
         for (rb, p) in poses.iter().enumerate() {
             let c = |j: usize| p.get(j).and_then(Json::as_f64).map(quantize);
+            turret[rb * frames + f] = c(3).unwrap_or(0);
             match (c(0), c(1), c(2)) {
                 (Some(x), Some(y), Some(h)) => q[rb * frames + f] = [x, y, h],
                 _ => return Err(err(no, format!("robot {rb}'s pose is not [x, y, heading]"))),
@@ -376,6 +379,21 @@ pub fn encode_trace(text: &str, opts: ReplayOptions) -> Result<Json, ReplayError
             last = p;
         }
     }
+
+    // Per robot: (frames since the last change, zigzag angle in mrad) at each change.
+    let turret_streams: Vec<String> = (0..robots)
+        .map(|rb| {
+            let (mut stream, mut last, mut last_f) = (Vec::new(), 0i64, 0usize);
+            for f in 0..frames {
+                let a = turret[rb * frames + f];
+                if a != last {
+                    stream.extend([(f - last_f) as u64, zigzag(a - last)]);
+                    (last, last_f) = (a, f);
+                }
+            }
+            to_base64(&encode_varints(&stream))
+        })
+        .collect();
 
     let mut point_stream = Vec::new();
     let mut event_streams = Vec::with_capacity(robots);
@@ -454,6 +472,7 @@ pub fn encode_trace(text: &str, opts: ReplayOptions) -> Result<Json, ReplayError
             "pose_records": pose_lines.len(),
             "times": to_base64(&encode_varints(&delta(&times))),
             "data": to_base64(&encode_varints(&pose_stream)),
+            "turret": turret_streams,
         },
         "counts": counts,
         "points": to_base64(&encode_varints(&point_stream)),

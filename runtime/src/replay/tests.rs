@@ -167,3 +167,35 @@ fn replay1_a_collision_is_marked_once_and_listed_for_both_robots() {
     assert_eq!(stream(&d["events"][0]), vec![300, kind, 1, 1]);
     assert_eq!(stream(&d["events"][1]), vec![300, kind, 1, 0]);
 }
+
+/// REPLAY-1: the turret angle (the fourth pose entry, trace minor 2) is embedded as its
+/// changes and decodes, frame by frame, to the trace's; a pose without it (minor 1) is 0.
+#[test]
+fn replay1_turret_changes_round_trip() {
+    let turrets = [0.0, 0.0, 0.5, 0.5, -1.25, -1.25, -1.25, 0.0];
+    let mut t = String::from(HEADER2);
+    for (i, a) in turrets.iter().enumerate() {
+        let ps = json!([[1.0, 2.0, 0.1, a], [3.0, 4.0, 0.2]]);
+        t.push_str(&json!({"t_ms": i * 100, "event": "Poses", "poses": ps}).to_string());
+        t.push('\n');
+    }
+    let d = match encode_trace(&t, ReplayOptions::default()) {
+        Ok(d) => d,
+        Err(e) => panic!("{e}"),
+    };
+    let per_frame = |r: usize| {
+        let s = d["poses"]["turret"][r].as_str().unwrap_or("");
+        let v = decode_varints(&from_base64(s).unwrap_or_default()).unwrap_or_default();
+        let (mut out, mut f, mut a) = (vec![0i64; turrets.len()], 0usize, 0i64);
+        for pair in v.chunks(2) {
+            let f2 = f + pair[0] as usize;
+            out[f..f2].fill(a);
+            (f, a) = (f2, a + unzigzag(pair[1]));
+        }
+        out[f..].fill(a);
+        out
+    };
+    let want: Vec<i64> = turrets.iter().map(|&a| quantize(a)).collect();
+    assert_eq!(per_frame(0), want);
+    assert_eq!(per_frame(1), vec![0; turrets.len()]);
+}

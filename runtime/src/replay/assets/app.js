@@ -135,7 +135,7 @@
     h += "<tr><td>state</td><td>" + esc(d.state) + "</td></tr>";
     h += "<tr><td>behavior</td><td>" + esc(d.behavior) + (d.pc >= 0 ? " (pc " + d.pc + ")" : "") + "</td></tr>";
     if (d.source) h += "<tr><td>source</td><td>" + esc(d.source.file) + ":" + d.source.line + "<br><code>" + esc(d.source.text) + "</code></td></tr>";
-    if (pose) h += "<tr><td>pose</td><td>(" + pose.x.toFixed(3) + ", " + pose.y.toFixed(3) + ") m, " + (pose.heading * 180 / Math.PI).toFixed(1) + "°</td></tr>";
+    if (pose) h += "<tr><td>pose</td><td>(" + pose.x.toFixed(3) + ", " + pose.y.toFixed(3) + ") m, " + (pose.heading * 180 / Math.PI).toFixed(1) + "°, turret " + (pose.turret * 180 / Math.PI).toFixed(1) + "°</td></tr>";
     h += "<tr><td>locks held</td><td>" + (d.held.map((x) => esc(x.device) + " by " + esc(x.by)).join("<br>") || "none") + "</td></tr>";
     h += "<tr><td>waits for</td><td>" + (d.waits.map((x) => esc(x.device) + " (" + esc(x.by) + ")").join("<br>") || "nothing") + "</td></tr>";
     h += "</table><h3>vars</h3><table>" + d.vars.map((v) => "<tr><td>" + esc(v.name) + "</td><td>" + esc(v.value) + "</td></tr>").join("") + "</table>";

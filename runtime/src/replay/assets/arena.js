@@ -158,7 +158,7 @@ Arena.prototype.draw = function (t, sel, show) {
     outlines.moveTo(p.x + rad, p.y); outlines.arc(p.x, p.y, rad, 0, 2 * Math.PI);
     heads.moveTo(p.x, p.y); heads.lineTo(p.x + Math.cos(p.heading) * rad, p.y + Math.sin(p.heading) * rad);
     if (show.ir && sc.ir_range) { ir.moveTo(p.x + rad + sc.ir_range, p.y); ir.arc(p.x, p.y, rad + sc.ir_range, 0, 2 * Math.PI); }
-    if (show.fov && fov > 0 && view > 0) { fovs.moveTo(p.x, p.y); fovs.arc(p.x, p.y, view, p.heading - fov / 2, p.heading + fov / 2); fovs.closePath(); }
+    if (show.fov && fov > 0 && view > 0) { fovs.moveTo(p.x, p.y); const aim = p.heading + p.turret; fovs.arc(p.x, p.y, view, aim - fov / 2, aim + fov / 2); fovs.closePath(); }
     if (carried[r] !== undefined) loads.push(p);
   }
   if (show.fov) { g.fillStyle = "rgba(148,103,189,0.12)"; g.fill(fovs); }

@@ -32,6 +32,18 @@ function buildModel(d) {
       M.pose[o] = x; M.pose[o + 1] = y; M.pose[o + 2] = h;
     }
   }
+  // The turret (relative to the heading), mrad per robot and frame, from its changes.
+  M.turret = new Int32Array(M.frames * M.robots);
+  (P.turret || []).forEach((s, r) => {
+    const tv = decodeStream(s);
+    let f = 0, a = 0;
+    for (let k = 0; k + 1 < tv.length; k += 2) {
+      const f2 = f + tv[k];
+      M.turret.fill(a, r * M.frames + f, r * M.frames + Math.min(f2, M.frames));
+      f = f2; a += unzig(tv[k + 1]);
+    }
+    if (f < M.frames) M.turret.fill(a, r * M.frames + f, (r + 1) * M.frames);
+  });
   T.push(performance.now());
   M.poseEveryMs = M.frames > 1 ? (M.times[M.frames - 1] - M.times[0]) / (M.frames - 1) : M.dt;
 
@@ -151,7 +163,7 @@ function poseAtImpl(M, r, t) {
     while (dh < -3142) dh += 6283.185;
     x += (x2 - x) * u; y += (y2 - y) * u; h += dh * u;
   }
-  return { x: x / 1000, y: y / 1000, heading: h / 1000 };
+  return { x: x / 1000, y: y / 1000, heading: h / 1000, turret: M.turret[r * M.frames + f] / 1000 };
 }
 
 // Robot r's program point after the tick at t: state, behavior holding it, pc.
