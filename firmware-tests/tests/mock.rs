@@ -31,11 +31,9 @@ fn started(hal: &MockHal, b: Behavior) -> Vec<u32> {
         .collect()
 }
 
-#[test]
-fn f8_a_hung_op_is_cut_off_at_its_bound_on_the_mock() {
-    let hal = run(Outcome::Never);
-    let faults: Vec<u32> = hal
-        .events
+/// When `localize` faulted, ms.
+fn localize_faults(hal: &MockHal) -> Vec<u32> {
+    hal.events
         .iter()
         .filter(|(_, e)| {
             matches!(
@@ -47,7 +45,13 @@ fn f8_a_hung_op_is_cut_off_at_its_bound_on_the_mock() {
             )
         })
         .map(|&(t, _)| t)
-        .collect();
+        .collect()
+}
+
+#[test]
+fn f8_a_hung_op_is_cut_off_at_its_bound_on_the_mock() {
+    let hal = run(Outcome::Never);
+    let faults = localize_faults(&hal);
     assert_eq!(faults, vec![5_000]);
     assert_eq!(
         hal.calls
@@ -74,20 +78,7 @@ fn f8_a_failed_op_faults_without_an_abort_on_the_mock() {
         ms: 1_000,
         result: Err(MockError),
     });
-    let faults: Vec<u32> = hal
-        .events
-        .iter()
-        .filter(|(_, e)| {
-            matches!(
-                e,
-                Event::OpFault {
-                    op: Op::Localize,
-                    ..
-                }
-            )
-        })
-        .map(|&(t, _)| t)
-        .collect();
+    let faults = localize_faults(&hal);
     assert_eq!(faults, vec![1_000]);
     assert!(!hal.calls.contains(&Call::OpAbort(Op::Localize)));
     assert_eq!(started(&hal, Behavior::WorkAvoid).first(), Some(&2_000));
