@@ -52,9 +52,11 @@ pub fn by_condition(results: &Results) -> Vec<PlaceRow> {
 
 /// The rows as a text table.
 pub fn render(rows: &[PlaceRow]) -> String {
-    let mut s = String::from(
-        "Robot-robot contacts per run, by place (home: within the home radius + 0.3 m; cache: \
-         clumped only, within the cache radius + 0.3 m of the targets' mean start)\n\n\
+    // The margin is the runner's own constant, so the caption cannot drift from the rule.
+    let m = super::PLACE_MARGIN_M;
+    let mut s = format!(
+        "Robot-robot contacts per run, by place (home: within the home radius + {m} m; cache: \
+         clumped only, within the cache radius + {m} m of the targets' mean start)\n\n\
          layout  | robots | localization | runs |  home | cache | elsewhere | total\n\
          --------+--------+--------------+------+-------+-------+-----------+------\n",
     );
